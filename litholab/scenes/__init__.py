@@ -1,0 +1,87 @@
+"""Scenes: TOML files that fully describe a run, and the dispatcher that runs them.
+
+A scene names its model kind in ``[model] kind = "..."`` and the processes and
+methods it uses; what it does not name is neither built, nor computed, nor
+written. Each kind has a runner module with a function
+``run(scene: dict, out_dir: pathlib.Path, *, progress: bool) -> list[pathlib.Path]``
+that validates the scene, runs it and returns the files it wrote.
+
+Built-in scenes are the ``*.toml`` files beside this module; ``default`` is the
+one ``make demo`` runs.
+"""
+
+from __future__ import annotations
+
+import importlib
+import tomllib
+from collections.abc import Iterable, Mapping
+from importlib import resources
+from pathlib import Path
+
+#: Model kinds and the module that runs each.
+RUNNERS: dict[str, str] = {
+    "column": "litholab.column.scene",
+    "landscape": "litholab.components.scene",
+}
+
+
+def builtin_scenes() -> dict[str, Path]:
+    """Return ``{name: path}`` of the built-in scenes."""
+    folder = resources.files("litholab.scenes")
+    return {Path(p.name).stem: Path(str(p)) for p in folder.iterdir() if p.name.endswith(".toml")}
+
+
+def describe(path: Path) -> str:
+    """Return a scene file's ``description`` (first line), or ''."""
+    with open(path, "rb") as fh:
+        lines = str(tomllib.load(fh).get("description", "")).strip().splitlines()
+    return lines[0] if lines else ""
+
+
+def load_scene(name_or_path: str | Path) -> dict:
+    """Load a scene from a built-in name or a TOML file path.
+
+    Raises
+    ------
+    FileNotFoundError
+        If it is neither a built-in scene nor an existing file.
+    """
+    builtin = builtin_scenes()
+    path = builtin.get(str(name_or_path)) if str(name_or_path) in builtin else Path(name_or_path)
+    if not path.is_file():
+        raise FileNotFoundError(
+            f"scene {str(name_or_path)!r} is neither a built-in scene ({', '.join(sorted(builtin))}) nor a file"
+        )
+    with open(path, "rb") as fh:
+        scene = tomllib.load(fh)
+    scene.setdefault("name", path.stem)
+    return scene
+
+
+def check_keys(section: str, table: Mapping, allowed: Iterable[str]) -> None:
+    """Raise if ``table`` has keys outside ``allowed`` (a typo must not be ignored).
+
+    Examples
+    --------
+    >>> check_keys("thermal", {"scheme": "implicit"}, ["scheme", "base"])
+    >>> check_keys("thermal", {"shceme": "implicit"}, ["scheme", "base"])
+    Traceback (most recent call last):
+    ...
+    ValueError: scene section [thermal] has unknown key(s) ['shceme']; expected keys from ['base', 'scheme']
+    """
+    unknown = sorted(set(table) - set(allowed))
+    if unknown:
+        raise ValueError(
+            f"scene section [{section}] has unknown key(s) {unknown}; expected keys from {sorted(allowed)}"
+        )
+
+
+def run_scene(scene: Mapping, out_dir: str | Path, *, progress: bool = True) -> list[Path]:
+    """Run a loaded scene and return the paths of the files it wrote."""
+    kind = scene.get("model", {}).get("kind")
+    if kind not in RUNNERS:
+        raise ValueError(f"scene [model] kind must be one of {sorted(RUNNERS)}, got {kind!r}")
+    runner = importlib.import_module(RUNNERS[kind])
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    return runner.run(dict(scene), out_dir, progress=progress)

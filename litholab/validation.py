@@ -1,0 +1,131 @@
+"""Checks for the public boundary.
+
+Every public entry point validates its inputs once, with these helpers, and
+raises :class:`ValueError` (or :class:`TypeError`) with a message that names the
+parameter, the value received and what was expected. Hot kernels do not check.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+
+import numpy as np
+
+
+def _show(value) -> str:
+    """Return a short representation of ``value`` for an error message."""
+    arr = np.asarray(value)
+    if arr.ndim == 0:
+        return repr(value)
+    bad = ""
+    if arr.dtype.kind in "fc" and not np.all(np.isfinite(arr)):
+        bad = f", {int(np.count_nonzero(~np.isfinite(arr)))} non-finite"
+    if arr.size and arr.dtype.kind in "iuf":
+        return f"array of shape {arr.shape} (min {np.nanmin(arr):.6g}, max {np.nanmax(arr):.6g}{bad})"
+    return f"array of shape {arr.shape}"
+
+
+def check_finite(name: str, value, units: str = "") -> np.ndarray:
+    """Return ``value`` as a float array, raising if any entry is NaN or inf.
+
+    Parameters
+    ----------
+    name : str
+        Parameter name used in the message.
+    value : array_like
+        The value to check.
+    units : str, optional
+        Units shown in the message.
+
+    Examples
+    --------
+    >>> check_finite("temperature", [1.0, 2.0])
+    array([1., 2.])
+    >>> check_finite("temperature", [1.0, float("nan")], "K")
+    Traceback (most recent call last):
+    ...
+    ValueError: temperature must be finite (K), got array of shape (2,) (min 1, max 1, 1 non-finite)
+    """
+    arr = np.asarray(value, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        u = f" ({units})" if units else ""
+        raise ValueError(f"{name} must be finite{u}, got {_show(value)}")
+    return arr
+
+
+def check_positive(name: str, value, units: str = "", *, allow_zero: bool = False) -> np.ndarray:
+    """Return ``value`` as a float array, raising unless every entry is > 0.
+
+    With ``allow_zero=True`` entries must be >= 0.
+
+    Examples
+    --------
+    >>> float(check_positive("viscosity", 1e21, "Pa s"))
+    1e+21
+    >>> check_positive("viscosity", -1.0, "Pa s")
+    Traceback (most recent call last):
+    ...
+    ValueError: viscosity must be > 0 Pa s, got -1.0
+    """
+    arr = check_finite(name, value, units)
+    ok = np.all(arr >= 0) if allow_zero else np.all(arr > 0)
+    if not ok:
+        rel = ">= 0" if allow_zero else "> 0"
+        u = f" {units}" if units else ""
+        raise ValueError(f"{name} must be {rel}{u}, got {_show(value)}")
+    return arr
+
+
+def check_shape(name: str, value, shape: tuple[int, ...]) -> np.ndarray:
+    """Return ``value`` as an array, raising unless its shape is ``shape``.
+
+    Examples
+    --------
+    >>> check_shape("vx", [[1.0, 2.0]], (2, 1))
+    Traceback (most recent call last):
+    ...
+    ValueError: vx must have shape (2, 1), got shape (1, 2)
+    """
+    arr = np.asarray(value)
+    if arr.shape != tuple(shape):
+        raise ValueError(f"{name} must have shape {tuple(shape)}, got shape {arr.shape}")
+    return arr
+
+
+def check_choice(name: str, value: str, choices: Iterable[str]) -> str:
+    """Return ``value``, raising unless it is one of ``choices``.
+
+    Examples
+    --------
+    >>> check_choice("scheme", "rk4", ["euler", "rk2", "rk4"])
+    'rk4'
+    >>> check_choice("scheme", "rk3", ["euler", "rk2", "rk4"])
+    Traceback (most recent call last):
+    ...
+    ValueError: scheme must be one of 'euler', 'rk2', 'rk4', got 'rk3'
+    """
+    choices = list(choices)
+    if value not in choices:
+        listed = ", ".join(repr(c) for c in choices)
+        raise ValueError(f"{name} must be one of {listed}, got {value!r}")
+    return value
+
+
+def check_increasing(name: str, value, units: str = "", *, strict: bool = True) -> np.ndarray:
+    """Return ``value`` as a 1D float array, raising unless it increases.
+
+    Examples
+    --------
+    >>> check_increasing("layer_bottoms", [1.0, 0.5], "m")
+    Traceback (most recent call last):
+    ...
+    ValueError: layer_bottoms must be strictly increasing (m), got [1.0, 0.5]
+    """
+    arr = check_finite(name, value, units).ravel()
+    d = np.diff(arr)
+    if (strict and np.any(d <= 0)) or (not strict and np.any(d < 0)):
+        kind = "strictly increasing" if strict else "non-decreasing"
+        u = f" ({units})" if units else ""
+        shown = [float(v) for v in np.asarray(value, dtype=float).ravel()] if arr.size <= 8 else _show(value)
+        raise ValueError(f"{name} must be {kind}{u}, got {shown}")
+    return arr

@@ -1,0 +1,81 @@
+"""Verification cases, by group, and the runner behind ``litholab verify``.
+
+Each group is a module ``litholab.verify.<group>`` that defines ``CASES``, a
+dict from case name to a function ``case(quick: bool) -> list[Record]``.
+``quick=True`` runs the reduced set that ``--quick`` promises (a few minutes
+on 2 cores for all groups together).
+"""
+
+from __future__ import annotations
+
+import importlib
+from collections.abc import Iterable
+
+from .report import Record, fill_orders, format_table, plot_error_vs_time, timed, write_json
+
+#: Verification groups and the module that holds each one's cases.
+GROUPS: dict[str, str] = {
+    "column": "litholab.verify.column",
+    "coupled": "litholab.verify.coupled",
+    "advection": "litholab.verify.advection",
+    "stokes": "litholab.verify.stokes",
+    "thermal": "litholab.verify.thermal",
+}
+
+
+def available_cases() -> dict[str, dict]:
+    """Return ``{group: {case: function}}`` for every group that imports."""
+    out = {}
+    for group, module in GROUPS.items():
+        try:
+            mod = importlib.import_module(module)
+        except ModuleNotFoundError as err:
+            if err.name == module:
+                continue  # group not built yet
+            raise
+        out[group] = dict(mod.CASES)
+    return out
+
+
+def select(names: Iterable[str] = ()) -> list[tuple[str, str, object]]:
+    """Resolve group or case names to ``[(group, case, function)]``.
+
+    An empty selection means every case of every group.
+    """
+    cases = available_cases()
+    names = list(names)
+    if not names:
+        return [(g, c, f) for g, group in cases.items() for c, f in group.items()]
+    chosen = []
+    for name in names:
+        if name in cases:
+            chosen += [(name, c, f) for c, f in cases[name].items()]
+            continue
+        hits = [(g, name, group[name]) for g, group in cases.items() if name in group]
+        if not hits:
+            known = sorted(list(cases) + [c for group in cases.values() for c in group])
+            raise ValueError(f"unknown verification group or case {name!r}; known: {', '.join(known)}")
+        chosen += hits
+    return chosen
+
+
+def run(names: Iterable[str] = (), *, quick: bool = False, echo=print) -> list[Record]:
+    """Run the selected cases and return their records (orders filled in)."""
+    records: list[Record] = []
+    for group, case, fn in select(names):
+        if echo:
+            echo(f"# {group}/{case}{' (quick)' if quick else ''}")
+        recs = fn(quick)
+        if all(r.order is None for r in recs):
+            recs = fill_orders(recs)
+        if echo:
+            echo(format_table(recs))
+            echo("")
+        records += recs
+    return records
+
+
+__all__ = [
+    "GROUPS", "Record", "available_cases", "fill_orders", "format_table",
+    "plot_error_vs_time", "run", "select", "timed", "write_json",
+]
