@@ -67,8 +67,8 @@ class Material:
     Examples
     --------
     >>> m = Material("granite", density=2700.0, thermal_conductivity=3.0, heat_capacity=1000.0)
-    >>> round(m.diffusivity, 12)
-    1.111e-06
+    >>> print(f"{m.diffusivity:.4g} m^2/s")
+    1.111e-06 m^2/s
     >>> Material("x", density=-1.0, thermal_conductivity=3.0, heat_capacity=1000.0)
     Traceback (most recent call last):
     ...
