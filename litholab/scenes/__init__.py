@@ -25,10 +25,17 @@ RUNNERS: dict[str, str] = {
 }
 
 
+#: The built-in scene that ``default`` (and ``make demo``) runs.
+DEFAULT_SCENE = "landscape"
+
+
 def builtin_scenes() -> dict[str, Path]:
-    """Return ``{name: path}`` of the built-in scenes."""
+    """Return ``{name: path}`` of the built-in scenes, with ``default`` as an alias."""
     folder = resources.files("litholab.scenes")
-    return {Path(p.name).stem: Path(str(p)) for p in folder.iterdir() if p.name.endswith(".toml")}
+    scenes = {Path(p.name).stem: Path(str(p)) for p in folder.iterdir() if p.name.endswith(".toml")}
+    if DEFAULT_SCENE in scenes:
+        scenes["default"] = scenes[DEFAULT_SCENE]
+    return scenes
 
 
 def describe(path: Path) -> str:
@@ -54,7 +61,7 @@ def load_scene(name_or_path: str | Path) -> dict:
         )
     with open(path, "rb") as fh:
         scene = tomllib.load(fh)
-    scene.setdefault("name", path.stem)
+    scene.setdefault("name", path.stem)  # runners name their output files after it
     return scene
 
 
