@@ -1,0 +1,174 @@
+"""2D incompressible Stokes flow on the staggered grid (Gerya 2010, ch. 7-8).
+
+The public entry point is :func:`solve_stokes`::
+
+    sol = solve_stokes(grid, eta_basic, eta_pressure, density_vy=rho_vy, gravity=9.81,
+                       bc=BoundaryConditions.free_slip(), solver="auto")
+    sol.vx, sol.vy, sol.pressure, sol.relative_residual
+
+Gravity acts in -y (``y`` is upward). Viscosity lives on two node families:
+shear viscosity at the basic nodes, normal viscosity at the cell centres.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..grid import StaggeredGrid
+from ..validation import check_finite, check_positive, check_shape
+from .assembly import Layout, assemble, pressure_scale
+from .boundary import BoundaryConditions, Side, resolve
+from .solvers import BACKENDS, SolverError, pardiso_available, resolve_backend, solve_linear
+
+
+@dataclass
+class StokesSolution:
+    """Velocity and pressure from :func:`solve_stokes`.
+
+    Attributes
+    ----------
+    vx : ndarray (ny, nx + 1)
+        x-velocity on the vx nodes (m/s).
+    vy : ndarray (ny + 1, nx)
+        y-velocity on the vy nodes (m/s), positive upward.
+    pressure : ndarray (ny, nx)
+        Pressure at the cell centres (Pa).
+    relative_residual : float
+        Relative residual of the row-equilibrated linear system.
+    info : dict
+        ``backend``, ``refinements``, ``kcont`` (pressure scale, Pa s/m),
+        ``unknowns``, ``nonzeros``, ``assembly_s``, ``factorise_s``,
+        ``solve_s`` (s) and ``residual_history``.
+    """
+
+    vx: np.ndarray
+    vy: np.ndarray
+    pressure: np.ndarray
+    relative_residual: float
+    info: dict = field(default_factory=dict)
+
+
+def _field(name, value, shape, units, *, positive=False):
+    arr = check_shape(name, value, shape)
+    return check_positive(name, arr, units) if positive else check_finite(name, arr, units)
+
+
+def solve_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=None, gravity: float = 9.81,
+                 body_force_x=None, body_force_y=None, bc: BoundaryConditions | None = None,
+                 solver: str = "auto", rtol: float = 1e-10, fssa: float | None = None,
+                 dt: float | None = None) -> StokesSolution:
+    """Solve incompressible Stokes flow with variable viscosity.
+
+    ``div(2 eta D(v)) - grad P + f = 0``, ``div v = 0`` with
+    ``f = (body_force_x, body_force_y - density_vy * gravity)``.
+
+    Parameters
+    ----------
+    grid : StaggeredGrid
+        The grid (y upward).
+    eta_basic : array_like (ny + 1, nx + 1)
+        Shear viscosity at the basic nodes (Pa s), > 0.
+    eta_pressure : array_like (ny, nx)
+        Normal viscosity at the cell centres (Pa s), > 0.
+    density_vy : array_like (ny + 1, nx), optional
+        Density on the vy nodes (kg/m^3); gravity acts on it.
+    gravity : float, optional
+        Magnitude of gravity (m/s^2), acting in -y; >= 0.
+    body_force_x : array_like (ny, nx + 1), optional
+        Extra force density on the vx nodes (N/m^3).
+    body_force_y : array_like (ny + 1, nx), optional
+        Extra force density on the vy nodes (N/m^3), positive upward (e.g.
+        ``Ra * T`` for non-dimensional Boussinesq convection with gravity 0).
+    bc : BoundaryConditions, optional
+        Boundary conditions; default free slip on all sides, zero mean pressure.
+    solver : {"auto", "superlu", "pardiso"}, optional
+        Sparse direct back end (``"auto"``: pardiso when installed).
+    rtol : float, optional
+        Required relative residual of the (row-equilibrated) linear system.
+    fssa : float, optional
+        Free-surface stabilisation factor ``theta`` (Kaus et al. 2010), in
+        (0, 1]; needs ``density_vy`` and ``dt``. None (default) switches it off.
+    dt : float, optional
+        The coming advection time step (s), > 0; used only by ``fssa``.
+
+    Returns
+    -------
+    StokesSolution
+
+    Raises
+    ------
+    ValueError
+        For wrong shapes, non-positive or non-finite viscosity, non-finite
+        density or forces, unbalanced boundary inflow/outflow, an unknown
+        solver name, or an ``fssa`` without ``dt``/``density_vy``.
+    SolverError
+        If the linear solve fails or stays above ``rtol``.
+
+    Examples
+    --------
+    Constant viscosity, no forces, a top wall moving at 1 m/s over a fixed
+    bottom, the same linear profile flowing in and out through the sides
+    (Couette flow): the velocity is linear in y everywhere.
+
+    >>> g = StaggeredGrid(4, 4, width=1.0, height=1.0)
+    >>> side = Side("free_slip", normal_velocity=g.y_centres)
+    >>> bc = BoundaryConditions(side, side, "no_slip", Side("no_slip", tangential_velocity=1.0))
+    >>> s = solve_stokes(g, np.ones((5, 5)), np.ones((4, 4)), bc=bc, solver="superlu")
+    >>> np.allclose(s.vx, g.y_centres[:, None] * np.ones((1, 5)))
+    True
+    """
+    t0 = time.perf_counter()
+    if not isinstance(grid, StaggeredGrid):
+        raise TypeError(f"grid must be a StaggeredGrid, got {type(grid).__name__}")
+    nx, ny = grid.nx, grid.ny
+    eta_b = _field("eta_basic", eta_basic, (ny + 1, nx + 1), "Pa s", positive=True)
+    eta_p = _field("eta_pressure", eta_pressure, (ny, nx), "Pa s", positive=True)
+    g = float(check_positive("gravity", gravity, "m/s^2", allow_zero=True))
+    fx = np.zeros((ny, nx + 1)) if body_force_x is None else _field("body_force_x", body_force_x, (ny, nx + 1), "N/m^3")
+    fy = np.zeros((ny + 1, nx)) if body_force_y is None else _field("body_force_y", body_force_y, (ny + 1, nx), "N/m^3")
+    rho = None
+    if density_vy is not None:
+        rho = _field("density_vy", density_vy, (ny + 1, nx), "kg/m^3")
+        fy = fy - rho * g
+    bc = BoundaryConditions() if bc is None else bc
+    if not isinstance(bc, BoundaryConditions):
+        raise TypeError(f"bc must be a BoundaryConditions, got {type(bc).__name__}")
+    resolve_backend(solver)
+    bv = resolve(bc, grid)
+    drho_dx = drho_dy = None
+    if fssa is not None:
+        theta = float(check_finite("fssa", fssa))
+        if not 0.0 < theta <= 1.0:
+            raise ValueError(f"fssa (theta) must be in (0, 1], got {fssa!r}")
+        if dt is None or rho is None:
+            raise ValueError(f"fssa needs dt (s) and density_vy, got dt={dt!r} and "
+                             f"density_vy={'None' if rho is None else 'array'}")
+        check_positive("dt", dt, "s")
+        gy, gx = np.gradient(rho, grid.dy, grid.dx)
+        drho_dx, drho_dy = theta * dt * g * gx, theta * dt * g * gy
+    elif dt is not None:
+        check_positive("dt", dt, "s")
+
+    kcont = pressure_scale(grid, float(min(eta_b.min(), eta_p.min())))
+    matrix, rhs, layout = assemble(grid, eta_b, eta_p, fx, fy, bv, kcont=kcont, pressure_cell=bc.pressure_cell,
+                                   pressure_value=bc.pressure_value, fssa_drho_dx=drho_dx, fssa_drho_dy=drho_dy)
+    t1 = time.perf_counter()
+    x, lin = solve_linear(matrix, rhs, solver=solver, rtol=rtol)
+    t2 = time.perf_counter()
+    vx, vy, p = layout.split(x)
+    p = p * kcont
+    if bc.pressure == "mean":
+        p += bc.pressure_value - p.mean()
+    info = dict(backend=lin.backend, refinements=lin.refinements, kcont=kcont, unknowns=layout.size,
+                nonzeros=int(matrix.nnz), assembly_s=t1 - t0, factorise_s=lin.factorise_s, solve_s=lin.solve_s,
+                total_s=time.perf_counter() - t0, residual_history=lin.history)
+    return StokesSolution(vx.copy(), vy.copy(), p, lin.relative_residual, info)
+
+
+__all__ = [
+    "BACKENDS", "BoundaryConditions", "Layout", "Side", "SolverError", "StokesSolution", "pardiso_available",
+    "solve_stokes",
+]

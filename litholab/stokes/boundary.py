@@ -1,0 +1,216 @@
+"""Velocity and pressure boundary conditions of the staggered Stokes system.
+
+Each side of the box has a :class:`Side`: the velocity component normal to it
+is always prescribed (zero by default: an impermeable wall), and the
+tangential condition is either ``"free_slip"`` (zero tangential shear strain
+rate, ``d v_t / d n = 0``) or ``"no_slip"`` (tangential velocity prescribed,
+zero by default; a moving wall drives Couette flow).
+
+Velocities are components along +x and +y (m/s), not inflow speeds: an inflow
+through the right side is a *negative* ``normal_velocity``. Because every side
+prescribes its normal velocity the pressure is defined up to a constant; it is
+fixed by its mean or at one cell (:class:`BoundaryConditions` ``pressure``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..grid import StaggeredGrid
+from ..validation import check_choice, check_finite
+
+#: Tangential boundary-condition kinds.
+SIDE_KINDS = ("free_slip", "no_slip")
+#: Names of the four sides.
+SIDES = ("left", "right", "bottom", "top")
+#: How the pressure constant is fixed.
+PRESSURE_FIX = ("mean", "point")
+
+
+@dataclass(frozen=True)
+class Side:
+    """Condition on one side of the box.
+
+    Parameters
+    ----------
+    kind : {"free_slip", "no_slip"}
+        Tangential condition.
+    normal_velocity : float or array_like, optional
+        Velocity component normal to the side, along +x (left/right) or +y
+        (bottom/top), in m/s: a scalar or one value per normal-velocity node on
+        the side (``ny`` values on left/right, ``nx`` on bottom/top).
+    tangential_velocity : float or array_like, optional
+        Wall velocity along the side for ``"no_slip"`` (m/s): a scalar or one
+        value per basic node on the side (``ny + 1`` on left/right, ``nx + 1``
+        on bottom/top). Must be zero for ``"free_slip"``.
+
+    Examples
+    --------
+    >>> Side("no_slip", tangential_velocity=1e-9).kind
+    'no_slip'
+    >>> Side("slip")
+    Traceback (most recent call last):
+    ...
+    ValueError: kind must be one of 'free_slip', 'no_slip', got 'slip'
+    """
+
+    kind: str = "free_slip"
+    normal_velocity: float | np.ndarray = 0.0
+    tangential_velocity: float | np.ndarray = 0.0
+
+    def __post_init__(self):
+        check_choice("kind", self.kind, SIDE_KINDS)
+        check_finite("normal_velocity", self.normal_velocity, "m/s")
+        tang = check_finite("tangential_velocity", self.tangential_velocity, "m/s")
+        if self.kind == "free_slip" and np.any(tang != 0):
+            raise ValueError(
+                f"tangential_velocity must be 0 on a free_slip side, got {self.tangential_velocity!r}; "
+                "use kind='no_slip' for a moving wall"
+            )
+
+
+def _as_side(name: str, value) -> Side:
+    if isinstance(value, Side):
+        return value
+    if isinstance(value, str):
+        check_choice(name, value, SIDE_KINDS)
+        return Side(value)
+    raise TypeError(f"{name} must be a Side or one of {SIDE_KINDS}, got {value!r}")
+
+
+@dataclass(frozen=True, init=False)
+class BoundaryConditions:
+    """Boundary conditions of the whole box.
+
+    Parameters
+    ----------
+    left, right, bottom, top : Side or str, optional
+        Each side's condition; a string is a :class:`Side` kind with zero
+        normal and tangential velocity. Default ``"free_slip"``.
+    pressure : {"mean", "point"}, optional
+        Fix the pressure constant so that its mean over the cells is
+        ``pressure_value`` (default) or so that cell ``pressure_cell`` holds
+        ``pressure_value``.
+    pressure_value : float, optional
+        The mean or point pressure (Pa).
+    pressure_cell : tuple of int, optional
+        Cell ``(iy, ix)`` for ``pressure="point"``; default the top-left cell
+        ``(-1, 0)`` (negative indices count from the top/right).
+    mass_balance_rtol : float, optional
+        Largest accepted net boundary flux relative to the total boundary flux
+        (inflow and outflow must balance in an incompressible box).
+
+    Examples
+    --------
+    >>> bc = BoundaryConditions(bottom="no_slip", top=Side("no_slip", tangential_velocity=1.0))
+    >>> bc.top.kind, bc.left.kind
+    ('no_slip', 'free_slip')
+    """
+
+    left: Side
+    right: Side
+    bottom: Side
+    top: Side
+    pressure: str
+    pressure_value: float
+    pressure_cell: tuple
+    mass_balance_rtol: float = field(default=1e-10)
+
+    def __init__(self, left="free_slip", right="free_slip", bottom="free_slip", top="free_slip", *,
+                 pressure="mean", pressure_value=0.0, pressure_cell=(-1, 0), mass_balance_rtol=1e-10):
+        for name, value in (("left", left), ("right", right), ("bottom", bottom), ("top", top)):
+            object.__setattr__(self, name, _as_side(name, value))
+        check_choice("pressure", pressure, PRESSURE_FIX)
+        object.__setattr__(self, "pressure", pressure)
+        object.__setattr__(self, "pressure_value", float(check_finite("pressure_value", pressure_value, "Pa")))
+        object.__setattr__(self, "pressure_cell", tuple(int(i) for i in pressure_cell))
+        object.__setattr__(self, "mass_balance_rtol", float(mass_balance_rtol))
+
+    @classmethod
+    def free_slip(cls, **kwargs) -> "BoundaryConditions":
+        """Free slip, impermeable on all four sides."""
+        return cls("free_slip", "free_slip", "free_slip", "free_slip", **kwargs)
+
+    @classmethod
+    def no_slip(cls, **kwargs) -> "BoundaryConditions":
+        """No slip, impermeable on all four sides."""
+        return cls("no_slip", "no_slip", "no_slip", "no_slip", **kwargs)
+
+
+@dataclass(frozen=True)
+class BoundaryValues:
+    """The boundary conditions resolved into arrays on a given grid (internal).
+
+    Attributes
+    ----------
+    vx_left, vx_right : ndarray (ny,)
+        Normal velocity on the left and right sides (m/s).
+    vy_bottom, vy_top : ndarray (nx,)
+        Normal velocity on the bottom and top sides (m/s).
+    vy_wall_left, vy_wall_right : ndarray (ny + 1,)
+        Tangential wall velocity on the left/right sides (no slip only).
+    vx_wall_bottom, vx_wall_top : ndarray (nx + 1,)
+        Tangential wall velocity on the bottom/top sides (no slip only).
+    no_slip : dict
+        ``{side: bool}``.
+    """
+
+    vx_left: np.ndarray
+    vx_right: np.ndarray
+    vy_bottom: np.ndarray
+    vy_top: np.ndarray
+    vy_wall_left: np.ndarray
+    vy_wall_right: np.ndarray
+    vx_wall_bottom: np.ndarray
+    vx_wall_top: np.ndarray
+    no_slip: dict
+
+
+def _broadcast(name: str, value, n: int) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 0:
+        return np.full(n, float(arr))
+    if arr.shape != (n,):
+        raise ValueError(f"{name} must be a scalar or have shape ({n},), got shape {arr.shape}")
+    return arr.copy()
+
+
+def resolve(bc: BoundaryConditions, grid: StaggeredGrid) -> BoundaryValues:
+    """Resolve ``bc`` on ``grid`` and check the mass balance.
+
+    Raises
+    ------
+    ValueError
+        If an array has the wrong length, or the net flux through the
+        boundary (m^2/s per unit depth) is not zero to ``bc.mass_balance_rtol``
+        of the total flux: an incompressible box cannot gain or lose volume.
+    """
+    nx, ny = grid.nx, grid.ny
+    vals = BoundaryValues(
+        vx_left=_broadcast("left.normal_velocity", bc.left.normal_velocity, ny),
+        vx_right=_broadcast("right.normal_velocity", bc.right.normal_velocity, ny),
+        vy_bottom=_broadcast("bottom.normal_velocity", bc.bottom.normal_velocity, nx),
+        vy_top=_broadcast("top.normal_velocity", bc.top.normal_velocity, nx),
+        vy_wall_left=_broadcast("left.tangential_velocity", bc.left.tangential_velocity, ny + 1),
+        vy_wall_right=_broadcast("right.tangential_velocity", bc.right.tangential_velocity, ny + 1),
+        vx_wall_bottom=_broadcast("bottom.tangential_velocity", bc.bottom.tangential_velocity, nx + 1),
+        vx_wall_top=_broadcast("top.tangential_velocity", bc.top.tangential_velocity, nx + 1),
+        no_slip={s: getattr(bc, s).kind == "no_slip" for s in SIDES},
+    )
+    fluxes = np.array([
+        -vals.vx_left.sum() * grid.dy, vals.vx_right.sum() * grid.dy,
+        -vals.vy_bottom.sum() * grid.dx, vals.vy_top.sum() * grid.dx,
+    ])
+    net, total = fluxes.sum(), np.abs(fluxes).sum()
+    if total > 0 and abs(net) > bc.mass_balance_rtol * total:
+        raise ValueError(
+            f"boundary normal velocities must balance (incompressible box): net outflow {net:.6g} m^2/s "
+            f"against total boundary flux {total:.6g} m^2/s (left, right, bottom, top outflow: "
+            f"{', '.join(f'{f:.4g}' for f in fluxes)}); expected |net| <= {bc.mass_balance_rtol:g} * total"
+        )
+    ny_, nx_ = bc.pressure_cell if len(bc.pressure_cell) == 2 else (None, None)
+    if ny_ is None or not (-ny <= ny_ < ny and -nx <= nx_ < nx):
+        raise ValueError(f"pressure_cell must be (iy, ix) inside the {ny}x{nx} cells, got {bc.pressure_cell!r}")
+    return vals

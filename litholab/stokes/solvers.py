@@ -1,0 +1,214 @@
+"""Sparse direct solver back ends with one interface and iterative refinement.
+
+Back ends (chosen by name; ``"auto"`` takes pypardiso when it is installed,
+else SciPy's SuperLU):
+
+* ``"superlu"``: :func:`scipy.sparse.linalg.splu` (COLAMD ordering);
+* ``"pardiso"``: Intel MKL PARDISO through ``pypardiso`` (optional dependency
+  ``litholab[fast]``).
+
+:func:`solve_linear` follows SciPy's shape (keyword-only tolerances, the
+residual reported): it equilibrates the rows (each divided by its largest
+coefficient), factorises once, and applies iterative refinement with the same
+factors until the relative residual ``||D (b - A x)|| / ||D b||`` is below
+``rtol``. A factorisation that fails or a residual that stays above ``rtol``
+raises :class:`SolverError`.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+
+from ..validation import check_choice, check_positive
+
+#: Back-end names accepted by :func:`solve_linear`.
+BACKENDS = ("auto", "superlu", "pardiso")
+
+
+class SolverError(RuntimeError):
+    """A linear solve failed or did not reach the requested residual."""
+
+
+def pardiso_available() -> bool:
+    """Return True when ``pypardiso`` can be imported."""
+    return importlib.util.find_spec("pypardiso") is not None
+
+
+def resolve_backend(solver: str) -> str:
+    """Return the concrete back end for ``solver`` (``"auto"`` resolved).
+
+    Raises
+    ------
+    ValueError
+        For an unknown name, or ``"pardiso"`` when pypardiso is not installed.
+    """
+    check_choice("solver", solver, BACKENDS)
+    if solver == "auto":
+        return "pardiso" if pardiso_available() else "superlu"
+    if solver == "pardiso" and not pardiso_available():
+        raise ValueError("solver 'pardiso' needs the pypardiso package (pip install litholab[fast]), "
+                         "which is not installed; use solver='superlu' or 'auto'")
+    return solver
+
+
+class _SuperLU:
+    name = "superlu"
+
+    def __init__(self, matrix: sp.csr_matrix):
+        try:
+            self._lu = spla.splu(matrix.tocsc(), permc_spec="COLAMD")
+        except RuntimeError as err:  # "Factor is exactly singular"
+            raise SolverError(f"SuperLU factorisation failed: {err}") from err
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        return self._lu.solve(rhs)
+
+
+class _Pardiso:
+    name = "pardiso"
+
+    def __init__(self, matrix: sp.csr_matrix):
+        import pypardiso
+
+        self._matrix = matrix
+        self._solver = pypardiso.PyPardisoSolver(mtype=11)
+        self._solver.set_statistical_info_off()
+        try:
+            self._solver.factorize(matrix)
+        except Exception as err:  # pypardiso raises PyPardisoError
+            raise SolverError(f"PARDISO factorisation failed: {err}") from err
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        return self._solver.solve(self._matrix, rhs)
+
+    def __del__(self):
+        try:
+            self._solver.free_memory(everything=True)
+        except Exception:
+            pass
+
+
+_FACTORISERS = {"superlu": _SuperLU, "pardiso": _Pardiso}
+
+
+@dataclass
+class LinearSolveInfo:
+    """What :func:`solve_linear` did.
+
+    Attributes
+    ----------
+    backend : str
+        The back end used.
+    relative_residual : float
+        ``||D (b - A x)||_2 / ||D b||_2`` with the row equilibration ``D``.
+    refinements : int
+        Iterative-refinement steps taken after the first solve.
+    factorise_s, solve_s : float
+        Wall time of the factorisation and of all triangular solves (s).
+    history : list of float
+        Relative residual after the first solve and each refinement.
+    """
+
+    backend: str
+    relative_residual: float
+    refinements: int
+    factorise_s: float
+    solve_s: float
+    history: list = field(default_factory=list)
+
+
+def equilibrate_rows(matrix: sp.csr_matrix, rhs: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
+    """Divide each row of ``matrix`` and ``rhs`` by the row's largest ``|a_ij|``.
+
+    Raises
+    ------
+    SolverError
+        If a row is empty (structurally singular system).
+    """
+    counts = np.diff(matrix.indptr)
+    if np.any(counts == 0):
+        raise SolverError(f"the system has {int(np.count_nonzero(counts == 0))} empty rows (singular)")
+    scale = np.maximum.reduceat(np.abs(matrix.data), matrix.indptr[:-1])
+    inv = 1.0 / scale
+    scaled = matrix.copy()
+    scaled.data *= np.repeat(inv, counts)
+    return scaled, rhs * inv
+
+
+def solve_linear(matrix: sp.csr_matrix, rhs: np.ndarray, *, solver: str = "auto", rtol: float = 1e-10,
+                 max_refinements: int = 8) -> tuple[np.ndarray, LinearSolveInfo]:
+    """Solve ``matrix @ x = rhs`` with a sparse direct back end and refinement.
+
+    Parameters
+    ----------
+    matrix : scipy.sparse matrix (n, n)
+        The system.
+    rhs : ndarray (n,)
+        Right-hand side.
+    solver : {"auto", "superlu", "pardiso"}, optional
+        Back end.
+    rtol : float, optional
+        Required relative residual of the row-equilibrated system.
+    max_refinements : int, optional
+        Largest number of iterative-refinement steps.
+
+    Returns
+    -------
+    x : ndarray (n,)
+        Solution.
+    info : LinearSolveInfo
+        Residual, refinement steps and timings.
+
+    Raises
+    ------
+    SolverError
+        If factorisation fails, the solution is not finite, or the residual
+        stays above ``rtol``.
+
+    Examples
+    --------
+    >>> import scipy.sparse as sp
+    >>> A = sp.csr_matrix(np.array([[4.0, 1.0], [1.0, 3.0]]))
+    >>> x, info = solve_linear(A, np.array([1.0, 2.0]), solver="superlu")
+    >>> np.allclose(A @ x, [1.0, 2.0]), info.relative_residual < 1e-14
+    (True, True)
+    """
+    backend = resolve_backend(solver)
+    check_positive("rtol", rtol)
+    a, b = equilibrate_rows(sp.csr_matrix(matrix), np.asarray(rhs, dtype=float))
+    bnorm = np.linalg.norm(b)
+    if bnorm == 0.0:
+        return np.zeros(b.size), LinearSolveInfo(backend, 0.0, 0, 0.0, 0.0, [0.0])
+    t0 = time.perf_counter()
+    fact = _FACTORISERS[backend](a)
+    t1 = time.perf_counter()
+    x = fact.solve(b)
+    r = b - a @ x
+    history = [float(np.linalg.norm(r) / bnorm)]
+    steps = 0
+    while history[-1] > rtol and steps < max_refinements and np.all(np.isfinite(x)):
+        x_new = x + fact.solve(r)
+        r_new = b - a @ x_new
+        res = float(np.linalg.norm(r_new) / bnorm)
+        steps += 1
+        if not res < history[-1]:
+            break  # refinement stagnates: keep the best iterate
+        x, r = x_new, r_new
+        history.append(res)
+    t2 = time.perf_counter()
+    info = LinearSolveInfo(backend, history[-1], steps, t1 - t0, t2 - t1, history)
+    if not np.all(np.isfinite(x)):
+        raise SolverError(f"{backend} returned a non-finite solution (singular or overflowing system)")
+    if not history[-1] <= rtol:
+        raise SolverError(
+            f"{backend} reached a relative residual of {history[-1]:.3e} after {steps} refinement steps, "
+            f"above rtol={rtol:g}; the system is too ill-conditioned (reduce the viscosity contrast or "
+            "refine the grid)"
+        )
+    return x, info
