@@ -1,0 +1,93 @@
+"""Velocity and strain rate of a staggered-grid flow where the heat equation needs them.
+
+The Stokes solution lives on the vx and vy nodes; temperature lives on the
+basic nodes. These helpers carry the velocity to the basic nodes (for Eulerian
+advection and adiabatic heating), compute the deviatoric strain rates for shear
+heating, and the root-mean-square velocity of the convection benchmarks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from litholab.grid import StaggeredGrid
+from litholab.validation import check_finite, check_shape
+
+
+def _to_nodes(a: np.ndarray, axis: int) -> np.ndarray:
+    """Average staggered values to the nodes between them along ``axis``; extrapolate linearly at the ends."""
+    a = np.moveaxis(a, axis, 0)
+    out = np.empty((a.shape[0] + 1,) + a.shape[1:])
+    out[1:-1] = 0.5 * (a[:-1] + a[1:])
+    out[0] = 1.5 * a[0] - 0.5 * a[1]
+    out[-1] = 1.5 * a[-1] - 0.5 * a[-2]
+    return np.moveaxis(out, 0, axis)
+
+
+def _velocity(grid: StaggeredGrid, vx, vy) -> tuple[np.ndarray, np.ndarray]:
+    vx = check_finite("vx", check_shape("vx", vx, grid.shape("vx")), "m s-1")
+    vy = check_finite("vy", check_shape("vy", vy, grid.shape("vy")), "m s-1")
+    return vx, vy
+
+
+def velocity_on_basic(grid: StaggeredGrid, vx, vy) -> tuple[np.ndarray, np.ndarray]:
+    """Velocity ``(vx, vy)`` on the basic nodes (m/s), second order.
+
+    ``vx`` (shape ``(ny, nx + 1)``) is averaged in y, ``vy`` (shape
+    ``(ny + 1, nx)``) in x; the outermost rows and columns are extrapolated
+    linearly from the two nearest staggered values.
+
+    Examples
+    --------
+    >>> g = StaggeredGrid(2, 2, 1.0, 1.0)
+    >>> X, Y = g.family("vx").meshgrid()
+    >>> ub, _ = velocity_on_basic(g, Y, np.zeros(g.shape("vy")))
+    >>> ub[:, 0]
+    array([0. , 0.5, 1. ])
+    """
+    vx, vy = _velocity(grid, vx, vy)
+    return _to_nodes(vx, 0), _to_nodes(vy, 1)
+
+
+def strain_rates(grid: StaggeredGrid, vx, vy) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Deviatoric strain rates of the staggered velocity field (1/s).
+
+    Returns
+    -------
+    exx, eyy : ndarray
+        Normal strain rates on the pressure nodes, shape ``(ny, nx)``
+        (``exx = dvx/dx``, ``eyy = dvy/dy``; deviatoric for incompressible flow).
+    exy : ndarray
+        Shear strain rate ``(dvx/dy + dvy/dx) / 2`` on the basic nodes,
+        shape ``(ny + 1, nx + 1)``; the outermost rows and columns take the
+        value of the nearest interior node.
+    """
+    vx, vy = _velocity(grid, vx, vy)
+    exx = np.diff(vx, axis=1) / grid.dx
+    eyy = np.diff(vy, axis=0) / grid.dy
+    exy = np.empty(grid.shape("basic"))
+    exy[1:-1, 1:-1] = 0.5 * (np.diff(vx, axis=0)[:, 1:-1] / grid.dy + np.diff(vy, axis=1)[1:-1, :] / grid.dx)
+    exy[0, :], exy[-1, :] = exy[1, :], exy[-2, :]
+    exy[:, 0], exy[:, -1] = exy[:, 1], exy[:, -2]
+    return exx, eyy, exy
+
+
+def pressure_to_basic(grid: StaggeredGrid, field: np.ndarray) -> np.ndarray:
+    """Carry a cell-centre field to the basic nodes: mean of the (up to four) adjacent cells."""
+    padded = np.pad(np.asarray(field, dtype=float), 1, mode="edge")
+    return 0.25 * (padded[:-1, :-1] + padded[1:, :-1] + padded[:-1, 1:] + padded[1:, 1:])
+
+
+def vrms(grid: StaggeredGrid, vx, vy) -> float:
+    """Root-mean-square velocity over the domain (m/s), midpoint rule on the cells.
+
+    Examples
+    --------
+    >>> g = StaggeredGrid(4, 4, 1.0, 1.0)
+    >>> vrms(g, np.full(g.shape("vx"), 3.0), np.full(g.shape("vy"), 4.0))
+    5.0
+    """
+    vx, vy = _velocity(grid, vx, vy)
+    ux = 0.5 * (vx[:, :-1] + vx[:, 1:])
+    uy = 0.5 * (vy[:-1, :] + vy[1:, :])
+    return float(np.sqrt(np.mean(ux**2 + uy**2)))

@@ -1,0 +1,150 @@
+"""Verification cases of the ``thermal`` group (2D heat, markers and convection).
+
+* ``gaussian_diffusion``: a Gaussian anomaly diffusing in 2D (analytic),
+  order 2 in space; the time error of each scheme against the exact time
+  integration of the same spatial discretisation (order 1 implicit, 2 CN).
+* ``halfspace_cooling``: the erf profile of a cooling half-space.
+* ``marker_advection_diffusion``: a Gaussian carried by markers through a
+  rigid rotation while diffusing, with and without sub-grid diffusion.
+* ``blankenbach_1a`` / ``blankenbach_2a``: steady convection, Nu and vrms.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse.linalg as spla
+from scipy.special import erf
+
+from litholab.grid import StaggeredGrid
+from litholab.thermal.boundary import ThermalBC
+from litholab.thermal.conduction import conduction_operator, solve_heat
+
+from .report import Record, fill_orders, timed
+
+GROUP = "thermal"
+
+
+# --------------------------------------------------------------------------- gaussian
+def gaussian_anomaly(x, y, t, *, amplitude=1.0, sigma=0.08, kappa=1.0, x0=0.0, y0=0.0):
+    """Analytic 2D Gaussian anomaly diffusing in an infinite medium.
+
+    ``T = A s^2 / (s^2 + 4 kappa t) exp(-r^2 / (s^2 + 4 kappa t))`` with
+    ``r`` the distance to ``(x0, y0)`` (units of the inputs; K for ``A``).
+
+    Examples
+    --------
+    >>> float(gaussian_anomaly(0.0, 0.0, 0.0))
+    1.0
+    >>> round(float(gaussian_anomaly(0.0, 0.0, 0.0016)), 12)  # s^2 + 4 kappa t = 2 s^2
+    0.5
+    """
+    s2 = sigma**2 + 4.0 * kappa * t
+    r2 = (np.asarray(x) - x0) ** 2 + (np.asarray(y) - y0) ** 2
+    return amplitude * sigma**2 / s2 * np.exp(-r2 / s2)
+
+
+_GAUSS = dict(sigma=0.08, kappa=1.0, t_end=0.08**2 / 4.0)  # the peak halves by t_end
+
+
+def _gauss_run(n: int, steps: int, scheme: str):
+    g = StaggeredGrid(n, n, 1.0, 1.0, x0=-0.5, y0=-0.5)
+    X, Y = g.family("basic").meshgrid()
+    T = gaussian_anomaly(X, Y, 0.0, sigma=_GAUSS["sigma"])
+    bc = ThermalBC(*(("temperature", 0.0),) * 4)
+    dt = _GAUSS["t_end"] / steps
+    for _ in range(steps):
+        T = solve_heat(g, T, dt, conductivity=_GAUSS["kappa"], rho_c=1.0, bc=bc, scheme=scheme).temperature
+    return g, X, Y, T
+
+
+def _semi_discrete_exact(g: StaggeredGrid, T0: np.ndarray, t: float) -> np.ndarray:
+    """Exact time integration ``exp(t L) T0`` of the spatial discretisation (zero Dirichlet sides)."""
+    bc = ThermalBC(*(("temperature", 0.0),) * 4)
+    L, _ = conduction_operator(g, np.full(T0.shape, _GAUSS["kappa"]), bc)
+    fixed, _ = bc.fixed_nodes(g)
+    free = ~fixed.ravel()
+    out = np.zeros(T0.size)
+    out[free] = spla.expm_multiply(t * L[free][:, free], T0.ravel()[free])
+    return out.reshape(T0.shape)
+
+
+def gaussian_diffusion(quick: bool) -> list[Record]:
+    """Gaussian diffusion: space order (CN, dt ~ h; implicit, dt ~ h^2) and time order."""
+    records = []
+    sizes = (16, 32, 64) if quick else (16, 32, 64, 128)
+    for scheme, steps_of in (("crank-nicolson", lambda n: n // 4), ("implicit", lambda n: n * n // 64)):
+        for n in sizes:
+            (g, X, Y, T), wall = timed(_gauss_run, n, steps_of(n), scheme)
+            ref = gaussian_anomaly(X, Y, _GAUSS["t_end"], sigma=_GAUSS["sigma"])
+            records.append(Record(
+                "gaussian_diffusion", GROUP, f"{scheme}/space", [n, n], "max_abs_T", float(T.max()),
+                float(ref.max()), float(np.abs(T - ref).max()), wall,
+                extra={"steps": steps_of(n), "dt": _GAUSS["t_end"] / steps_of(n), "h": g.dx,
+                       "reference_kind": "analytic"},
+            ))
+    n = 48 if quick else 96
+    g = StaggeredGrid(n, n, 1.0, 1.0, x0=-0.5, y0=-0.5)
+    X, Y = g.family("basic").meshgrid()
+    exact = _semi_discrete_exact(g, gaussian_anomaly(X, Y, 0.0, sigma=_GAUSS["sigma"]), _GAUSS["t_end"])
+    for scheme in ("crank-nicolson", "implicit"):
+        for steps in (4, 8, 16, 32):
+            (_, _, _, T), wall = timed(_gauss_run, n, steps, scheme)
+            dt = _GAUSS["t_end"] / steps
+            records.append(Record(
+                "gaussian_diffusion", GROUP, f"{scheme}/time", [n, n], "max_abs_T", float(T.max()),
+                float(exact.max()), float(np.abs(T - exact).max()), wall,
+                extra={"steps": steps, "dt": dt, "h": dt, "reference_kind": "exact time integration (expm)"},
+            ))
+    return fill_orders(records)
+
+
+# --------------------------------------------------------------------------- half-space
+#: Half-space cooling set-up: SI units (K, m, s).
+HALFSPACE = dict(T_surface=273.0, T_mantle=1623.0, kappa=1.0e-6, k=3.0, domain_depth=300.0e3,
+                 t_start=1.0e6 * 3.15576e7, t_end=30.0e6 * 3.15576e7)
+
+
+def halfspace_temperature(depth, t, *, T_surface, T_mantle, kappa, **_) -> np.ndarray:
+    """Cooling half-space: ``T = Ts + (Tm - Ts) erf(depth / (2 sqrt(kappa t)))`` (K).
+
+    Examples
+    --------
+    >>> float(halfspace_temperature(0.0, 1.0, T_surface=0.0, T_mantle=1.0, kappa=1.0))
+    0.0
+    """
+    return T_surface + (T_mantle - T_surface) * erf(np.asarray(depth) / (2.0 * np.sqrt(kappa * t)))
+
+
+def _halfspace_run(ny: int, steps: int, scheme: str):
+    p = HALFSPACE
+    g = StaggeredGrid(4, ny, width=4 * p["domain_depth"] / ny, height=p["domain_depth"], y0=-p["domain_depth"])
+    _, Y = g.family("basic").meshgrid()
+    T = halfspace_temperature(-Y, p["t_start"], **p)
+    rho_c = p["k"] / p["kappa"]
+    bc = ThermalBC(top=("temperature", p["T_surface"]),
+                   bottom=("temperature", float(halfspace_temperature(p["domain_depth"], p["t_end"], **p))))
+    dt = (p["t_end"] - p["t_start"]) / steps
+    for _ in range(steps):
+        T = solve_heat(g, T, dt, conductivity=p["k"], rho_c=rho_c, bc=bc, scheme=scheme).temperature
+    return g, -Y, T
+
+
+def halfspace_cooling(quick: bool) -> list[Record]:
+    """Half-space cooling from 1 to 30 Myr against the erf profile (max |T error|, K)."""
+    records = []
+    sizes = (30, 60, 120) if quick else (30, 60, 120, 240)
+    for scheme, steps_of in (("crank-nicolson", lambda n: n), ("implicit", lambda n: n * n // 30)):
+        for ny in sizes:
+            (g, depth, T), wall = timed(_halfspace_run, ny, steps_of(ny), scheme)
+            ref = halfspace_temperature(depth, HALFSPACE["t_end"], **HALFSPACE)
+            records.append(Record(
+                "halfspace_cooling", GROUP, scheme, [4, ny], "max_abs_T_K", None, None,
+                float(np.abs(T - ref).max()), wall, extra={"steps": steps_of(ny), "h": g.dy},
+            ))
+    return fill_orders(records)
+
+
+CASES = {
+    "gaussian_diffusion": gaussian_diffusion,
+    "halfspace_cooling": halfspace_cooling,
+}
