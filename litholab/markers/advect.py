@@ -1,0 +1,187 @@
+"""Marker advection: explicit Euler, midpoint RK2 and classical RK4.
+
+:func:`advect` integrates ``dx/dt = u(x, y, t)`` for any velocity given as a
+callable (time-varying allowed); :func:`advect_on_grid` is the fused numba
+kernel for a staggered-grid velocity that is constant over the step (the
+marker-in-cell case). The error after a fixed time is of order 1, 2 and 4 in
+``dt`` (verified by ``litholab verify advection`` case ``rotation_order``).
+:func:`courant_dt` gives the marker time-step limit: markers move at most
+``courant`` cells per step.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from numba import njit, prange
+
+from ..grid import StaggeredGrid
+from ..validation import check_choice, check_finite, check_positive
+from .locate import check_field, check_positions
+from .velocity import VELOCITY_SCHEMES, VelocityField, velocity_at
+
+#: Names of the integrators and their number of stages.
+SCHEMES = {"euler": 1, "rk2": 2, "rk4": 4}
+
+
+def _check_step(dt, t) -> tuple[float, float]:
+    dt = float(check_positive("dt", dt, "s"))
+    t = float(check_finite("t", t, "s"))
+    return dt, t
+
+
+def advect(x, y, velocity: Callable, dt: float, *, scheme: str = "rk4", t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+    """Move points one step through a (possibly time-varying) velocity field.
+
+    Parameters
+    ----------
+    x, y : array_like
+        Positions (m), 1D of equal length, finite.
+    velocity : callable
+        ``velocity(x, y, t) -> (u, v)`` in m/s, vectorised over arrays.
+    dt : float
+        Time step (s), > 0.
+    scheme : {"euler", "rk2", "rk4"}, optional
+        Integrator: explicit Euler, explicit midpoint or classical Runge-Kutta.
+    t : float, optional
+        Time at the start of the step (s).
+
+    Returns
+    -------
+    x, y : ndarray
+        Positions after the step (m).
+
+    Examples
+    --------
+    >>> rot = lambda x, y, t: (-y, x)
+    >>> x, y = advect([1.0], [0.0], rot, 0.1, scheme="rk4")
+    >>> bool(abs(x[0] - np.cos(0.1)) < 1e-7 and abs(y[0] - np.sin(0.1)) < 1e-7)
+    True
+    """
+    check_choice("scheme", scheme, SCHEMES)
+    dt, t = _check_step(dt, t)
+    x = check_finite("x", x, "m")
+    y = check_finite("y", y, "m")
+    if x.shape != y.shape:
+        raise ValueError(f"x and y must have equal shapes, got {x.shape} and {y.shape}")
+    if not callable(velocity):
+        raise ValueError(f"velocity must be a callable (x, y, t) -> (u, v), got {type(velocity).__name__}")
+
+    def vel(px, py, pt):
+        u, v = velocity(px, py, pt)
+        return np.asarray(u, dtype=float), np.asarray(v, dtype=float)
+
+    u1, v1 = vel(x, y, t)
+    if scheme == "euler":
+        return x + dt * u1, y + dt * v1
+    h = 0.5 * dt
+    u2, v2 = vel(x + h * u1, y + h * v1, t + h)
+    if scheme == "rk2":
+        return x + dt * u2, y + dt * v2
+    u3, v3 = vel(x + h * u2, y + h * v2, t + h)
+    u4, v4 = vel(x + dt * u3, y + dt * v3, t + dt)
+    s = dt / 6.0
+    return x + s * (u1 + 2 * u2 + 2 * u3 + u4), y + s * (v1 + 2 * v2 + 2 * v3 + v4)
+
+
+@njit(cache=True, parallel=True)
+def _rk_on_grid(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt, stages):
+    nx_ = np.empty(x.size)
+    ny_ = np.empty(x.size)
+    h = 0.5 * dt
+    for k in prange(x.size):
+        px = x[k]
+        py = y[k]
+        u1, v1 = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, px, py)
+        if stages == 1:
+            nx_[k] = px + dt * u1
+            ny_[k] = py + dt * v1
+            continue
+        u2, v2 = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, px + h * u1, py + h * v1)
+        if stages == 2:
+            nx_[k] = px + dt * u2
+            ny_[k] = py + dt * v2
+            continue
+        u3, v3 = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, px + h * u2, py + h * v2)
+        u4, v4 = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, px + dt * u3, py + dt * v3)
+        nx_[k] = px + dt / 6.0 * (u1 + 2.0 * u2 + 2.0 * u3 + u4)
+        ny_[k] = py + dt / 6.0 * (v1 + 2.0 * v2 + 2.0 * v3 + v4)
+    return nx_, ny_
+
+
+def courant_dt(grid: StaggeredGrid, vx, vy, *, courant: float = 0.5) -> float:
+    """Marker time-step limit: markers move at most ``courant`` cells per step.
+
+    ``dt = courant * min(dx / max|vx|, dy / max|vy|)``.
+
+    Parameters
+    ----------
+    grid : StaggeredGrid
+    vx, vy : ndarray
+        Staggered velocities (m/s), shapes ``(ny, nx + 1)`` and ``(ny + 1, nx)``.
+    courant : float, optional
+        Fraction of a cell, in ``(0, 1]`` (default 0.5).
+
+    Returns
+    -------
+    float
+        The time step (s); ``inf`` for a velocity that is zero everywhere.
+
+    Examples
+    --------
+    >>> g = StaggeredGrid(4, 4, width=1.0, height=1.0)
+    >>> courant_dt(g, np.full((4, 5), 2.0), np.zeros((5, 4)), courant=0.5)
+    0.0625
+    """
+    courant = float(check_positive("courant", courant))
+    if courant > 1.0:
+        raise ValueError(f"courant must be in (0, 1] (cells per step), got {courant!r}")
+    vx = check_field(grid, "vx", vx, "vx")
+    vy = check_field(grid, "vy", vy, "vy")
+    rate = max(np.max(np.abs(vx)) / grid.dx, np.max(np.abs(vy)) / grid.dy)
+    return float(courant / rate) if rate > 0 else float("inf")
+
+
+def advect_on_grid(grid: StaggeredGrid, vx, vy, x, y, dt: float, *, scheme: str = "rk4",
+                   velocity_scheme: str = "bilinear", max_courant: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """Move markers one step through a staggered velocity field (steady over the step).
+
+    Parameters
+    ----------
+    grid : StaggeredGrid
+    vx, vy : ndarray
+        Staggered velocities (m/s), shapes ``(ny, nx + 1)`` and ``(ny + 1, nx)``.
+    x, y : array_like
+        Marker coordinates (m), inside the domain.
+    dt : float
+        Time step (s), > 0 and at most ``max_courant`` cells of displacement.
+    scheme : {"euler", "rk2", "rk4"}, optional
+        Integrator.
+    velocity_scheme : {"bilinear", "conservative"}, optional
+        Velocity interpolation (:mod:`litholab.markers.velocity`).
+    max_courant : float, optional
+        Largest allowed displacement per step, in cells (default 1).
+
+    Returns
+    -------
+    x, y : ndarray
+        New positions (m). Markers that left the domain keep their outside
+        positions; population control removes them.
+
+    Examples
+    --------
+    >>> g = StaggeredGrid(4, 4, width=1.0, height=1.0)
+    >>> x, y = advect_on_grid(g, np.full((4, 5), 1.0), np.zeros((5, 4)), [0.2], [0.5], 0.1)
+    >>> round(float(x[0]), 12), float(y[0])
+    (0.3, 0.5)
+    """
+    stages = SCHEMES[check_choice("scheme", scheme, SCHEMES)]
+    check_choice("velocity_scheme", velocity_scheme, VELOCITY_SCHEMES)
+    dt, _ = _check_step(dt, 0.0)
+    field = VelocityField(grid, vx, vy, velocity_scheme)
+    limit = courant_dt(grid, field.vx, field.vy, courant=1.0) * float(check_positive("max_courant", max_courant))
+    if dt > limit:
+        raise ValueError(f"dt must be <= {limit:.6g} s (max_courant={max_courant:g} cells per step), got {dt!r}")
+    x, y = check_positions(grid, x, y)
+    return _rk_on_grid(*field.args, x, y, dt, stages)

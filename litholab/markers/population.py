@@ -1,0 +1,211 @@
+"""Population control: outflow removal, deletion, injection and inflow boundaries.
+
+One :meth:`PopulationControl.apply` pass, in this order:
+
+1. **Outflow**: markers outside the domain (they left through a side) are removed.
+2. **Deletion**: in a cell with more than ``max_per_cell`` markers, randomly
+   chosen markers are removed down to ``max_per_cell``.
+3. **Injection**: a cell with fewer than ``min_per_cell`` markers is refilled
+   to ``per_cell`` with markers at uniformly random positions in the cell.
+   A new marker's material is the nearest old marker's, and each property gets
+   the value its :class:`~litholab.markers.swarm.PropertySpec` declares:
+   the nearest old marker's (``"nearest"``), interpolated from a grid field
+   (``"grid"``, fields passed to :meth:`apply`) or a fixed value.
+4. **Inflow**: a new marker in the row or column of cells along an
+   :class:`Inflow` side takes that side's material and the side's values for
+   the properties it names (others follow their declared policy), because
+   there the cell emptied as material entered through the boundary.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..grid import StaggeredGrid
+from ..validation import check_choice, check_finite
+from .interpolate import grid_to_markers
+from .locate import bincount, cell_ids, markers_per_cell, nearest_marker
+from .swarm import MarkerSwarm, random_in_cells
+
+__all__ = ["Inflow", "PopulationControl", "markers_per_cell"]
+
+#: Names of the domain sides.
+SIDES = ("left", "right", "bottom", "top")
+
+
+@dataclass(frozen=True)
+class Inflow:
+    """Material entering the domain through one side.
+
+    Parameters
+    ----------
+    side : {"left", "right", "bottom", "top"}
+        The boundary where material enters.
+    material : int
+        Material id of entering markers.
+    values : dict of str to float, optional
+        Values of marker properties for entering markers (in each property's
+        units); properties not named follow their declared policy.
+    """
+
+    side: str
+    material: int
+    values: Mapping[str, float] = field(default_factory=dict)
+
+    def __post_init__(self):
+        check_choice("inflow side", self.side, SIDES)
+        if int(self.material) != self.material or self.material < 0:
+            raise ValueError(f"inflow material must be an id >= 0, got {self.material!r}")
+        for k, v in self.values.items():
+            check_finite(f"inflow value {k!r}", v)
+
+    def cells(self, grid: StaggeredGrid) -> np.ndarray:
+        """Boolean mask ``(ny, nx)`` of the cells along this side."""
+        m = np.zeros((grid.ny, grid.nx), dtype=bool)
+        index = {"left": (slice(None), 0), "right": (slice(None), -1),
+                 "bottom": (0, slice(None)), "top": (-1, slice(None))}[self.side]
+        m[index] = True
+        return m
+
+
+class PopulationControl:
+    """Keep every cell between a minimum and a maximum number of markers.
+
+    Parameters
+    ----------
+    min_per_cell : int, optional
+        Cells with fewer markers are refilled (default 5, >= 1).
+    max_per_cell : int, optional
+        Cells with more markers are thinned (default ``2 * per_cell``).
+    per_cell : int, optional
+        Number of markers a refilled cell gets (default 40).
+    inflow : sequence of Inflow, optional
+        Sides where material enters.
+    seed : int, optional
+        Seed of the random generator for positions and deletions.
+
+    Examples
+    --------
+    >>> from litholab.grid import StaggeredGrid
+    >>> g = StaggeredGrid(4, 4, width=1.0, height=1.0)
+    >>> s = MarkerSwarm.regular(g, 16)
+    >>> s.remove(s.x < 0.25)                                  # empty the left column of cells
+    >>> counts = PopulationControl(min_per_cell=5, per_cell=16).apply(g, s)
+    >>> counts["injected"], int(markers_per_cell(g, s.x, s.y).min())
+    (64, 16)
+    """
+
+    def __init__(self, min_per_cell: int = 5, max_per_cell: int | None = None, per_cell: int = 40,
+                 inflow: Sequence[Inflow] = (), seed: int = 0):
+        for name, v in (("min_per_cell", min_per_cell), ("per_cell", per_cell)):
+            if int(v) != v or v < 1:
+                raise ValueError(f"{name} must be an integer >= 1 markers per cell, got {v!r}")
+        if per_cell < min_per_cell:
+            raise ValueError(f"per_cell must be >= min_per_cell={min_per_cell}, got {per_cell!r}")
+        max_per_cell = 2 * int(per_cell) if max_per_cell is None else max_per_cell
+        if int(max_per_cell) != max_per_cell or max_per_cell < per_cell:
+            raise ValueError(f"max_per_cell must be an integer >= per_cell={per_cell}, got {max_per_cell!r}")
+        self.min_per_cell, self.max_per_cell, self.per_cell = int(min_per_cell), int(max_per_cell), int(per_cell)
+        self.inflow = tuple(inflow)
+        for f in self.inflow:
+            if not isinstance(f, Inflow):
+                raise ValueError(f"inflow must be a sequence of Inflow, got {type(f).__name__}")
+        self.rng = np.random.default_rng(seed)
+
+    def apply(self, grid: StaggeredGrid, swarm: MarkerSwarm,
+              fields: Mapping[str, tuple[str, np.ndarray]] | None = None) -> dict[str, int]:
+        """Run one population-control pass on ``swarm`` in place.
+
+        Parameters
+        ----------
+        grid : StaggeredGrid
+        swarm : MarkerSwarm
+        fields : mapping, optional
+            ``{property: (family, field)}`` grid fields for properties whose
+            policy is ``"grid"``.
+
+        Returns
+        -------
+        dict
+            ``{"outflow": removed outside, "deleted": thinned, "injected": new markers,
+            "inflow": new markers that took an inflow side's material}``.
+        """
+        fields = dict(fields or {})
+        for name, spec in swarm.schema.items():
+            if spec.new_value == "grid" and name not in fields:
+                raise ValueError(f"property {name!r} has policy 'grid': pass fields={{{name!r}: (family, array)}}")
+        if not (np.all(np.isfinite(swarm.x)) and np.all(np.isfinite(swarm.y))):
+            raise ValueError("marker positions must be finite, got NaN or inf (a failed solve or advection?)")
+        outside = ~grid.contains(swarm.x, swarm.y)
+        n_out = int(np.count_nonzero(outside))
+        if n_out:
+            swarm.remove(outside)
+
+        cells = cell_ids(grid, swarm.x, swarm.y)
+        counts = bincount(cells, grid.n_cells)
+        n_del = 0
+        if counts.max(initial=0) > self.max_per_cell:
+            drop = self._thin(cells, counts)
+            n_del = int(drop.size)
+            keep = np.ones(len(swarm), dtype=bool)
+            keep[drop] = False
+            swarm.keep(keep)
+            counts = np.minimum(counts, self.max_per_cell)
+
+        under = np.flatnonzero(counts < self.min_per_cell)
+        new_cells = np.repeat(under, self.per_cell - counts[under])
+        n_inflow = 0
+        if new_cells.size:
+            n_inflow = self._inject(grid, swarm, new_cells, fields)
+        return {"outflow": n_out, "deleted": n_del, "injected": int(new_cells.size), "inflow": n_inflow}
+
+    def _thin(self, cells: np.ndarray, counts: np.ndarray) -> np.ndarray:
+        """Indices of randomly chosen markers to delete from overfull cells."""
+        idx = np.flatnonzero(counts[cells] > self.max_per_cell)
+        idx = self.rng.permutation(idx)
+        c = cells[idx]
+        order = np.argsort(c, kind="stable")
+        idx, c = idx[order], c[order]
+        first = np.searchsorted(c, c, side="left")
+        rank = np.arange(c.size) - first
+        return idx[rank >= self.max_per_cell]
+
+    def _inject(self, grid, swarm, new_cells, fields) -> int:
+        x, y = random_in_cells(grid, new_cells, self.rng)
+        side = np.full(new_cells.size, -1)
+        for k, f in enumerate(self.inflow):
+            in_side = f.cells(grid).ravel()[new_cells] & (side < 0)
+            side[in_side] = k
+        need_nearest = np.any(side < 0) or any(s.new_value == "nearest" for s in swarm.schema.values())
+        near = None
+        if need_nearest:
+            if len(swarm) == 0:
+                raise ValueError("population control cannot inject by nearest marker into an empty swarm; "
+                                 "give the cells an Inflow side or start with markers")
+            near = nearest_marker(grid, swarm.x, swarm.y, x, y)
+        material = swarm.material[near] if near is not None else np.zeros(x.size, dtype=np.int32)
+        props = {}
+        for name, spec in swarm.schema.items():
+            old = swarm.properties[name]
+            if spec.new_value == "nearest":
+                v = old[near]
+            elif spec.new_value == "grid":
+                family, arr = fields[name]
+                v = grid_to_markers(grid, family, arr, x, y).astype(old.dtype, copy=False)
+            else:
+                v = np.full(x.size, spec.new_value, dtype=old.dtype)
+            props[name] = v
+        for k, f in enumerate(self.inflow):
+            sel = side == k
+            if not np.any(sel):
+                continue
+            material[sel] = f.material
+            for name, value in f.values.items():
+                if name not in props:
+                    raise ValueError(f"inflow value for {name!r}: no such marker property; have {sorted(props)}")
+                props[name][sel] = value
+        swarm.append(x, y, material, props)
+        return int(np.count_nonzero(side >= 0))

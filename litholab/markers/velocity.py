@@ -1,0 +1,123 @@
+"""Velocity at markers from the staggered ``vx`` and ``vy`` nodes.
+
+Schemes, chosen by name:
+
+``"bilinear"``
+    ``vx`` bilinearly from the vx nodes and ``vy`` from the vy nodes
+    (Gerya 2010, ch. 8). The interpolated field is not divergence-free inside a
+    cell even when the discrete one is, so markers cluster and cells empty in
+    strongly varying flows.
+``"conservative"``
+    The empirical blend of Gerya (2019, ch. 8) and LaMEM's ``STAG_P`` scheme
+    (Pusok et al. 2017): ``v = A v_staggered + (1 - A) v_pressure`` with
+    ``A = 2/3``, where ``v_pressure`` is interpolated bilinearly from the cell
+    centres, at which ``vx`` and ``vy`` are the averages of the two faces of
+    the cell. The two interpolations err in opposite senses and the blend
+    removes most of the divergence error.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from ..grid import StaggeredGrid
+from ..validation import check_choice
+from .interpolate import bilinear_at
+from .locate import check_field, check_positions, family_geometry
+
+#: Names of the velocity interpolation schemes.
+VELOCITY_SCHEMES = ("bilinear", "conservative")
+
+#: Weight of the staggered-node interpolation in the conservative blend.
+BLEND_WEIGHT = 2.0 / 3.0
+
+
+class VelocityField:
+    """A staggered velocity field prepared for repeated evaluation at markers.
+
+    Parameters
+    ----------
+    grid : StaggeredGrid
+    vx, vy : ndarray
+        Velocities on the vx nodes, shape ``(ny, nx + 1)``, and the vy nodes,
+        shape ``(ny + 1, nx)`` (m/s).
+    scheme : {"bilinear", "conservative"}, optional
+
+    Attributes
+    ----------
+    args : tuple
+        The arrays and geometry the numba kernels take (see :func:`velocity_at`).
+    """
+
+    def __init__(self, grid: StaggeredGrid, vx, vy, scheme: str = "bilinear"):
+        check_choice("velocity scheme", scheme, VELOCITY_SCHEMES)
+        vx = check_field(grid, "vx", vx, "vx")
+        vy = check_field(grid, "vy", vy, "vy")
+        if scheme == "conservative":
+            a = BLEND_WEIGHT
+            vxp = np.ascontiguousarray(0.5 * (vx[:, :-1] + vx[:, 1:]))
+            vyp = np.ascontiguousarray(0.5 * (vy[:-1, :] + vy[1:, :]))
+        else:
+            a = 1.0
+            vxp = vyp = np.zeros((1, 1))
+        self.grid, self.scheme, self.vx, self.vy = grid, scheme, vx, vy
+        self.args = (vx, vy, vxp, vyp, a, family_geometry(grid, "vx"), family_geometry(grid, "vy"),
+                     family_geometry(grid, "pressure"))
+
+
+@njit(cache=True, inline="always")
+def velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, x, y):
+    """Velocity ``(u, v)`` (m/s) at ``(x, y)``: blend weight ``a`` (1 = bilinear)."""
+    u = bilinear_at(vx, gx[0], gx[1], gx[2], gx[3], gx[4], gx[5], x, y)
+    v = bilinear_at(vy, gy[0], gy[1], gy[2], gy[3], gy[4], gy[5], x, y)
+    if a < 1.0:
+        up = bilinear_at(vxp, gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], x, y)
+        vp = bilinear_at(vyp, gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], x, y)
+        u = a * u + (1.0 - a) * up
+        v = a * v + (1.0 - a) * vp
+    return u, v
+
+
+@njit(cache=True, parallel=True)
+def _velocities(vx, vy, vxp, vyp, a, gx, gy, gp, x, y):
+    u = np.empty(x.size)
+    v = np.empty(x.size)
+    for k in prange(x.size):
+        u[k], v[k] = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, x[k], y[k])
+    return u, v
+
+
+def marker_velocity(grid: StaggeredGrid, vx, vy, x, y, *, scheme: str = "bilinear") -> tuple[np.ndarray, np.ndarray]:
+    """Velocity at markers from the staggered grid.
+
+    Parameters
+    ----------
+    grid : StaggeredGrid
+    vx : ndarray
+        x-velocity on the vx nodes, shape ``(ny, nx + 1)`` (m/s).
+    vy : ndarray
+        y-velocity on the vy nodes, shape ``(ny + 1, nx)`` (m/s).
+    x, y : array_like
+        Marker coordinates (m), inside the domain.
+    scheme : {"bilinear", "conservative"}, optional
+        Interpolation scheme (see the module docstring).
+
+    Returns
+    -------
+    u, v : ndarray
+        Velocity components at the markers (m/s).
+
+    Examples
+    --------
+    Both schemes are exact for a linear (here rigid-rotation) field:
+
+    >>> g = StaggeredGrid(4, 4, width=1.0, height=1.0)
+    >>> Xx, Yx = g.family("vx").meshgrid(); Xy, Yy = g.family("vy").meshgrid()
+    >>> u, v = marker_velocity(g, -(Yx - 0.5), Xy - 0.5, [0.9], [0.2], scheme="conservative")
+    >>> round(float(u[0]), 12), round(float(v[0]), 12)
+    (0.3, 0.4)
+    """
+    field = VelocityField(grid, vx, vy, scheme)
+    x, y = check_positions(grid, x, y)
+    return _velocities(*field.args, x, y)
