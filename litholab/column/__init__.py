@@ -1,0 +1,73 @@
+"""The 1D exhumation column (the lecture's erosion example), batched over columns.
+
+Frame and units
+---------------
+Depth ``z`` (m) is measured **down** from the surface; nodes ``z_i = i dz``,
+``i = 0 .. nlev-1``, are fixed relative to the surface. Rock moves **up** at the
+exhumation rate ``v`` (m/s inside the core; scenes give mm/yr, see
+:data:`~litholab.column.exhumation.MM_PER_YR`); ``v < 0`` is deposition: the
+sediment material enters at the surface at the surface temperature and rock
+leaves through the base. Temperatures are in degC. Every array has a leading
+column axis, shape ``(ncol, nlev)``; a single column is ``ncol = 1``; the rate
+may differ per column and per step.
+
+Public API (what the Landlab component of issue 3 builds on)
+-------------------------------------------------------------
+``Column(materials, *, thickness, nodes, layers, interfaces=(), ncol=1,
+exhumation_rate=0.0, thermal="implicit", advection="centred", transport=None,
+integrator="rk4", markers_per_cell=40, min_markers_per_cell=5,
+top_temperature=0.0, base="temperature", base_value=1300.0,
+heat_production=False, sediment=None, substep=False, initial_temperature=None)``
+    (:mod:`litholab.column.model`). ``step(dt, exhumation_rate=None)`` advances
+    all columns by ``dt`` seconds (a per-column rate in m/s for this step
+    overrides the model's history); ``run(dt, nsteps, progress=, callback=,
+    every=)``; ``stability(dt)``; ``surface_heat_flow()`` (W/m^2, (ncol,)).
+    State: ``temperature`` (ncol, nlev) degC, ``time`` s, ``depth`` (nlev,) m,
+    ``dz``, ``fractions`` (ncol, nmat, nlev) material volume fractions,
+    ``material`` (dominant id, (ncol, nlev)), ``properties`` dict of
+    (ncol, nlev) arrays ``density``, ``thermal_conductivity``,
+    ``heat_capacity``, ``rho_c`` and -- only with ``heat_production=True`` --
+    ``heat_production``; ``markers`` (a :class:`ColumnMarkers` or None),
+    ``interfaces`` (an :class:`InterfaceTracker` or None). ``top_temperature``
+    and ``base_value`` are (ncol,) arrays the caller may change between steps.
+``TRANSPORTS = ("markers", "upwind", "interface")``; ``None`` for one layer.
+Thermal kernels (:mod:`litholab.column.thermal`):
+    ``THERMAL_SCHEMES`` (explicit / implicit / crank-nicolson -> theta),
+    ``ADVECTION_SCHEMES`` (centred, upwind), ``thermal_step(...)`` (validated
+    batch step), ``theta_step(...)`` (numba kernel, no checks),
+    ``solve_tridiagonal`` (numba batch Thomas), ``explicit_dt_limit``,
+    ``stability_numbers``, ``check_cell_peclet``.
+Rock type: ``upwind_fractions`` (lecture's upwind FD, numba),
+    ``ColumnMarkers`` (advection, deletion, lattice injection at the inflow
+    boundary, min-count safeguard, lecture's weighted marker -> node averaging),
+    ``InterfaceTracker`` (1D interface tracking), ``PropertyMixer`` (fractions
+    -> node properties).
+Exhumation: ``ExhumationRate(rate, ncol, times=None)`` (constant, callable or
+    table), ``stage_velocity(rate, t, dt, integrator)`` with ``INTEGRATORS =
+    ("euler", "rk2", "rk4")``, ``MM_PER_YR``.
+Analytic references (:mod:`litholab.column.analytic`): ``steady_geotherm``,
+    ``transient_exhumation``, ``interface_width``.
+Output (:mod:`litholab.column.output`): ``column_snapshot(column)`` (an
+    xarray Dataset over (column, depth) with CF attributes, only the fields
+    that exist) and ``marker_snapshot(column)``; the scene runner is
+    :mod:`litholab.column.scene` (``run(scene, out_dir, *, progress)``).
+"""
+
+from .analytic import interface_width, steady_geotherm, transient_exhumation
+from .exhumation import INTEGRATORS, MM_PER_YR, ExhumationRate, stage_velocity
+from .interface import InterfaceTracker
+from .markers import ColumnMarkers
+from .model import TRANSPORTS, Column
+from .thermal import (
+    ADVECTION_SCHEMES, BASE_CONDITIONS, THERMAL_SCHEMES, check_cell_peclet, explicit_dt_limit,
+    solve_tridiagonal, stability_numbers, theta_step, thermal_step,
+)
+from .transport import PropertyMixer, dominant_material, upwind_fractions
+
+__all__ = [
+    "ADVECTION_SCHEMES", "BASE_CONDITIONS", "Column", "ColumnMarkers", "ExhumationRate", "INTEGRATORS",
+    "InterfaceTracker", "MM_PER_YR", "PropertyMixer", "THERMAL_SCHEMES", "TRANSPORTS", "check_cell_peclet",
+    "dominant_material", "explicit_dt_limit", "interface_width", "solve_tridiagonal", "stability_numbers",
+    "stage_velocity", "steady_geotherm", "theta_step", "thermal_step", "transient_exhumation",
+    "upwind_fractions",
+]

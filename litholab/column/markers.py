@@ -1,0 +1,266 @@
+"""Lagrangian markers in a batch of exhuming columns.
+
+Markers carry the rock type (material id) of the rock they sit in. All columns
+share flat, capacity-managed arrays (``depth``, ``column``, ``material``); the
+numba kernels loop over markers, never Python.
+
+Per step (:meth:`ColumnMarkers.step`):
+
+1. advection: every marker of column ``j`` moves up by the column's
+   displacement (the caller integrates it with Euler/RK2/RK4, see
+   :func:`litholab.column.exhumation.stage_velocity`); markers that leave
+   through the surface (exhumation) or the base (burial) are deleted;
+2. injection at the inflow boundary (the base while rock moves up, the surface
+   during deposition): new markers continue the regular lattice of spacing
+   ``dz / per_cell`` from the outermost marker to the boundary, with the base
+   material or the sediment;
+3. a safeguard fills any cell that still holds fewer than ``min_per_cell``
+   markers (e.g. after a step longer than a cell) with ``per_cell`` evenly
+   spaced markers of the material dominant there;
+4. marker -> node: the lecture's weighted averaging (Gerya 2010, ch. 8),
+   weight ``1 - |z_m - z_i| / dz`` for the two nodes bounding the marker's cell,
+   accumulated per material into node volume fractions.
+
+Marker temperature is not carried: it is interpolated from the nodes
+(:meth:`ColumnMarkers.interpolate`) when written.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def _advect_compact(depth, column, material, n, displacement, thickness):
+    w = 0
+    for k in range(n):
+        z = depth[k] - displacement[column[k]]
+        if 0.0 <= z <= thickness:
+            depth[w] = z
+            column[w] = column[k]
+            material[w] = material[k]
+            w += 1
+    return w
+
+
+@njit(cache=True)
+def _inject_plan(depth, column, n, ncol, direction, spacing, thickness):
+    """Per column: first new position and count of lattice markers to add."""
+    zmin = np.full(ncol, np.inf)
+    zmax = np.full(ncol, -np.inf)
+    for k in range(n):
+        j = column[k]
+        z = depth[k]
+        if z < zmin[j]:
+            zmin[j] = z
+        if z > zmax[j]:
+            zmax[j] = z
+    start = np.zeros(ncol)
+    count = np.zeros(ncol, dtype=np.int64)
+    for j in range(ncol):
+        if direction[j] > 0:  # inflow at the base
+            last = zmax[j] if zmax[j] > -np.inf else -0.5 * spacing
+            start[j] = last + spacing
+            count[j] = max(0, int(np.floor((thickness - last) / spacing + 1e-9)))
+        elif direction[j] < 0:  # inflow at the surface
+            first = zmin[j] if zmin[j] < np.inf else thickness + 0.5 * spacing
+            start[j] = first - spacing
+            count[j] = max(0, int(np.floor(first / spacing + 1e-9)))
+    return start, count
+
+
+@njit(cache=True)
+def _inject_fill(depth, column, material, n, start, count, direction, spacing, thickness,
+                 base_material, top_material):
+    k = n
+    for j in range(start.size):
+        step = spacing if direction[j] > 0 else -spacing
+        mat = base_material[j] if direction[j] > 0 else top_material[j]
+        for q in range(count[j]):
+            z = start[j] + q * step
+            depth[k] = min(max(z, 0.0), thickness)
+            column[k] = j
+            material[k] = mat
+            k += 1
+    return k
+
+
+@njit(cache=True)
+def _weights(depth, column, material, n, dz, ncol, nmat, nlev):
+    """Lecture's weights per material at nodes, and marker counts per cell."""
+    weights = np.zeros((ncol, nmat, nlev))
+    counts = np.zeros((ncol, nlev - 1), dtype=np.int64)
+    for k in range(n):
+        x = depth[k] / dz
+        c = min(int(x), nlev - 2)
+        f = x - c
+        j = column[k]
+        m = material[k]
+        weights[j, m, c] += 1.0 - f
+        weights[j, m, c + 1] += f
+        counts[j, c] += 1
+    return weights, counts
+
+
+@njit(cache=True)
+def _interpolate(depth, column, n, values, dz):
+    nlev = values.shape[1]
+    out = np.empty(n)
+    for k in range(n):
+        x = depth[k] / dz
+        c = min(int(x), nlev - 2)
+        f = x - c
+        out[k] = (1.0 - f) * values[column[k], c] + f * values[column[k], c + 1]
+    return out
+
+
+class ColumnMarkers:
+    """Markers of a batch of columns with a regular node spacing.
+
+    Parameters
+    ----------
+    ncol : int
+        Number of columns.
+    nlev : int
+        Nodes per column (cells = ``nlev - 1``).
+    dz : float
+        Node spacing (m).
+    layer_materials : array_like of int, shape (nlayers,)
+        Material id of each layer, top to bottom.
+    interfaces : ndarray, shape (ncol, nlayers - 1)
+        Depths of the layer interfaces in each column (m), increasing.
+    nmat : int
+        Number of materials in the table.
+    base_material, top_material : ndarray of int, shape (ncol,)
+        Material entering at the base while rock moves up, and at the surface
+        during deposition (-1: none).
+    per_cell : int
+        Initial and injected markers per cell (default 40).
+    min_per_cell : int
+        No cell is left with fewer markers after a step (default 5).
+
+    Examples
+    --------
+    >>> m = ColumnMarkers(1, 11, 100.0, [0, 1], np.array([[450.0]]), 2,
+    ...                   np.array([1]), np.array([-1]), per_cell=4, min_per_cell=2)
+    >>> m.size, int(m.counts_per_cell().min())
+    (40, 4)
+    >>> m.step(np.array([30.0]))         # 30 m up: markers leave at the top, enter at the base
+    >>> m.size, int(m.counts_per_cell().min()) >= 2
+    (40, True)
+    """
+
+    def __init__(self, ncol, nlev, dz, layer_materials, interfaces, nmat, base_material, top_material,
+                 *, per_cell: int = 40, min_per_cell: int = 5):
+        self.ncol, self.nlev, self.dz, self.nmat = int(ncol), int(nlev), float(dz), int(nmat)
+        self.thickness = self.dz * (self.nlev - 1)
+        self.per_cell, self.min_per_cell = int(per_cell), int(min_per_cell)
+        self.spacing = self.dz / self.per_cell
+        self.base_material = np.asarray(base_material, dtype=np.int32)
+        self.top_material = np.asarray(top_material, dtype=np.int32)
+        ncell = self.nlev - 1
+        per_col = ncell * self.per_cell
+        z0 = (np.arange(per_col) + 0.5) * self.spacing
+        depth = np.tile(z0, self.ncol)
+        column = np.repeat(np.arange(self.ncol, dtype=np.int32), per_col)
+        layer = np.sum(depth[:, None] > np.asarray(interfaces, dtype=float)[column], axis=1)
+        material = np.asarray(layer_materials, dtype=np.int32)[layer]
+        self._allocate(int(depth.size * 1.25) + 64)
+        self.size = depth.size
+        self._depth[: self.size] = depth
+        self._column[: self.size] = column
+        self._material[: self.size] = material
+        self._fractions = None
+
+    def _allocate(self, capacity: int):
+        old = getattr(self, "_depth", None)
+        n = getattr(self, "size", 0)
+        depth = np.empty(capacity)
+        column = np.empty(capacity, dtype=np.int32)
+        material = np.empty(capacity, dtype=np.int32)
+        if old is not None:
+            depth[:n], column[:n], material[:n] = self._depth[:n], self._column[:n], self._material[:n]
+        self._depth, self._column, self._material = depth, column, material
+
+    @property
+    def depth(self) -> np.ndarray:
+        """Marker depths below the surface (m), shape (nmarkers,) (a view)."""
+        return self._depth[: self.size]
+
+    @property
+    def column(self) -> np.ndarray:
+        """Column index of each marker (a view)."""
+        return self._column[: self.size]
+
+    @property
+    def material(self) -> np.ndarray:
+        """Material id of each marker (a view)."""
+        return self._material[: self.size]
+
+    def _ensure(self, extra: int):
+        if self.size + extra > self._depth.size:
+            self._allocate(int((self.size + extra) * 1.5) + 64)
+
+    def step(self, displacement: np.ndarray) -> None:
+        """Move markers up by ``displacement`` (m, per column), delete leavers, inject at the inflow.
+
+        Parameters
+        ----------
+        displacement : ndarray, shape (ncol,)
+            Upward rock displacement of each column over the step (m); negative
+            during deposition.
+        """
+        displacement = np.ascontiguousarray(displacement, dtype=float)
+        self.size = _advect_compact(self._depth, self._column, self._material, self.size, displacement,
+                                    self.thickness)
+        direction = np.sign(displacement)
+        start, count = _inject_plan(self._depth, self._column, self.size, self.ncol, direction, self.spacing,
+                                    self.thickness)
+        total = int(count.sum())
+        if total:
+            self._ensure(total)
+            self.size = _inject_fill(self._depth, self._column, self._material, self.size, start, count, direction,
+                                     self.spacing, self.thickness, self.base_material, self.top_material)
+
+    def counts_per_cell(self) -> np.ndarray:
+        """Markers in each cell, shape (ncol, nlev - 1)."""
+        return _weights(self._depth, self._column, self._material, self.size, self.dz, self.ncol, self.nmat,
+                        self.nlev)[1]
+
+    def fractions(self) -> np.ndarray:
+        """Material volume fractions at the nodes by the lecture's weighted averaging, (ncol, nmat, nlev).
+
+        Refills cells below ``min_per_cell`` first (see the module notes).
+        """
+        weights, counts = _weights(self._depth, self._column, self._material, self.size, self.dz, self.ncol,
+                                   self.nmat, self.nlev)
+        if counts.min() < self.min_per_cell:
+            self._refill(counts)
+            weights, counts = _weights(self._depth, self._column, self._material, self.size, self.dz, self.ncol,
+                                       self.nmat, self.nlev)
+        fractions = weights / weights.sum(axis=1, keepdims=True)
+        self._fractions = fractions
+        return fractions
+
+    def _refill(self, counts: np.ndarray) -> None:
+        cols, cells = np.nonzero(counts < self.min_per_cell)
+        if self._fractions is not None:
+            dominant = np.argmax(self._fractions, axis=1)
+            mats = dominant[cols, cells]
+        else:
+            mats = self.base_material[cols]
+        add = self.per_cell
+        self._ensure(add * cols.size)
+        offsets = (np.arange(add) + 0.5) / add
+        depth = ((cells[:, None] + offsets[None, :]) * self.dz).ravel()
+        n0, n1 = self.size, self.size + depth.size
+        self._depth[n0:n1] = depth
+        self._column[n0:n1] = np.repeat(cols, add)
+        self._material[n0:n1] = np.repeat(mats, add)
+        self.size = n1
+
+    def interpolate(self, node_values: np.ndarray) -> np.ndarray:
+        """Linear interpolation of a node field (ncol, nlev) to the markers, shape (nmarkers,)."""
+        return _interpolate(self._depth, self._column, self.size, np.ascontiguousarray(node_values, dtype=float),
+                            self.dz)

@@ -1,0 +1,387 @@
+"""The exhuming column model: a batch of 1D columns advanced together.
+
+:class:`Column` composes the pieces the caller names -- a thermal scheme, an
+advection discretisation and, when the column has more than one rock type, a
+transport method for the rock type (``"markers"``, ``"upwind"`` or
+``"interface"``) -- and nothing else: without markers no marker arrays exist;
+without heat production no heat-production field exists.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+
+from litholab.materials import MaterialTable
+from litholab.validation import check_choice, check_finite, check_increasing, check_positive, check_shape
+
+from .exhumation import INTEGRATORS, ExhumationRate, stage_velocity
+from .interface import InterfaceTracker
+from .markers import ColumnMarkers
+from .thermal import (
+    ADVECTION_SCHEMES, BASE_CONDITIONS, THERMAL_SCHEMES, check_cell_peclet, explicit_dt_limit,
+    refuse_explicit_step, stability_numbers, substeps_needed, theta_step,
+)
+from .transport import PropertyMixer, dominant_material, upwind_fractions
+
+#: Transport methods of the rock-type field (None: a single rock type, nothing to transport).
+TRANSPORTS = ("markers", "upwind", "interface")
+
+
+class Column:
+    """A batch of ``ncol`` exhuming 1D columns (depth ``z`` down from the surface).
+
+    The grid is fixed relative to the surface; rock moves up at the exhumation
+    rate ``v`` (m/s; negative: deposition, with ``sediment`` entering at the
+    surface at ``top_temperature`` while rock leaves through the base).
+
+    Parameters
+    ----------
+    materials : MaterialTable
+        Rock types (SI units).
+    thickness : float
+        Column depth L (m), > 0.
+    nodes : int
+        Number of nodes (>= 3); spacing ``dz = thickness / (nodes - 1)``.
+    layers : sequence of str
+        Material names of the layers, top to bottom.
+    interfaces : array_like, shape (nlayers - 1,) or (ncol, nlayers - 1), optional
+        Depths of the interfaces between the layers (m), strictly increasing,
+        inside ``(0, thickness)``.
+    ncol : int
+        Number of columns.
+    exhumation_rate : float, array_like (ncol,), callable or ExhumationRate
+        Exhumation rate (m/s, positive up); a callable gets the time in s.
+    thermal : {"explicit", "implicit", "crank-nicolson"}
+        Thermal time scheme (see :mod:`litholab.column.thermal` for what each
+        guarantees).
+    advection : {"centred", "upwind"}
+        Discretisation of heat advection.
+    transport : {"markers", "upwind", "interface"} or None
+        How the rock type moves; None only for a single layer.
+    integrator : {"euler", "rk2", "rk4"}
+        Time integration of the rock displacement in a time-varying rate.
+    markers_per_cell, min_markers_per_cell : int
+        Marker population (default 40) and the minimum kept in every cell
+        (default 5).
+    top_temperature : float or array_like (ncol,)
+        Surface temperature (degC).
+    base : {"temperature", "heat_flux"}
+        Kind of base condition.
+    base_value : float or array_like (ncol,)
+        Base temperature (degC) or basal heat flux (W/m^2, up into the column).
+    heat_production : bool
+        Include radiogenic heat production (the field exists only then).
+    sediment : str, optional
+        Material deposited at the surface when the rate is negative.
+    substep : bool
+        Split steps beyond the explicit or upwind-transport stability limit into
+        stable sub-steps instead of refusing them.
+    initial_temperature : array_like (nlev,) or (ncol, nlev), optional
+        Initial temperature (degC); default linear between the boundaries.
+
+    Examples
+    --------
+    >>> from litholab.materials import load_materials
+    >>> from litholab.column.exhumation import MM_PER_YR
+    >>> col = Column(load_materials(["basement"]), thickness=125e3, nodes=26, layers=["basement"],
+    ...              exhumation_rate=1.0 * MM_PER_YR)
+    >>> col.run(3.15e13, 100)      # 100 steps of 1 Myr
+    >>> col.temperature.shape, round(float(col.time / 3.15e13))
+    ((1, 26), 100)
+    """
+
+    def __init__(
+        self,
+        materials: MaterialTable,
+        *,
+        thickness: float,
+        nodes: int,
+        layers: Sequence[str],
+        interfaces=(),
+        ncol: int = 1,
+        exhumation_rate=0.0,
+        thermal: str = "implicit",
+        advection: str = "centred",
+        transport: str | None = None,
+        integrator: str = "rk4",
+        markers_per_cell: int = 40,
+        min_markers_per_cell: int = 5,
+        top_temperature=0.0,
+        base: str = "temperature",
+        base_value=1300.0,
+        heat_production: bool = False,
+        sediment: str | None = None,
+        substep: bool = False,
+        initial_temperature=None,
+    ):
+        self.materials = materials
+        self.thermal = check_choice("thermal", thermal, THERMAL_SCHEMES)
+        self.theta = THERMAL_SCHEMES[thermal]
+        self.advection = check_choice("advection", advection, ADVECTION_SCHEMES)
+        self.base = check_choice("base", base, BASE_CONDITIONS)
+        self.integrator = check_choice("integrator", integrator, INTEGRATORS)
+        if transport is not None:
+            check_choice("transport", transport, TRANSPORTS)
+        self.transport = transport
+        self.substep = bool(substep)
+        if int(ncol) != ncol or ncol < 1:
+            raise ValueError(f"ncol must be a positive integer, got {ncol!r}")
+        if int(nodes) != nodes or nodes < 3:
+            raise ValueError(f"nodes must be an integer >= 3, got {nodes!r}")
+        self.ncol, self.nlev = int(ncol), int(nodes)
+        self.thickness = float(check_positive("thickness", thickness, "m"))
+        self.dz = self.thickness / (self.nlev - 1)
+        self.depth = np.linspace(0.0, self.thickness, self.nlev)
+
+        layers = list(layers)
+        if not layers:
+            raise ValueError("layers must name at least one material, got []")
+        self.layer_ids = np.array([self._material_id("layers", name) for name in layers], dtype=np.int32)
+        interfaces = np.asarray(interfaces, dtype=float)
+        if interfaces.size != len(layers) - 1 and interfaces.shape != (self.ncol, len(layers) - 1):
+            raise ValueError(
+                f"interfaces must give {len(layers) - 1} depth(s) (one between each pair of layers {layers}), "
+                f"as shape ({len(layers) - 1},) or ({self.ncol}, {len(layers) - 1}); got shape {interfaces.shape}"
+            )
+        nif = len(layers) - 1
+        interfaces = np.broadcast_to(interfaces.reshape(-1, nif) if nif else np.zeros((1, 0)), (self.ncol, nif)).copy()
+        for row in interfaces:
+            check_increasing("interfaces", row, "m")
+        if interfaces.size and (interfaces.min() <= 0.0 or interfaces.max() >= self.thickness):
+            raise ValueError(
+                f"interfaces must lie inside the column (0, {self.thickness:g}) m, got {interfaces.ravel().tolist()}"
+            )
+        if transport is None and len(layers) > 1:
+            raise ValueError(
+                f"transport must be one of {TRANSPORTS} for a column of {len(layers)} layers, got None"
+            )
+        self.sediment_id = -1 if sediment is None else self._material_id("sediment", sediment)
+        base_ids = np.full(self.ncol, self.layer_ids[-1], dtype=np.int32)
+        top_ids = np.full(self.ncol, self.sediment_id, dtype=np.int32)
+
+        if isinstance(exhumation_rate, ExhumationRate):
+            if exhumation_rate.ncol != self.ncol:
+                raise ValueError(f"exhumation_rate must be for {self.ncol} columns, got {exhumation_rate.ncol}")
+            self.exhumation = exhumation_rate
+        else:
+            self.exhumation = ExhumationRate(exhumation_rate, self.ncol)
+        self.top_temperature = np.broadcast_to(
+            check_finite("top_temperature", top_temperature, "degC"), (self.ncol,)).astype(float)
+        units = "degC" if base == "temperature" else "W m-2"
+        self.base_value = np.broadcast_to(check_finite("base_value", base_value, units), (self.ncol,)).astype(float)
+
+        self.mixer = PropertyMixer(materials, heat_production)
+        self.markers: ColumnMarkers | None = None
+        self.interfaces: InterfaceTracker | None = None
+        self.fractions: np.ndarray | None = None
+        nmat = len(materials)
+        if transport == "markers":
+            for name, n in (("markers_per_cell", markers_per_cell), ("min_markers_per_cell", min_markers_per_cell)):
+                if int(n) != n or n < 1:
+                    raise ValueError(f"{name} must be a positive integer, got {n!r}")
+            if min_markers_per_cell > markers_per_cell:
+                raise ValueError(
+                    f"min_markers_per_cell must be <= markers_per_cell = {markers_per_cell}, got {min_markers_per_cell}"
+                )
+            self.markers = ColumnMarkers(self.ncol, self.nlev, self.dz, self.layer_ids, interfaces, nmat, base_ids,
+                                         top_ids, per_cell=int(markers_per_cell),
+                                         min_per_cell=int(min_markers_per_cell))
+            self.fractions = self.markers.fractions()
+        elif transport == "interface":
+            self.interfaces = InterfaceTracker(interfaces, self.layer_ids, top_ids)
+            self.fractions = self.interfaces.fractions(self.dz, self.nlev, nmat)
+        elif transport == "upwind":
+            # initial field: exact control-volume shares, as interface tracking computes them
+            self.fractions = InterfaceTracker(interfaces, self.layer_ids, top_ids).fractions(self.dz, self.nlev, nmat)
+            self._base_ids, self._top_ids = base_ids, top_ids
+        else:
+            self.fractions = np.zeros((self.ncol, nmat, self.nlev))
+            self.fractions[:, self.layer_ids[0], :] = 1.0
+        self._update_properties()
+
+        if initial_temperature is None:
+            if base == "temperature":
+                w = self.depth / self.thickness
+                temp = self.top_temperature[:, None] + (self.base_value - self.top_temperature)[:, None] * w[None, :]
+            else:
+                k = self.properties["thermal_conductivity"]
+                temp = self.top_temperature[:, None] + (self.base_value / k[:, -1])[:, None] * self.depth[None, :]
+        else:
+            temp = check_finite("initial_temperature", initial_temperature, "degC")
+            if temp.shape not in ((self.nlev,), (self.ncol, self.nlev)):
+                raise ValueError(f"initial_temperature must have shape ({self.nlev},) or ({self.ncol}, "
+                                 f"{self.nlev}), got shape {temp.shape}")
+            temp = np.broadcast_to(temp, (self.ncol, self.nlev))
+        self.temperature = np.array(temp, dtype=float)
+        self.time = 0.0
+        self._h = self.properties.get("heat_production", np.zeros((0, 0)))
+
+    # -- set-up helpers --------------------------------------------------
+    def _material_id(self, parameter: str, name: str) -> int:
+        try:
+            return self.materials.id(name)
+        except KeyError:
+            raise ValueError(
+                f"{parameter} names unknown material {name!r}; the table has {self.materials.names}"
+            ) from None
+
+    def _update_properties(self):
+        self.properties = self.mixer(self.fractions)
+        self._k = np.ascontiguousarray(self.properties["thermal_conductivity"])
+        self._rho_c = np.ascontiguousarray(self.properties["rho_c"])
+        self._h = self.properties.get("heat_production", np.zeros((0, 0)))
+
+    # -- fields ----------------------------------------------------------
+    @property
+    def material(self) -> np.ndarray:
+        """Dominant material id at each node, shape (ncol, nlev)."""
+        return dominant_material(self.fractions)
+
+    @property
+    def diffusivity(self) -> np.ndarray:
+        """Thermal diffusivity k / (rho c) at the nodes (m^2/s), shape (ncol, nlev)."""
+        return self._k / self._rho_c
+
+    def surface_heat_flow(self) -> np.ndarray:
+        """Surface heat flow ``k dT/dz`` at z = 0 (W/m^2, positive up), shape (ncol,).
+
+        Second-order one-sided difference.
+        """
+        t = self.temperature
+        return self._k[:, 0] * (-3.0 * t[:, 0] + 4.0 * t[:, 1] - t[:, 2]) / (2.0 * self.dz)
+
+    # -- stability -------------------------------------------------------
+    def stability(self, dt: float, exhumation_rate=None) -> dict:
+        """Diffusion, Courant and cell Peclet numbers of a step ``dt`` (s), with the explicit limit.
+
+        Returns
+        -------
+        dict
+            ``diffusion``, ``courant``, ``cell_peclet`` and ``explicit_dt_max`` (s), ``explicit_rule``.
+        """
+        v = self.exhumation(self.time) if exhumation_rate is None else exhumation_rate
+        out = stability_numbers(dt, self.dz, self.diffusivity, v)
+        out["explicit_dt_max"], out["explicit_rule"] = explicit_dt_limit(self.dz, self.diffusivity, v,
+                                                                         self.advection)
+        return out
+
+    def _substeps(self, dt: float, v: np.ndarray) -> int:
+        nsub = 1
+        if self.theta == 0.0:
+            limit, rule = explicit_dt_limit(self.dz, self.diffusivity, v, self.advection)
+            if dt > limit:
+                if not self.substep:
+                    refuse_explicit_step(dt, limit, rule)
+                nsub = substeps_needed(dt, limit)
+        if self.transport == "upwind":
+            speed = float(np.max(np.abs(v)))
+            if speed > 0.0 and speed * dt > self.dz:
+                limit = self.dz / speed
+                if not self.substep:
+                    raise ValueError(
+                        f"upwind transport: time step dt = {dt:.6g} s exceeds its Courant limit dt_max = {limit:.6g} s "
+                        f"(|v| dt/dz <= 1); use a smaller dt or substep=True"
+                    )
+                nsub = max(nsub, substeps_needed(dt, limit))
+        return nsub
+
+    # -- time stepping ---------------------------------------------------
+    def step(self, dt: float, exhumation_rate=None) -> None:
+        """Advance every column by ``dt`` (s).
+
+        Parameters
+        ----------
+        dt : float
+            Time step (s), > 0. With ``substep=True`` it is split into equal
+            stable sub-steps; the model time always advances by exactly ``dt``.
+        exhumation_rate : float or array_like (ncol,), optional
+            Rate for this step (m/s), constant over it, instead of the model's
+            history (how a Landlab component passes the erosion of its step).
+
+        Raises
+        ------
+        ValueError
+            A non-positive or non-finite dt, an explicit (or upwind-transport)
+            step beyond its stability limit without ``substep``, or deposition
+            without a ``sediment`` material.
+        """
+        dt = float(check_positive("dt", dt, "s"))
+        if exhumation_rate is not None:
+            exhumation_rate = np.broadcast_to(check_finite("exhumation_rate", exhumation_rate, "m s-1"),
+                                              (self.ncol,)).astype(float)
+            v_probe = exhumation_rate
+        elif self.exhumation.is_constant:
+            v_probe = self.exhumation(self.time)
+        else:
+            v_probe = np.maximum(np.abs(self.exhumation(self.time)), np.abs(self.exhumation(self.time + dt)))
+        nsub = self._substeps(dt, v_probe)
+        if self.advection == "centred":
+            check_cell_peclet(self.dz, self.diffusivity, v_probe, self.advection)
+        sub = dt / nsub
+        t0 = self.time
+        for q in range(nsub):
+            self._advance(t0 + q * sub, sub, exhumation_rate)
+        self.time = t0 + dt
+
+    def _advance(self, t: float, dt: float, given) -> None:
+        if given is not None:
+            v_heat = v_rock = given
+        elif self.exhumation.is_constant:
+            v_heat = v_rock = self.exhumation(t)
+        else:
+            v_heat = np.ascontiguousarray(self.exhumation(t + self.theta * dt), dtype=float)
+            v_rock = stage_velocity(self.exhumation, t, dt, self.integrator)
+        self.temperature = theta_step(
+            self.temperature, self._k, self._rho_c, self._h, v_heat, self.dz, dt, self.theta,
+            self.advection == "upwind", self.top_temperature, self.base == "heat_flux", self.base_value,
+        )
+        if self.transport is None:
+            return
+        displacement = v_rock * dt
+        if self.sediment_id < 0 and np.any(displacement < 0.0):
+            bad = np.nonzero(displacement < 0.0)[0]
+            raise ValueError(
+                f"exhumation rate is negative (deposition) in column(s) {bad[:5].tolist()} "
+                f"(rate {float(v_rock[bad[0]]):.3g} m/s) but the column has no sediment material; pass sediment=..."
+            )
+        if self.transport == "markers":
+            self.markers.step(displacement)
+            self.fractions = self.markers.fractions()
+        elif self.transport == "interface":
+            self.interfaces.step(displacement)
+            self.fractions = self.interfaces.fractions(self.dz, self.nlev, len(self.materials))
+        else:
+            upwind_fractions(self.fractions, np.ascontiguousarray(v_rock, dtype=float), self.dz, dt,
+                             self._base_ids, self._top_ids)
+        self._update_properties()
+
+    def run(self, dt: float, nsteps: int, *, progress: bool = False, callback: Callable | None = None,
+            every: int = 0) -> None:
+        """Take ``nsteps`` steps of ``dt`` (s).
+
+        Parameters
+        ----------
+        dt : float
+            Time step (s).
+        nsteps : int
+            Number of steps, >= 0.
+        progress : bool
+            Show a tqdm progress bar.
+        callback : callable, optional
+            ``callback(column)`` after every ``every``-th step (and after the last).
+        every : int
+            Callback interval in steps (0: only after the last step).
+        """
+        if int(nsteps) != nsteps or nsteps < 0:
+            raise ValueError(f"nsteps must be a non-negative integer, got {nsteps!r}")
+        steps = range(int(nsteps))
+        if progress:
+            from tqdm import tqdm
+
+            steps = tqdm(steps, desc="column", unit="step")
+        for n in steps:
+            self.step(dt)
+            if callback is not None and ((every and (n + 1) % every == 0) or n + 1 == nsteps):
+                callback(self)
