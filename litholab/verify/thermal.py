@@ -144,7 +144,54 @@ def halfspace_cooling(quick: bool) -> list[Record]:
     return fill_orders(records)
 
 
+# --------------------------------------------------------------------------- Blankenbach
+#: Blankenbach et al. (1989) steady-state references: (Ra, gamma of eta = exp(-gamma T), Nu, vrms).
+BLANKENBACH = {
+    "blankenbach_1a": dict(rayleigh=1e4, gamma=0.0, nusselt=4.884409, vrms=42.864947),
+    "blankenbach_2a": dict(rayleigh=1e4, gamma=float(np.log(1000.0)), nusselt=10.066, vrms=480.4334),
+}
+
+
+def _blankenbach_records(case: str, method: str, n: int, nu: float, v: float, wall: float, extra: dict):
+    ref = BLANKENBACH[case]
+    out = []
+    for metric, value, reference in (("Nu", nu, ref["nusselt"]), ("vrms", v, ref["vrms"])):
+        out.append(Record(case, GROUP, method, [n, n], metric, float(value), reference,
+                          float(abs(value - reference)), wall,
+                          extra={"relative_error": float(abs(value - reference) / reference), **extra}))
+    return out
+
+
+def _blankenbach_grid(case: str, sizes, dt: float) -> list[Record]:
+    from litholab.thermal.convection import steady_convection
+    from litholab.thermal.coupling import ViscosityLaw
+
+    ref = BLANKENBACH[case]
+    law = ViscosityLaw("frank-kamenetskii", eta0=1.0, gamma=ref["gamma"])
+    records = []
+    for n in sizes:
+        state, wall = timed(steady_convection, StaggeredGrid(n, n, 1.0, 1.0), ref["rayleigh"], law, dt=dt)
+        records += _blankenbach_records(case, "grid/implicit-centred", n, state.nusselt, state.vrms, wall,
+                                        {"steps": state.steps, "pseudo_dt": dt, "steady_tol": 1e-5,
+                                         "temperature": "eulerian"})
+    return records
+
+
+def blankenbach_1a(quick: bool) -> list[Record]:
+    """Blankenbach case 1a (Ra = 1e4, isoviscous): Nu and vrms at steady state."""
+    records = _blankenbach_grid("blankenbach_1a", (32, 64) if quick else (32, 64, 128), 5e-3)
+    return fill_orders(records)
+
+
+def blankenbach_2a(quick: bool) -> list[Record]:
+    """Blankenbach case 2a (Ra = 1e4, eta = exp(-ln(1000) T)): Nu and vrms at steady state."""
+    records = _blankenbach_grid("blankenbach_2a", (32, 48) if quick else (32, 64, 128), 5e-3)
+    return fill_orders(records)
+
+
 CASES = {
     "gaussian_diffusion": gaussian_diffusion,
     "halfspace_cooling": halfspace_cooling,
+    "blankenbach_1a": blankenbach_1a,
+    "blankenbach_2a": blankenbach_2a,
 }
