@@ -56,14 +56,32 @@ class VelocityField:
         vy = check_field(grid, "vy", vy, "vy")
         if scheme == "conservative":
             a = BLEND_WEIGHT
-            vxp = np.ascontiguousarray(0.5 * (vx[:, :-1] + vx[:, 1:]))
-            vyp = np.ascontiguousarray(0.5 * (vy[:-1, :] + vy[1:, :]))
+            vxp = _centre_velocity(vx, axis=1)
+            vyp = _centre_velocity(vy, axis=0)
         else:
             a = 1.0
             vxp = vyp = np.zeros((1, 1))
         self.grid, self.scheme, self.vx, self.vy = grid, scheme, vx, vy
-        self.args = (vx, vy, vxp, vyp, a, family_geometry(grid, "vx"), family_geometry(grid, "vy"),
-                     family_geometry(grid, "pressure"))
+        # the centre values with one ghost layer: a uniform family starting half a cell outside
+        centres = (grid.x0 - 0.5 * grid.dx, grid.dx, grid.nx + 2, grid.y0 - 0.5 * grid.dy, grid.dy, grid.ny + 2)
+        self.args = (vx, vy, vxp, vyp, a, family_geometry(grid, "vx"), family_geometry(grid, "vy"), centres)
+
+
+def _centre_velocity(v: np.ndarray, axis: int) -> np.ndarray:
+    """Face velocity averaged to the cell centres, with one ghost layer all round.
+
+    ``axis`` is the velocity's own direction (1 for vx, 0 for vy). Across the
+    boundary faces of that direction the ghost is set so that linear
+    interpolation between ghost and first centre returns the boundary face
+    velocity (zero on an impermeable wall, so no marker is pushed through it);
+    along the other direction the centre values are extrapolated linearly, as
+    the staggered interpolation does.
+    """
+    v = np.moveaxis(v, axis, 0)  # velocity's own direction first
+    c = 0.5 * (v[:-1] + v[1:])
+    c = np.concatenate([2.0 * v[:1] - c[:1], c, 2.0 * v[-1:] - c[-1:]], axis=0)
+    c = np.concatenate([2.0 * c[:, :1] - c[:, 1:2], c, 2.0 * c[:, -1:] - c[:, -2:-1]], axis=1)
+    return np.ascontiguousarray(np.moveaxis(c, 0, axis))
 
 
 @njit(cache=True, inline="always")
