@@ -32,30 +32,31 @@ from numba import njit
 
 
 @njit(cache=True)
-def _advect_compact(depth, column, material, n, displacement, thickness):
+def _advect_compact(depth, column, material, n, displacement, thickness, ncol):
+    """Move, delete leavers (compacting in place); return the count and per-column extremes."""
+    zmin = np.full(ncol, np.inf)
+    zmax = np.full(ncol, -np.inf)
     w = 0
     for k in range(n):
-        z = depth[k] - displacement[column[k]]
+        j = column[k]
+        z = depth[k] - displacement[j]
         if 0.0 <= z <= thickness:
             depth[w] = z
-            column[w] = column[k]
-            material[w] = material[k]
+            if w != k:
+                column[w] = j
+                material[w] = material[k]
             w += 1
-    return w
+            if z < zmin[j]:
+                zmin[j] = z
+            if z > zmax[j]:
+                zmax[j] = z
+    return w, zmin, zmax
 
 
 @njit(cache=True)
-def _inject_plan(depth, column, n, ncol, direction, spacing, thickness):
+def _inject_plan(zmin, zmax, direction, spacing, thickness):
     """Per column: first new position and count of lattice markers to add."""
-    zmin = np.full(ncol, np.inf)
-    zmax = np.full(ncol, -np.inf)
-    for k in range(n):
-        j = column[k]
-        z = depth[k]
-        if z < zmin[j]:
-            zmin[j] = z
-        if z > zmax[j]:
-            zmax[j] = z
+    ncol = zmin.size
     start = np.zeros(ncol)
     count = np.zeros(ncol, dtype=np.int64)
     for j in range(ncol):
@@ -91,8 +92,9 @@ def _weights(depth, column, material, n, dz, ncol, nmat, nlev):
     """Lecture's weights per material at nodes, and marker counts per cell."""
     weights = np.zeros((ncol, nmat, nlev))
     counts = np.zeros((ncol, nlev - 1), dtype=np.int64)
+    inv_dz = 1.0 / dz
     for k in range(n):
-        x = depth[k] / dz
+        x = depth[k] * inv_dz
         c = min(int(x), nlev - 2)
         f = x - c
         j = column[k]
@@ -101,6 +103,21 @@ def _weights(depth, column, material, n, dz, ncol, nmat, nlev):
         weights[j, m, c + 1] += f
         counts[j, c] += 1
     return weights, counts
+
+
+@njit(cache=True)
+def _normalise(weights, counts):
+    """Fractions from weights (in place) and the smallest cell count."""
+    ncol, nmat, n = weights.shape
+    for j in range(ncol):
+        for i in range(n):
+            total = 0.0
+            for m in range(nmat):
+                total += weights[j, m, i]
+            if total > 0.0:
+                for m in range(nmat):
+                    weights[j, m, i] /= total
+    return counts.min()
 
 
 @njit(cache=True)
@@ -212,11 +229,10 @@ class ColumnMarkers:
             during deposition.
         """
         displacement = np.ascontiguousarray(displacement, dtype=float)
-        self.size = _advect_compact(self._depth, self._column, self._material, self.size, displacement,
-                                    self.thickness)
+        self.size, zmin, zmax = _advect_compact(self._depth, self._column, self._material, self.size,
+                                                displacement, self.thickness, self.ncol)
         direction = np.sign(displacement)
-        start, count = _inject_plan(self._depth, self._column, self.size, self.ncol, direction, self.spacing,
-                                    self.thickness)
+        start, count = _inject_plan(zmin, zmax, direction, self.spacing, self.thickness)
         total = int(count.sum())
         if total:
             self._ensure(total)
@@ -235,13 +251,13 @@ class ColumnMarkers:
         """
         weights, counts = _weights(self._depth, self._column, self._material, self.size, self.dz, self.ncol,
                                    self.nmat, self.nlev)
-        if counts.min() < self.min_per_cell:
+        if _normalise(weights, counts) < self.min_per_cell:
             self._refill(counts)
             weights, counts = _weights(self._depth, self._column, self._material, self.size, self.dz, self.ncol,
                                        self.nmat, self.nlev)
-        fractions = weights / weights.sum(axis=1, keepdims=True)
-        self._fractions = fractions
-        return fractions
+            _normalise(weights, counts)
+        self._fractions = weights
+        return weights
 
     def _refill(self, counts: np.ndarray) -> None:
         cols, cells = np.nonzero(counts < self.min_per_cell)

@@ -9,6 +9,7 @@ without heat production no heat-production field exists.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -20,8 +21,8 @@ from .exhumation import INTEGRATORS, ExhumationRate, stage_velocity
 from .interface import InterfaceTracker
 from .markers import ColumnMarkers
 from .thermal import (
-    ADVECTION_SCHEMES, BASE_CONDITIONS, THERMAL_SCHEMES, check_cell_peclet, explicit_dt_limit,
-    refuse_explicit_step, stability_numbers, substeps_needed, theta_step,
+    ADVECTION_SCHEMES, BASE_CONDITIONS, THERMAL_SCHEMES, explicit_dt_limit, explicit_limit_scalar,
+    refuse_explicit_step, stability_numbers, substeps_needed, theta_run, theta_step, warn_cell_peclet,
 )
 from .transport import PropertyMixer, dominant_material, upwind_fractions
 
@@ -232,6 +233,8 @@ class Column:
         self._k = np.ascontiguousarray(self.properties["thermal_conductivity"])
         self._rho_c = np.ascontiguousarray(self.properties["rho_c"])
         self._h = self.properties.get("heat_production", np.zeros((0, 0)))
+        kappa = self._k / self._rho_c
+        self._kappa_max, self._kappa_min = float(kappa.max()), float(kappa.min())
 
     # -- fields ----------------------------------------------------------
     @property
@@ -267,16 +270,17 @@ class Column:
                                                                          self.advection)
         return out
 
-    def _substeps(self, dt: float, v: np.ndarray) -> int:
+    def _substeps(self, dt: float, speed: float) -> int:
+        """Sub-steps that a step ``dt`` (s) needs at the largest rate ``speed`` (m/s); refuse without substep."""
         nsub = 1
         if self.theta == 0.0:
-            limit, rule = explicit_dt_limit(self.dz, self.diffusivity, v, self.advection)
+            limit, rule = explicit_limit_scalar(self.dz, self._kappa_max, self._kappa_min, speed,
+                                                self.advection == "upwind")
             if dt > limit:
                 if not self.substep:
                     refuse_explicit_step(dt, limit, rule)
                 nsub = substeps_needed(dt, limit)
         if self.transport == "upwind":
-            speed = float(np.max(np.abs(v)))
             if speed > 0.0 and speed * dt > self.dz:
                 limit = self.dz / speed
                 if not self.substep:
@@ -307,23 +311,31 @@ class Column:
             step beyond its stability limit without ``substep``, or deposition
             without a ``sediment`` material.
         """
-        dt = float(check_positive("dt", dt, "s"))
+        if not (type(dt) is float and 0.0 < dt < math.inf):
+            dt = float(check_positive("dt", dt, "s"))
         if exhumation_rate is not None:
             exhumation_rate = np.broadcast_to(check_finite("exhumation_rate", exhumation_rate, "m s-1"),
                                               (self.ncol,)).astype(float)
-            v_probe = exhumation_rate
+            speed = float(np.abs(exhumation_rate).max())
         elif self.exhumation.is_constant:
-            v_probe = self.exhumation(self.time)
+            speed = self._constant_speed()
         else:
-            v_probe = np.maximum(np.abs(self.exhumation(self.time)), np.abs(self.exhumation(self.time + dt)))
-        nsub = self._substeps(dt, v_probe)
+            speed = float(max(np.abs(self.exhumation(self.time)).max(),
+                              np.abs(self.exhumation(self.time + 0.5 * dt)).max(),
+                              np.abs(self.exhumation(self.time + dt)).max()))
+        nsub = self._substeps(dt, speed)
         if self.advection == "centred":
-            check_cell_peclet(self.dz, self.diffusivity, v_probe, self.advection)
+            warn_cell_peclet(speed * self.dz / self._kappa_min)
         sub = dt / nsub
         t0 = self.time
         for q in range(nsub):
             self._advance(t0 + q * sub, sub, exhumation_rate)
         self.time = t0 + dt
+
+    def _constant_speed(self) -> float:
+        if not hasattr(self, "_speed"):
+            self._speed = float(np.abs(self.exhumation(0.0)).max())
+        return self._speed
 
     def _advance(self, t: float, dt: float, given) -> None:
         if given is not None:
@@ -376,12 +388,42 @@ class Column:
         """
         if int(nsteps) != nsteps or nsteps < 0:
             raise ValueError(f"nsteps must be a non-negative integer, got {nsteps!r}")
-        steps = range(int(nsteps))
+        nsteps = int(nsteps)
+        dt = float(check_positive("dt", dt, "s"))
+        bar = None
         if progress:
             from tqdm import tqdm
 
-            steps = tqdm(steps, desc="column", unit="step")
-        for n in steps:
-            self.step(dt)
-            if callback is not None and ((every and (n + 1) % every == 0) or n + 1 == nsteps):
+            bar = tqdm(total=nsteps, desc="column", unit="step")
+        chunk = every if (callback is not None and every) else nsteps
+        if bar is not None:
+            chunk = min(chunk, max(1, nsteps // 100))
+        done = 0
+        while done < nsteps:
+            n = min(chunk, nsteps - done)
+            self._run_chunk(dt, n)
+            done += n
+            if bar is not None:
+                bar.update(n)
+            if callback is not None and ((every and done % every == 0) or done == nsteps):
                 callback(self)
+        if bar is not None:
+            bar.close()
+
+    def _run_chunk(self, dt: float, nsteps: int) -> None:
+        """``nsteps`` steps; fused into one numba call when nothing but temperature changes."""
+        if self.transport is not None or not self.exhumation.is_constant or nsteps == 0:
+            for _ in range(nsteps):
+                self.step(dt)
+            return
+        speed = self._constant_speed()
+        nsub = self._substeps(dt, speed)
+        if self.advection == "centred":
+            warn_cell_peclet(speed * self.dz / self._kappa_min)
+        v = np.ascontiguousarray(self.exhumation(0.0), dtype=float)
+        self.temperature = theta_run(
+            self.temperature, self._k, self._rho_c, self._h, v, self.dz, dt / nsub, self.theta,
+            self.advection == "upwind", self.top_temperature, self.base == "heat_flux", self.base_value,
+            nsteps * nsub,
+        )
+        self.time += nsteps * dt

@@ -123,16 +123,21 @@ def explicit_dt_limit(dz: float, diffusivity, velocity, advection: str) -> tuple
     >>> explicit_dt_limit(1.0, 1.0, 1.0, "upwind")
     (0.3333333333333333, '2 kappa dt/dz^2 + |v| dt/dz <= 1')
     """
-    kmax = float(np.max(diffusivity))
-    kmin = float(np.min(diffusivity))
     speed = float(np.max(np.abs(velocity))) if np.size(velocity) else 0.0
-    limits = [(0.5 * dz**2 / kmax, "kappa dt/dz^2 <= 1/2")]
+    return explicit_limit_scalar(dz, float(np.max(diffusivity)), float(np.min(diffusivity)), speed,
+                                 advection == "upwind")
+
+
+def explicit_limit_scalar(dz: float, kappa_max: float, kappa_min: float, speed: float,
+                          upwind: bool) -> tuple[float, str]:
+    """:func:`explicit_dt_limit` from precomputed extremes (diffusivities m^2/s, speed m/s)."""
+    limits = [(0.5 * dz * dz / kappa_max, "kappa dt/dz^2 <= 1/2")]
     if speed > 0.0:
-        if advection == "upwind":
-            limits.append((1.0 / (2.0 * kmax / dz**2 + speed / dz), "2 kappa dt/dz^2 + |v| dt/dz <= 1"))
+        if upwind:
+            limits.append((1.0 / (2.0 * kappa_max / (dz * dz) + speed / dz), "2 kappa dt/dz^2 + |v| dt/dz <= 1"))
         else:
             limits.append((dz / speed, "|v| dt/dz <= 1"))
-            limits.append((2.0 * kmin / speed**2, "v^2 dt / (2 kappa) <= 1 (centred advection)"))
+            limits.append((2.0 * kappa_min / (speed * speed), "v^2 dt / (2 kappa) <= 1 (centred advection)"))
     return min(limits)
 
 
@@ -145,14 +150,20 @@ def check_cell_peclet(dz: float, diffusivity, velocity, advection: str) -> float
     0.5
     """
     peclet = float(np.max(np.abs(velocity))) * dz / float(np.min(diffusivity)) if np.size(velocity) else 0.0
-    if advection == "centred" and peclet > 2.0:
+    if advection == "centred":
+        warn_cell_peclet(peclet)
+    return peclet
+
+
+def warn_cell_peclet(peclet: float) -> None:
+    """Warn (RuntimeWarning) that centred advection may oscillate when ``peclet`` > 2."""
+    if peclet > 2.0:
         warnings.warn(
             f"cell Peclet number |v| dz / kappa = {peclet:.3g} > 2: centred advection may oscillate; "
             "use advection='upwind' or refine dz",
             RuntimeWarning,
-            stacklevel=3,
+            stacklevel=4,
         )
-    return peclet
 
 
 def substeps_needed(dt: float, dt_limit: float) -> int:
@@ -330,6 +341,16 @@ def theta_step(temperature, conductivity, rho_c, heat_production, velocity, dz, 
             upper[j, i] = -theta * dt * upper[j, i]
             diag[j, i] = 1.0 - theta * dt * diag[j, i]
     return solve_tridiagonal(lower, diag, upper, rhs)
+
+
+@njit(cache=True)
+def theta_run(temperature, conductivity, rho_c, heat_production, velocity, dz, dt, theta, upwind,
+              top_temperature, base_is_flux, base_value, nsteps):
+    """``nsteps`` steps of :func:`theta_step` with fixed properties and rate, in one call (numba)."""
+    for _ in range(nsteps):
+        temperature = theta_step(temperature, conductivity, rho_c, heat_production, velocity, dz, dt, theta,
+                                 upwind, top_temperature, base_is_flux, base_value)
+    return temperature
 
 
 def thermal_step(temperature, conductivity, rho_c, dt: float, dz: float, velocity, *, scheme: str = "implicit",

@@ -65,6 +65,25 @@ NODE_PROPERTIES = {
 }
 
 
+@njit(cache=True)
+def _mix(fractions, density, conductivity, rho_c, heat_production, with_heat):
+    ncol, nmat, n = fractions.shape
+    out_density = np.zeros((ncol, n))
+    out_conductivity = np.zeros((ncol, n))
+    out_rho_c = np.zeros((ncol, n))
+    out_h = np.zeros((ncol, n)) if with_heat else np.zeros((0, 0))
+    for j in range(ncol):
+        for m in range(nmat):
+            for i in range(n):
+                f = fractions[j, m, i]
+                out_density[j, i] += f * density[m]
+                out_conductivity[j, i] += f * conductivity[m]
+                out_rho_c[j, i] += f * rho_c[m]
+                if with_heat:
+                    out_h[j, i] += f * heat_production[m]
+    return out_density, out_conductivity, out_rho_c, out_h
+
+
 class PropertyMixer:
     """Turns material fractions into node properties (arithmetic volume averages).
 
@@ -99,16 +118,12 @@ class PropertyMixer:
 
     def __call__(self, fractions: np.ndarray) -> dict[str, np.ndarray]:
         """Return ``{density, thermal_conductivity, rho_c, heat_capacity[, heat_production]}``, each (ncol, nlev)."""
-        density = np.einsum("m,jmi->ji", self._density, fractions)
-        rho_c = np.einsum("m,jmi->ji", self._rho_c, fractions)
-        out = {
-            "density": density,
-            "thermal_conductivity": np.einsum("m,jmi->ji", self._conductivity, fractions),
-            "rho_c": rho_c,
-            "heat_capacity": rho_c / density,
-        }
+        density, conductivity, rho_c, h = _mix(fractions, self._density, self._conductivity, self._rho_c, self._h,
+                                               self.heat_production)
+        out = {"density": density, "thermal_conductivity": conductivity, "rho_c": rho_c,
+               "heat_capacity": rho_c / density}
         if self.heat_production:
-            out["heat_production"] = np.einsum("m,jmi->ji", self._h, fractions)
+            out["heat_production"] = h
         return out
 
 
