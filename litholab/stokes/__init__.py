@@ -41,7 +41,7 @@ class StokesSolution:
     info : dict
         ``backend``, ``refinements``, ``kcont`` (pressure scale, Pa s/m),
         ``unknowns``, ``nonzeros``, ``assembly_s``, ``factorise_s``,
-        ``solve_s`` (s) and ``residual_history``.
+        ``solve_s``, ``total_s`` (s), ``residual_history`` and ``fallback``.
     """
 
     vx: np.ndarray
@@ -164,7 +164,7 @@ def solve_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=Non
         p += bc.pressure_value - p.mean()
     info = dict(backend=lin.backend, refinements=lin.refinements, kcont=kcont, unknowns=layout.size,
                 nonzeros=int(matrix.nnz), assembly_s=t1 - t0, factorise_s=lin.factorise_s, solve_s=lin.solve_s,
-                total_s=time.perf_counter() - t0, residual_history=lin.history)
+                total_s=time.perf_counter() - t0, residual_history=lin.history, fallback=lin.fallback)
     return StokesSolution(vx.copy(), vy.copy(), p, lin.relative_residual, info)
 
 

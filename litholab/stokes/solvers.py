@@ -70,6 +70,10 @@ class _SuperLU:
         return self._lu.solve(rhs)
 
 
+#: PARDISO parameters (1-based iparm index: value) used by the ``"pardiso"`` back end.
+PARDISO_IPARM = {1: 1, 2: 2, 10: 6, 11: 1, 13: 1}
+
+
 class _Pardiso:
     name = "pardiso"
 
@@ -79,6 +83,11 @@ class _Pardiso:
         self._matrix = matrix
         self._solver = pypardiso.PyPardisoSolver(mtype=11)
         self._solver.set_statistical_info_off()
+        # own parameters: nested dissection, scaling and weighted matching, and pivots
+        # perturbed at 1e-6 rather than MKL's 1e-13 (the saddle point has a zero pressure
+        # block; tiny perturbations gave factors that refinement could not repair)
+        for key, value in PARDISO_IPARM.items():
+            self._solver.set_iparm(key, value)
         try:
             self._solver.factorize(matrix)
         except Exception as err:  # pypardiso raises PyPardisoError
@@ -113,6 +122,8 @@ class LinearSolveInfo:
         Wall time of the factorisation and of all triangular solves (s).
     history : list of float
         Relative residual after the first solve and each refinement.
+    fallback : str or None
+        With ``solver="auto"``: why the preferred back end was replaced.
     """
 
     backend: str
@@ -121,6 +132,7 @@ class LinearSolveInfo:
     factorise_s: float
     solve_s: float
     history: list = field(default_factory=list)
+    fallback: str | None = None
 
 
 def equilibrate_rows(matrix: sp.csr_matrix, rhs: np.ndarray) -> tuple[sp.csr_matrix, np.ndarray]:
@@ -169,7 +181,7 @@ def solve_linear(matrix: sp.csr_matrix, rhs: np.ndarray, *, solver: str = "auto"
     ------
     SolverError
         If factorisation fails, the solution is not finite, or the residual
-        stays above ``rtol``.
+        stays above ``rtol`` (with ``"auto"``, after also trying SuperLU).
 
     Examples
     --------
@@ -181,6 +193,17 @@ def solve_linear(matrix: sp.csr_matrix, rhs: np.ndarray, *, solver: str = "auto"
     """
     backend = resolve_backend(solver)
     check_positive("rtol", rtol)
+    if solver == "auto" and backend != "superlu":
+        try:
+            return _solve(matrix, rhs, backend, rtol, max_refinements)
+        except SolverError as err:  # one robust fallback before giving up
+            x, info = _solve(matrix, rhs, "superlu", rtol, max_refinements)
+            info.fallback = f"{backend} failed ({err}); solved with superlu"
+            return x, info
+    return _solve(matrix, rhs, backend, rtol, max_refinements)
+
+
+def _solve(matrix, rhs, backend, rtol, max_refinements):
     a, b = equilibrate_rows(sp.csr_matrix(matrix), np.asarray(rhs, dtype=float))
     bnorm = np.linalg.norm(b)
     if bnorm == 0.0:
