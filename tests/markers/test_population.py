@@ -1,0 +1,110 @@
+"""Population control: bounds, deletion, injection policies, outflow, inflow, bad input."""
+
+import numpy as np
+import pytest
+
+from litholab.grid import StaggeredGrid
+from litholab.markers import (Inflow, MarkerSwarm, PopulationControl, advect_on_grid, markers_per_cell,
+                              nearest_marker)
+
+
+@pytest.fixture
+def grid():
+    return StaggeredGrid(8, 6, width=4.0, height=3.0)
+
+
+def test_generators_fill_every_cell(grid):
+    s = MarkerSwarm.regular(grid, 40)
+    assert np.all(markers_per_cell(grid, s.x, s.y) == 36)  # 6 x 6 sub-grid
+    s = MarkerSwarm.random(grid, 7, seed=1)
+    assert np.all(markers_per_cell(grid, s.x, s.y) == 7)
+    with pytest.raises(ValueError, match="per_cell must be an integer >= 4 markers per cell, got 2"):
+        MarkerSwarm.regular(grid, 2)
+
+
+def test_nearest_marker_matches_brute_force(grid):
+    rng = np.random.default_rng(3)
+    px, py = 4.0 * rng.random(300), 3.0 * rng.random(300)
+    qx, qy = 4.0 * rng.random(500), 3.0 * rng.random(500)
+    d = (px[None, :] - qx[:, None]) ** 2 + (py[None, :] - qy[:, None]) ** 2
+    np.testing.assert_array_equal(nearest_marker(grid, px, py, qx, qy), np.argmin(d, axis=1))
+    # a sparse swarm: the search has to widen over many rings
+    np.testing.assert_array_equal(nearest_marker(grid, px[:2], py[:2], qx, qy), np.argmin(d[:, :2], axis=1))
+
+
+def test_injection_restores_minimum_and_policies(grid):
+    s = MarkerSwarm.regular(grid, 16, material=3)
+    s.material[s.y > 1.5] = 4
+    s.add_property("strain", s.x.copy(), units="1", long_name="accumulated strain", new_value="nearest")
+    s.add_property("temperature", 300.0, units="K", long_name="temperature", new_value="grid")
+    s.add_property("age", 5.0, units="s", long_name="age", new_value=0.0)
+    hole = (np.abs(s.x - 2.0) < 1.0) & (np.abs(s.y - 1.5) < 0.75)  # empties 2 x 3 cells
+    s.remove(hole)
+    X, Y = grid.family("basic").meshgrid()
+    temperature_field = 1000.0 + 10.0 * X + 20.0 * Y
+    n_old = len(s)
+    out = PopulationControl(min_per_cell=5, per_cell=16).apply(grid, s, {"temperature": ("basic", temperature_field)})
+    assert out["injected"] == 2 * 4 * 16 and out["deleted"] == 0 and out["outflow"] == 0
+    assert markers_per_cell(grid, s.x, s.y).min() >= 5
+    new = slice(n_old, None)
+    # material from the nearest old marker, which is across the hole's rim
+    near = nearest_marker(grid, s.x[:n_old], s.y[:n_old], s.x[new], s.y[new])
+    np.testing.assert_array_equal(s.material[new], s.material[:n_old][near])
+    np.testing.assert_array_equal(s["strain"][new], s["strain"][:n_old][near])
+    np.testing.assert_allclose(s["temperature"][new], 1000.0 + 10.0 * s.x[new] + 20.0 * s.y[new], rtol=1e-12)
+    assert np.all(s["age"][new] == 0.0) and np.all(s["age"][:n_old] == 5.0)
+
+
+def test_deletion_caps_overfull_cells(grid):
+    s = MarkerSwarm.regular(grid, 16)
+    rng = np.random.default_rng(0)
+    s.append(0.1 + 0.3 * rng.random(200), 0.1 + 0.3 * rng.random(200), 0)  # 200 extra in cell (0, 0)
+    out = PopulationControl(min_per_cell=5, per_cell=16, max_per_cell=32).apply(grid, s)
+    counts = markers_per_cell(grid, s.x, s.y)
+    assert counts[0, 0] == 32 and out["deleted"] == 16 + 200 - 32
+    assert np.all(counts.ravel()[1:] == 16)
+
+
+def test_outflow_removed_and_inflow_enters_with_its_values(grid):
+    s = MarkerSwarm.regular(grid, 16, material=1)
+    s.add_property("temperature", 1300.0, units="K", long_name="temperature", new_value="nearest")
+    vx = np.full(grid.shape("vx"), 1.0)
+    vy = np.zeros(grid.shape("vy"))
+    control = PopulationControl(min_per_cell=5, per_cell=16,
+                                inflow=[Inflow("left", material=2, values={"temperature": 273.0})])
+    dt, n = 0.1, 30  # 3 m of travel = 6 cells
+    lowest = np.inf
+    for _ in range(n):
+        s.x, s.y = advect_on_grid(grid, vx, vy, s.x, s.y, dt)
+        out = control.apply(grid, s)
+        assert out["inflow"] == out["injected"]  # in uniform flow only the inflow column empties
+        lowest = min(lowest, markers_per_cell(grid, s.x, s.y).min())
+    assert lowest >= 5
+    front = n * dt * 1.0
+    assert np.all(s.material[s.x < front - grid.dx] == 2)
+    assert np.all(s.material[s.x > front + grid.dx] == 1)
+    np.testing.assert_array_equal(s["temperature"][s.material == 2], 273.0)
+    np.testing.assert_array_equal(s["temperature"][s.material == 1], 1300.0)
+    assert grid.contains(s.x, s.y).all()
+
+
+def test_bad_inputs(grid):
+    with pytest.raises(ValueError, match="per_cell must be >= min_per_cell=5, got 3"):
+        PopulationControl(min_per_cell=5, per_cell=3)
+    with pytest.raises(ValueError, match="min_per_cell must be an integer >= 1"):
+        PopulationControl(min_per_cell=0)
+    with pytest.raises(ValueError, match="max_per_cell must be an integer >= per_cell=40"):
+        PopulationControl(max_per_cell=10)
+    with pytest.raises(ValueError, match="inflow side must be one of"):
+        Inflow("north", material=1)
+    s = MarkerSwarm.regular(grid, 4)
+    s.add_property("temperature", 300.0, units="K", long_name="temperature", new_value="grid")
+    with pytest.raises(ValueError, match="policy 'grid'"):
+        PopulationControl().apply(grid, s)
+    s = MarkerSwarm.regular(grid, 4)
+    s.x[3] = np.nan
+    with pytest.raises(ValueError, match="marker positions must be finite"):
+        PopulationControl().apply(grid, s)
+    empty = MarkerSwarm(np.zeros(0), np.zeros(0))
+    with pytest.raises(ValueError, match="empty swarm"):
+        PopulationControl().apply(grid, empty)
