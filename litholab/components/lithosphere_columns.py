@@ -61,6 +61,11 @@ class LithosphereColumns(Component):
     column, keep the values of the initial state (top layer, initial geotherm,
     zero exhumation).
 
+    The surface rock type is exact with ``rock_transport="interface"`` (the
+    layer at depth 0); with markers or upwind transport it is the dominant
+    material of the top node's control volume (the top ``dz / 2``), so a
+    cover or a sediment veneer thinner than about ``dz / 4`` does not show.
+
     The balance is taken at each call: surface changes made after the last
     call are accounted at the next one.
 
@@ -245,6 +250,7 @@ class LithosphereColumns(Component):
 
         self._nodes = np.asarray(grid.core_nodes)
         self._apply_uplift = bool(apply_uplift)
+        self._sediment = sediment
         self._uplift_rate = self._parse_uplift(rock_uplift_rate)
         names, interfaces = self._parse_layers(layers, column_depth)
         self._materials = self._build_materials(materials, material_overrides, names, sediment)
@@ -422,11 +428,17 @@ class LithosphereColumns(Component):
         nodes = self._nodes
         z = self.grid.at_node["topographic__elevation"]
         uplift = self.uplift_rate() * dt
-        if self._apply_uplift:
-            z[nodes] += uplift
-        surface = check_finite("topographic__elevation", z[nodes], "m")
+        surface = z[nodes] + uplift if self._apply_uplift else z[nodes].copy()
+        check_finite("topographic__elevation", surface, "m")
         exhumation = uplift - (surface - self._last_elevation)
+        if self._sediment is None and np.any(exhumation < 0.0):
+            bad = int(np.argmin(exhumation))
+            raise ValueError(
+                f"the surface rose {-exhumation[bad]:.6g} m above the rock at node {int(nodes[bad])} (deposition), "
+                "but sediment=None forbids deposition; pass sediment='<material name>'"
+            )
         self._column.step(dt * SECONDS_PER_YEAR, exhumation / (dt * SECONDS_PER_YEAR))
+        z[nodes] = surface
         self._last_elevation = surface
         self._cumulative_uplift[nodes] += uplift
         self.grid.at_node["rock__cumulative_exhumation"][nodes] += exhumation
