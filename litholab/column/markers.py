@@ -89,19 +89,37 @@ def _inject_fill(depth, column, material, n, start, count, direction, spacing, t
 
 @njit(cache=True)
 def _weights(depth, column, material, n, dz, ncol, nmat, nlev):
-    """Lecture's weights per material at nodes, and marker counts per cell."""
+    """Lecture's weights per material at nodes, and marker counts per cell.
+
+    Markers are mostly stored in depth order (lattice order, injection appends
+    at the inflow end), so consecutive markers share a (column, material, cell)
+    run; summing a run in registers avoids a store-to-load chain per marker.
+    """
     weights = np.zeros((ncol, nmat, nlev))
     counts = np.zeros((ncol, nlev - 1), dtype=np.int64)
     inv_dz = 1.0 / dz
+    pj, pm, pc = -1, -1, -1
+    a0, a1, cnt = 0.0, 0.0, 0
     for k in range(n):
         x = depth[k] * inv_dz
         c = min(int(x), nlev - 2)
         f = x - c
         j = column[k]
         m = material[k]
-        weights[j, m, c] += 1.0 - f
-        weights[j, m, c + 1] += f
-        counts[j, c] += 1
+        if j != pj or m != pm or c != pc:
+            if pj >= 0:
+                weights[pj, pm, pc] += a0
+                weights[pj, pm, pc + 1] += a1
+                counts[pj, pc] += cnt
+            pj, pm, pc = j, m, c
+            a0, a1, cnt = 0.0, 0.0, 0
+        a0 += 1.0 - f
+        a1 += f
+        cnt += 1
+    if pj >= 0:
+        weights[pj, pm, pc] += a0
+        weights[pj, pm, pc + 1] += a1
+        counts[pj, pc] += cnt
     return weights, counts
 
 
