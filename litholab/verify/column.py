@@ -88,8 +88,11 @@ TRANSIENT = {"gradient": 0.02, "rate": 2.0 * MM_PER_YR, "conductivity": 3.0, "rh
              "duration": 10.0 * MYR, "thickness": 200e3}
 
 
-def transient_run(scheme: str, advection: str, nodes: int) -> tuple[Column, float]:
-    """Exhume the half-space for ``TRANSIENT['duration']``; return (column, max error in K)."""
+def transient_run(scheme: str, advection: str, nodes: int) -> tuple[Column, float, float]:
+    """Exhume the half-space for ``TRANSIENT['duration']``; return (column, max error in K, dt in s).
+
+    Time steps: explicit at 0.9 of its limit (dt ~ dz^2), implicit dt ~ dz^2, Crank-Nicolson dt ~ dz.
+    """
     p = TRANSIENT
     mats = _rock(0.0, p["conductivity"], p["rho_c"] / 1000.0, 1000.0)
     col = Column(mats, thickness=p["thickness"], nodes=nodes, layers=["rock"], exhumation_rate=p["rate"],
@@ -98,12 +101,15 @@ def transient_run(scheme: str, advection: str, nodes: int) -> tuple[Column, floa
                  initial_temperature=p["gradient"] * np.linspace(0.0, p["thickness"], nodes))
     if scheme == "explicit":
         nsteps = int(np.ceil(p["duration"] / (0.9 * col.stability(1.0)["explicit_dt_max"])))
-    else:
-        nsteps = 4 * (nodes - 1)  # dt proportional to dz
-    col.run(p["duration"] / nsteps, nsteps)
+    elif scheme == "implicit":  # first order in time: dt ~ dz^2 keeps the spatial order visible
+        nsteps = max(200, 4 * (nodes - 1) ** 2 // 100)
+    else:  # crank-nicolson, second order in time: dt ~ dz
+        nsteps = 4 * (nodes - 1)
+    dt = p["duration"] / nsteps
+    col.run(dt, nsteps)
     exact = transient_exhumation(col.depth, p["duration"], p["gradient"], p["rate"],
                                  p["conductivity"] / p["rho_c"])
-    return col, float(np.max(np.abs(col.temperature[0] - exact)))
+    return col, float(np.max(np.abs(col.temperature[0] - exact))), dt
 
 
 def transient_exhumation_case(quick: bool) -> list[Record]:
@@ -113,11 +119,11 @@ def transient_exhumation_case(quick: bool) -> list[Record]:
     for scheme in THERMAL_SCHEMES:
         for advection in ADVECTION_SCHEMES:
             for n in resolutions:
-                (col, err), wall = timed(transient_run, scheme, advection, n)
+                (col, err, dt), wall = timed(transient_run, scheme, advection, n)
                 records.append(Record(
                     case="transient_exhumation", group=GROUP, method=f"{scheme}/{advection}", resolution=n,
                     metric="max_abs_T_K", value=None, reference=None, error=err, wall_s=wall,
-                    extra={"h": col.dz, "time_myr": TRANSIENT["duration"] / MYR},
+                    extra={"h": col.dz, "time_myr": TRANSIENT["duration"] / MYR, "dt_s": dt},
                 ))
     return records
 

@@ -53,10 +53,14 @@ def test_steady_geotherm_upwind_first_order():
 
 def test_transient_exhumation_carslaw_jaeger_second_order():
     # observed (crank-nicolson, centred, dt ~ dz): 0.112 K (101) -> 0.0279 K (201)
-    _, e101 = transient_run("crank-nicolson", "centred", 101)
-    _, e201 = transient_run("crank-nicolson", "centred", 201)
+    _, e101, _ = transient_run("crank-nicolson", "centred", 101)
+    _, e201, _ = transient_run("crank-nicolson", "centred", 201)
     assert e201 < 0.035
     assert abs(order(e101, e201, 101, 201) - 2.0) < 0.15
+    # implicit with dt ~ dz^2: observed 0.0196 K (201) -> 0.0049 K (401)
+    _, i201, _ = transient_run("implicit", "centred", 201)
+    _, i401, _ = transient_run("implicit", "centred", 401)
+    assert i401 < 0.006 and abs(order(i201, i401, 201, 401) - 2.0) < 0.15
 
 
 def test_explicit_refusal_names_dt_and_limit():

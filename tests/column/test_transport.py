@@ -58,6 +58,18 @@ def test_marker_refill_guard_after_a_step_longer_than_a_cell():
     assert col.material[0, -1] == BASEMENT
 
 
+def test_marker_refill_guard_fills_an_emptied_cell():
+    col = two_layer("markers", min_markers_per_cell=5)
+    m = col.markers
+    cell = 20  # basement cell between 20 and 21 km
+    inside = (m.depth >= 20e3) & (m.depth < 21e3)
+    m.depth[inside] += 1e3  # push its markers into the next cell
+    f = m.fractions()
+    counts = m.counts_per_cell()
+    assert counts[0, cell] == 40 and counts.min() >= 5
+    np.testing.assert_allclose(f[0, BASEMENT, 18:24], 1.0)
+
+
 @pytest.mark.parametrize("transport", ["markers", "upwind", "interface"])
 def test_deposition_brings_top_material_in(transport):
     col = two_layer(transport, exhumation_rate=-1.0 * MM_PER_YR)
