@@ -85,7 +85,7 @@ def advect(x, y, velocity: Callable, dt: float, *, scheme: str = "rk4", t: float
     return x + s * (u1 + 2 * u2 + 2 * u3 + u4), y + s * (v1 + 2 * v2 + 2 * v3 + v4)
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def _rk_on_grid(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt, stages):
     nx_ = np.empty(x.size)
     ny_ = np.empty(x.size)

@@ -33,7 +33,7 @@ MEANS = ("arithmetic", "geometric", "harmonic")
 _MEAN_CODE = {name: i for i, name in enumerate(MEANS)}
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def bilinear_at(field, x0, dx, nc, y0, dy, nr, x, y):
     """Bilinear value of ``field`` (one family, shape ``(nr, nc)``) at ``(x, y)``."""
     j, fx = cell_coordinate(x, x0, dx, nc)
@@ -42,7 +42,7 @@ def bilinear_at(field, x0, dx, nc, y0, dy, nr, x, y):
             + fy * ((1.0 - fx) * field[i + 1, j] + fx * field[i + 1, j + 1]))
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def _gather(field, x0, dx, nc, y0, dy, nr, x, y):
     out = np.empty(x.size)
     for k in prange(x.size):
@@ -81,11 +81,10 @@ def grid_to_markers(grid: StaggeredGrid, family: str, field: np.ndarray, x, y) -
     return _gather(field, *family_geometry(grid, family), x, y)
 
 
-@njit(cache=True)
-def _scatter_chunk(x, y, v, w, use_w, mean, local, start, stop, x0, dx, nc, y0, dy, nr, num, den):
+@njit(cache=True, error_model="numpy")
+def _scatter_chunk(x, y, v, w, use_w, mean, local, start, stop, x0, dx, nc, y0, dy, nr, acc):
+    # acc[i, j, 0] sums w * value, acc[i, j, 1] sums w: interleaved so a node's pair shares a cache line
     for k in range(start, stop):
-        t = (x[k] - x0) / dx
-        s = (y[k] - y0) / dy
         wk = w[k] if use_w else 1.0
         val = v[k]
         if mean == 1:
@@ -93,13 +92,13 @@ def _scatter_chunk(x, y, v, w, use_w, mean, local, start, stop, x0, dx, nc, y0, 
         elif mean == 2:
             val = 1.0 / val
         if local:
-            j = int(np.floor(t + 0.5))
-            i = int(np.floor(s + 0.5))
-            j = min(max(j, 0), nc - 1)
-            i = min(max(i, 0), nr - 1)
+            t = (x[k] - x0) / dx
+            s = (y[k] - y0) / dy
+            j = min(max(int(np.floor(t + 0.5)), 0), nc - 1)
+            i = min(max(int(np.floor(s + 0.5)), 0), nr - 1)
             wt = max(0.0, 1.0 - abs(t - j)) * max(0.0, 1.0 - abs(s - i)) * wk
-            num[i, j] += wt * val
-            den[i, j] += wt
+            acc[i, j, 0] += wt * val
+            acc[i, j, 1] += wt
         else:
             j, fx = cell_coordinate(x[k], x0, dx, nc)
             i, fy = cell_coordinate(y[k], y0, dy, nr)
@@ -109,28 +108,28 @@ def _scatter_chunk(x, y, v, w, use_w, mean, local, start, stop, x0, dx, nc, y0, 
             w01 = fx * (1.0 - fy) * wk
             w10 = (1.0 - fx) * fy * wk
             w11 = fx * fy * wk
-            num[i, j] += w00 * val
-            num[i, j + 1] += w01 * val
-            num[i + 1, j] += w10 * val
-            num[i + 1, j + 1] += w11 * val
-            den[i, j] += w00
-            den[i, j + 1] += w01
-            den[i + 1, j] += w10
-            den[i + 1, j + 1] += w11
+            acc[i, j, 0] += w00 * val
+            acc[i, j, 1] += w00
+            acc[i, j + 1, 0] += w01 * val
+            acc[i, j + 1, 1] += w01
+            acc[i + 1, j, 0] += w10 * val
+            acc[i + 1, j, 1] += w10
+            acc[i + 1, j + 1, 0] += w11 * val
+            acc[i + 1, j + 1, 1] += w11
 
 
 @njit(cache=True, parallel=True)
 def _scatter(x, y, v, w, use_w, mean, local, x0, dx, nc, y0, dy, nr, nchunk):
-    num = np.zeros((nchunk, nr, nc))
-    den = np.zeros((nchunk, nr, nc))
+    acc = np.zeros((nchunk, nr, nc, 2))
     m = x.size
     for c in prange(nchunk):
         _scatter_chunk(x, y, v, w, use_w, mean, local, c * m // nchunk, (c + 1) * m // nchunk,
-                       x0, dx, nc, y0, dy, nr, num[c], den[c])
-    return num.sum(axis=0), den.sum(axis=0)
+                       x0, dx, nc, y0, dy, nr, acc[c])
+    total = acc.sum(axis=0)
+    return np.ascontiguousarray(total[:, :, 0]), np.ascontiguousarray(total[:, :, 1])
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def _finish(num, den, mean, fill):
     out = np.empty_like(num)
     flat_n = num.ravel()

@@ -38,7 +38,7 @@ def family_geometry(grid: StaggeredGrid, family: str) -> tuple[float, float, int
     return (float(fam.x[0]), grid.dx, int(fam.x.size), float(fam.y[0]), grid.dy, int(fam.y.size))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def cell_coordinate(x, x0, dx, n):
     """Interpolation-cell index (clamped to ``[0, n - 2]``) and local coordinate of ``x``."""
     t = (x - x0) / dx
@@ -50,7 +50,7 @@ def cell_coordinate(x, x0, dx, n):
     return i, t - i
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def cell_index(x, x0, dx, n):
     """Index of the grid cell (``0 .. n - 1``) that holds ``x`` (clamped)."""
     i = int(math.floor((x - x0) / dx))
@@ -120,7 +120,7 @@ def check_field(grid: StaggeredGrid, family: str, field, name: str = "field") ->
     return np.ascontiguousarray(check_finite(name, arr))
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def _cells(x, y, x0, dx, nx, y0, dy, ny):
     out = np.empty(x.size, dtype=np.int64)
     for k in prange(x.size):

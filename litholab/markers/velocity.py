@@ -84,7 +84,7 @@ def _centre_velocity(v: np.ndarray, axis: int) -> np.ndarray:
     return np.ascontiguousarray(np.moveaxis(c, 0, axis))
 
 
-@njit(cache=True, inline="always")
+@njit(cache=True, inline="always", error_model="numpy")
 def velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, x, y):
     """Velocity ``(u, v)`` (m/s) at ``(x, y)``: blend weight ``a`` (1 = bilinear)."""
     u = bilinear_at(vx, gx[0], gx[1], gx[2], gx[3], gx[4], gx[5], x, y)
@@ -97,7 +97,7 @@ def velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, x, y):
     return u, v
 
 
-@njit(cache=True, parallel=True)
+@njit(cache=True, parallel=True, error_model="numpy")
 def _velocities(vx, vy, vxp, vyp, a, gx, gy, gp, x, y):
     u = np.empty(x.size)
     v = np.empty(x.size)
