@@ -41,6 +41,20 @@ def _rock(heat_production: float = 0.0, conductivity: float = 2.5, density: floa
                                               "heat_capacity": heat_capacity, "heat_production": heat_production}})
 
 
+def warm_up() -> None:
+    """Run every scheme and transport once on a tiny column, so no record's wall time includes JIT loading."""
+    mats = load_materials(["weak_cover", "basement", "sediment"])
+    for scheme in THERMAL_SCHEMES:
+        for advection in ADVECTION_SCHEMES:
+            for transport in (None, "markers", "upwind", "interface"):
+                layers, interfaces = (["basement"], []) if transport is None else (["weak_cover", "basement"], [5e3])
+                col = Column(mats, thickness=10e3, nodes=11, layers=layers, interfaces=interfaces,
+                             exhumation_rate=MM_PER_YR, thermal=scheme, advection=advection, transport=transport,
+                             sediment="sediment", heat_production=True, substep=True)
+                col.run(1e3 * SECONDS_PER_YEAR, 2)
+                col.step(1e3 * SECONDS_PER_YEAR, exhumation_rate=-MM_PER_YR)
+
+
 def steady_run(scheme: str, advection: str, nodes: int, heat_production: float = 0.0,
                duration: float = 1500 * MYR) -> tuple[Column, float, int]:
     """Run the acceptance column to steady state; return (column, dt in s, steps)."""
@@ -65,6 +79,7 @@ def steady_error(col: Column, heat_production: float) -> float:
 
 def steady_geotherm_case(quick: bool) -> list[Record]:
     """Steady geotherm under constant exhumation, every scheme, with and without heat production."""
+    warm_up()
     resolutions = [26, 51, 101, 251] if quick else [26, 51, 101, 251, 501]
     records = []
     for h in (0.0, STEADY["heat_production"]):
@@ -114,6 +129,7 @@ def transient_run(scheme: str, advection: str, nodes: int) -> tuple[Column, floa
 
 def transient_exhumation_case(quick: bool) -> list[Record]:
     """Carslaw & Jaeger's exhumed half-space, every scheme and advection option."""
+    warm_up()
     resolutions = [51, 101, 201] if quick else [51, 101, 201, 401]
     records = []
     for scheme in THERMAL_SCHEMES:
@@ -153,6 +169,7 @@ def interface_run(transport: str, nodes: int, courant: float, travel: float = 20
 
 def interface_diffusion_case(quick: bool) -> list[Record]:
     """10-90 % interface width after 20 km of travel: upwind FD, markers, interface tracking."""
+    warm_up()
     resolutions = [51, 101, 201] if quick else [51, 101, 201, 401]
     courants = [0.1, 0.5, 0.9]
     records = []
@@ -187,6 +204,7 @@ def two_material_run(transport: str, nodes: int, dt: float) -> Column:
 
 def two_material_column_case(quick: bool) -> list[Record]:
     """Temperature with properties from markers, upwind FD and interface tracking, vs a converged reference."""
+    warm_up()
     ref_nodes = 1601
     ref_dt = 0.001 * MYR
     ref, ref_wall = timed(two_material_run, "interface", ref_nodes, ref_dt)
