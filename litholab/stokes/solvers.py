@@ -1,7 +1,8 @@
 """Sparse direct solver back ends with one interface and iterative refinement.
 
-Back ends (chosen by name; ``"auto"`` takes pypardiso when it is installed,
-else SciPy's SuperLU):
+Back ends (chosen by name; ``"auto"`` takes pypardiso when it is installed and
+the system has at least :data:`AUTO_PARDISO_MIN_UNKNOWNS` unknowns -- below
+that SuperLU is faster on this class of problems -- else SciPy's SuperLU):
 
 * ``"superlu"``: :func:`scipy.sparse.linalg.splu` (COLAMD ordering);
 * ``"pardiso"``: Intel MKL PARDISO through ``pypardiso`` (optional dependency
@@ -29,6 +30,9 @@ from ..validation import check_choice, check_positive
 
 #: Back-end names accepted by :func:`solve_linear`.
 BACKENDS = ("auto", "superlu", "pardiso")
+#: Smallest system for which ``"auto"`` prefers pardiso (measured: SuperLU wins on
+#: 100 x 100 cells, ~30k unknowns; pardiso on 200 x 200, ~120k unknowns).
+AUTO_PARDISO_MIN_UNKNOWNS = 60_000
 
 
 class SolverError(RuntimeError):
@@ -40,8 +44,10 @@ def pardiso_available() -> bool:
     return importlib.util.find_spec("pypardiso") is not None
 
 
-def resolve_backend(solver: str) -> str:
+def resolve_backend(solver: str, unknowns: int | None = None) -> str:
     """Return the concrete back end for ``solver`` (``"auto"`` resolved).
+
+    ``unknowns`` (the system size) lets ``"auto"`` pick SuperLU for small systems.
 
     Raises
     ------
@@ -50,7 +56,8 @@ def resolve_backend(solver: str) -> str:
     """
     check_choice("solver", solver, BACKENDS)
     if solver == "auto":
-        return "pardiso" if pardiso_available() else "superlu"
+        small = unknowns is not None and unknowns < AUTO_PARDISO_MIN_UNKNOWNS
+        return "pardiso" if pardiso_available() and not small else "superlu"
     if solver == "pardiso" and not pardiso_available():
         raise ValueError("solver 'pardiso' needs the pypardiso package (pip install litholab[fast]), "
                          "which is not installed; use solver='superlu' or 'auto'")
@@ -191,7 +198,7 @@ def solve_linear(matrix: sp.csr_matrix, rhs: np.ndarray, *, solver: str = "auto"
     >>> np.allclose(A @ x, [1.0, 2.0]), info.relative_residual < 1e-14
     (True, True)
     """
-    backend = resolve_backend(solver)
+    backend = resolve_backend(solver, matrix.shape[0])
     check_positive("rtol", rtol)
     if solver == "auto" and backend != "superlu":
         try:

@@ -194,10 +194,155 @@ def rayleigh_taylor(quick: bool) -> list[Record]:
     return fill_orders(records)
 
 
+# --- topography relaxation (Crameri et al. 2012, case 1) ------------------------------------------
+
+CRAMERI = dict(width=2800e3, depth=700e3, lid=100e3, eta_lid=1e23, eta_mantle=1e21, density=3300.0, gravity=10.0,
+               amplitude=7e3, tau_kyr=14.825)
+RELAX_AIR = StickyAir(thickness=50e3, viscosity=1e16, density=0.0)
+RELAX_BC = BoundaryConditions("free_slip", "free_slip", "no_slip", "free_slip")
+
+
+def _crameri_grid(nx, ny):
+    return StaggeredGrid(nx, ny, width=CRAMERI["width"], height=CRAMERI["depth"] + RELAX_AIR.thickness)
+
+
+def _crameri_surface(x):
+    return CRAMERI["depth"] + CRAMERI["amplitude"] * np.cos(2 * np.pi * np.asarray(x) / CRAMERI["width"])
+
+
+def _relaxation_extra(**more):
+    c = RELAX_AIR.crameri_c(CRAMERI["width"], CRAMERI["eta_lid"])
+    return dict(sticky_air_thickness_km=RELAX_AIR.thickness / 1e3, sticky_air_viscosity=RELAX_AIR.viscosity,
+                sticky_air_density=RELAX_AIR.density, C=c, eta_lid=CRAMERI["eta_lid"], **more)
+
+
+def _relaxation_markers(nx, ny, dt_yr, steps, mean):
+    """Markers + tracked surface, FSSA steps; tau from a log-linear fit of the amplitude."""
+    from ..stokes.marker_flow import MarkerStokes
+
+    g = _crameri_grid(nx, ny)
+    swarm = MarkerSwarm.regular(g, 36, seed=0)
+    lid_base = CRAMERI["depth"] - CRAMERI["lid"]
+    swarm.material = np.where(swarm.y > _crameri_surface(swarm.x), 0, np.where(swarm.y > lid_base, 1, 2)).astype(
+        np.int32)
+    xs = np.linspace(0.0, g.width, 4 * nx + 1)
+    surface = InterfaceChain(xs, _crameri_surface(xs))
+    model = MarkerStokes(g, swarm, [RELAX_AIR.density, CRAMERI["density"], CRAMERI["density"]],
+                         [RELAX_AIR.viscosity, CRAMERI["eta_lid"], CRAMERI["eta_mantle"]], gravity=CRAMERI["gravity"],
+                         bc=RELAX_BC, viscosity_mean=mean, fssa=0.5, interfaces=[surface])
+
+    def amplitude():
+        return 0.5 * (surface.height_at(0.0) - surface.height_at(0.5 * g.width))
+
+    t, amp = [0.0], [amplitude()]
+    residual = 0.0
+    for _ in range(steps):
+        r = model.step(dt_yr * SECONDS_PER_YEAR)
+        residual = max(residual, r.solution.relative_residual)
+        t.append(model.time / SECONDS_PER_YEAR / 1e3)
+        amp.append(amplitude())
+    slope = np.polyfit(np.array(t), np.log(np.array(amp)), 1)[0]
+    return -1.0 / slope, dict(amplitude_end_m=amp[-1], fit_window_kyr=[0.0, t[-1]], relative_residual=residual)
+
+
+def _relaxation_instantaneous(nx, ny):
+    """One solve with the topography as sub-cell volume fractions: tau = A / v_surface of the mode."""
+    g = _crameri_grid(nx, ny)
+    xs = np.linspace(0.0, g.width, 20 * nx + 1)
+    hs = _crameri_surface(xs)
+    lid_base = CRAMERI["depth"] - CRAMERI["lid"]
+
+    def eta(fam):
+        rock_fraction = fraction_below(g, fam, xs, hs)
+        rock = np.where(g.family(fam).meshgrid()[1] > lid_base, CRAMERI["eta_lid"], CRAMERI["eta_mantle"])
+        return np.exp(rock_fraction * np.log(rock) + (1 - rock_fraction) * np.log(RELAX_AIR.viscosity))
+
+    rho = RELAX_AIR.density + (CRAMERI["density"] - RELAX_AIR.density) * fraction_below(g, "vy", xs, hs)
+    sol = solve_stokes(g, eta("basic"), eta("pressure"), density_vy=rho, gravity=CRAMERI["gravity"], bc=RELAX_BC)
+    h = _crameri_surface(g.x_centres)
+    v_surface = np.array([np.interp(h[j], g.y_nodes, sol.vy[:, j]) for j in range(g.nx)])
+    mode = np.cos(2 * np.pi * g.x_centres / g.width)
+    v = (v_surface * mode).sum() / (mode**2).sum()
+    return -CRAMERI["amplitude"] / v / SECONDS_PER_YEAR / 1e3, dict(relative_residual=sol.relative_residual)
+
+
+def topography_relaxation(quick: bool) -> list[Record]:
+    """Crameri et al. (2012) case 1: decay time of 7 km cosine topography under sticky air."""
+    ref = CRAMERI["tau_kyr"]
+    records = []
+    dt_yr = 1000.0
+    steps = 20 if quick else 40
+    runs = [((40, 75), "geometric")] + ([] if quick else [((40, 75), "harmonic"), ((80, 150), "geometric")])
+    for (nx, ny), mean in runs:
+        (tau, info), wall = timed(_relaxation_markers, nx, ny, dt_yr, steps, mean)
+        records.append(_record("topography_relaxation", f"markers/{mean}/fssa", (nx, ny), "relaxation_time_kyr",
+                               tau, ref, abs(tau - ref), wall,
+                               **_relaxation_extra(dt_yr=dt_yr, steps=steps, fssa_theta=0.5,
+                                                   relative_error=abs(tau - ref) / ref, **info)))
+    for nx, ny in ((40, 75), (80, 150)) if quick else ((40, 75), (80, 150), (160, 300)):
+        (tau, info), wall = timed(_relaxation_instantaneous, nx, ny)
+        records.append(_record("topography_relaxation", "instantaneous/volume-fraction", (nx, ny),
+                               "relaxation_time_kyr", tau, ref, abs(tau - ref), wall,
+                               **_relaxation_extra(relative_error=abs(tau - ref) / ref, **info)))
+    return fill_orders(records)
+
+
+# --- drunken sailor (Kaus et al. 2010) ------------------------------------------------------------
+
+SAILOR_AIR = StickyAir(thickness=50e3, viscosity=1e18, density=0.0)
+
+
+def _drunken_sailor_run(n, dt_yr, fssa, t_end_yr):
+    from ..stokes.marker_flow import MarkerStokes
+
+    L = 500e3
+    g = StaggeredGrid(n, int(round(n * (L + SAILOR_AIR.thickness) / L)), width=L, height=L + SAILOR_AIR.thickness)
+    swarm = MarkerSwarm.regular(g, 16, seed=0)
+    interface = 400e3 + 5e3 * np.cos(2 * np.pi * swarm.x / L)
+    swarm.material = np.where(swarm.y > L, 0, np.where(swarm.y > interface, 1, 2)).astype(np.int32)
+    xs = np.linspace(0.0, L, 4 * n + 1)
+    surface = InterfaceChain(xs, np.full(xs.size, L))
+    model = MarkerStokes(g, swarm, [SAILOR_AIR.density, 3300.0, 3200.0], [SAILOR_AIR.viscosity, 1e21, 1e20],
+                         gravity=9.81, bc=BoundaryConditions("free_slip", "free_slip", "no_slip", "free_slip"),
+                         fssa=fssa, interfaces=[surface])
+    vmax, topo, stopped = [], [], None
+    dt = dt_yr * SECONDS_PER_YEAR
+    while model.time < t_end_yr * SECONDS_PER_YEAR * (1 - 1e-9):
+        try:
+            r = model.step(dt)
+        except ValueError as err:  # the marker Courant check refuses a runaway velocity
+            stopped = str(err)
+            break
+        vmax.append(max(np.abs(r.solution.vx).max(), np.abs(r.solution.vy).max()) * SECONDS_PER_YEAR * 100)
+        topo.append(float(np.ptp(surface.y)))
+    stable = stopped is None and max(vmax) <= 2.0 * vmax[0]
+    return g, dict(stable=bool(stable), dt_yr=dt_yr, steps=len(vmax), t_end_kyr=model.time / SECONDS_PER_YEAR / 1e3,
+                   vmax_first_cm_yr=vmax[0], vmax_cm_yr=max(vmax), vmax_last_cm_yr=vmax[-1],
+                   surface_relief_m=topo[-1] if topo else None, stopped=stopped,
+                   criterion="completed and max|v| never above 2x its first value",
+                   sticky_air_thickness_km=SAILOR_AIR.thickness / 1e3, sticky_air_viscosity=SAILOR_AIR.viscosity,
+                   fssa_theta=fssa)
+
+
+def drunken_sailor(quick: bool) -> list[Record]:
+    """Kaus et al. (2010): 10 kyr steps unstable without FSSA, stable with it; 2.5 kyr stable without."""
+    n = 50
+    t_end = 100e3 if quick else 500e3
+    records = []
+    for dt_yr, fssa in ((10e3, None), (10e3, 0.5), (2.5e3, None)):
+        (g, info), wall = timed(_drunken_sailor_run, n, dt_yr, fssa, t_end)
+        method = "none" if fssa is None else "fssa"
+        records.append(_record("drunken_sailor", method, (g.nx, g.ny), "stable", float(info["stable"]), None, None,
+                               wall, **info))
+    return records
+
+
 CASES = {
     "solcx": solcx,
     "solkz": solkz,
     "sinking_block": sinking_block,
     "rayleigh_taylor": rayleigh_taylor,
+    "topography_relaxation": topography_relaxation,
+    "drunken_sailor": drunken_sailor,
     "stiffness_sweep": stiffness_sweep,
 }

@@ -171,10 +171,14 @@ def test_backends_agree():
     np.testing.assert_allclose(a.pressure, b.pressure, atol=1e-9 * np.abs(a.pressure).max())
 
 
-def test_auto_picks_pardiso_when_installed():
+def test_auto_picks_backend_by_size():
+    """auto: SuperLU for small systems, pardiso (when installed) from AUTO_PARDISO_MIN_UNKNOWNS up."""
+    from litholab.stokes.solvers import AUTO_PARDISO_MIN_UNKNOWNS, resolve_backend
+
     g = StaggeredGrid(4, 4, width=1.0, height=1.0)
-    s = solve_stokes(g, *const_eta(g), solver="auto")
-    assert s.info["backend"] == ("pardiso" if pardiso_available() else "superlu")
+    assert solve_stokes(g, *const_eta(g), solver="auto").info["backend"] == "superlu"
+    big = resolve_backend("auto", AUTO_PARDISO_MIN_UNKNOWNS)
+    assert big == ("pardiso" if pardiso_available() else "superlu")
 
 
 def test_stiff_contrast_reaches_small_residual():
