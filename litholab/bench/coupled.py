@@ -3,10 +3,12 @@
 ``step``: on one 100 x 100 raster (500 m spacing, bottom edge open) with 100
 levels per column, the time per step of :class:`LithosphereColumns` alone and
 of the eroders it serves (``FlowAccumulator`` D8 + ``FastscapeEroder`` +
-``LinearDiffuser``), and their ratio (lithosphere / eroders; target <= 1).
-Both run on the same evolving landscape (eroders, then columns, per step), so
-the columns see realistic, spatially varying exhumation; each is timed
-separately after a warm-up step that absorbs numba compilation.
+``LinearDiffuser``), and their ratio (lithosphere / eroders; target <= 1):
+once with the columns advanced at every step (the default) and once
+multi-rate (``thermal_timestep`` = 20 landscape steps, cost amortised over
+all steps). Both run on the same evolving landscape (eroders, then columns,
+per step), so the columns see realistic, spatially varying exhumation; each
+is timed separately after a warm-up step that absorbs numba compilation.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 GROUP = "coupled"
 
 
-def _coupled_model(shape, levels, thermal_scheme="crank-nicolson", rock_transport="interface"):
+def _coupled_model(shape, levels, **options):
     from landlab import RasterModelGrid
     from landlab.components import FastscapeEroder, FlowAccumulator, LinearDiffuser
 
@@ -34,8 +36,7 @@ def _coupled_model(shape, levels, thermal_scheme="crank-nicolson", rock_transpor
     z += 10.0 * np.random.default_rng(0).random(z.size)
     grid.set_closed_boundaries_at_grid_edges(True, True, True, False)
     columns = LithosphereColumns(grid, layers=[("weak_cover", 300.0), ("basement", None)],
-                                 number_of_levels=levels, rock_uplift_rate=1e-3, thermal_scheme=thermal_scheme,
-                                 rock_transport=rock_transport)
+                                 number_of_levels=levels, rock_uplift_rate=1e-3, **options)
     flow = FlowAccumulator(grid, flow_director="D8")
     fluvial = FastscapeEroder(grid, K_sp="rock__erodibility", m_sp=0.5, n_sp=1.0)
     hillslope = LinearDiffuser(grid, linear_diffusivity=0.05)
@@ -48,12 +49,15 @@ def _coupled_model(shape, levels, thermal_scheme="crank-nicolson", rock_transpor
     return grid, columns, erode
 
 
-def step_times(shape=(100, 100), levels=100, *, steps=10, dt=1000.0, **kwargs) -> dict:
-    """Median per-step wall time (s) of the columns and of the eroders over ``steps`` coupled steps.
+def step_times(shape=(100, 100), levels=100, *, steps=10, dt=1000.0, **options) -> dict:
+    """Mean per-step wall time (s) of the columns and of the eroders over ``steps`` coupled steps.
 
-    One warm-up step (numba compilation, first allocation) is not timed.
+    The mean (not the median) so that a multi-rate run (``thermal_timestep``)
+    is charged its occasional column advances in full. One warm-up step (numba
+    compilation, first allocation) is not timed. ``options`` go to
+    :class:`LithosphereColumns`.
     """
-    _, columns, erode = _coupled_model(shape, levels, **kwargs)
+    _, columns, erode = _coupled_model(shape, levels, **options)
     erode(dt)
     columns.run_one_step(dt)
     t_col, t_ero = [], []
@@ -65,27 +69,43 @@ def step_times(shape=(100, 100), levels=100, *, steps=10, dt=1000.0, **kwargs) -
         t2 = time.perf_counter()
         t_ero.append(t1 - t0)
         t_col.append(t2 - t1)
-    return {"columns": float(np.median(t_col)), "eroders": float(np.median(t_ero)),
+    return {"columns": float(np.mean(t_col)), "eroders": float(np.mean(t_ero)),
             "columns_min": float(np.min(t_col)), "eroders_min": float(np.min(t_ero)),
             "ncolumns": int(columns.column_nodes.size)}
 
 
+#: Thermal time step of the multi-rate variant (yr), 20 landscape steps of 1 kyr.
+MULTIRATE_TIMESTEP = 20.0e3
+
+
 def step(quick: bool) -> list[BenchRecord]:
-    """Per-step time of the component and of the eroders on a 100 x 100 grid, 100 levels, and their ratio."""
-    shape, levels = (100, 100), 100
-    steps = 10 if quick else 40
-    t = step_times(shape, levels, steps=steps)
-    extra = {"statistic": "median", "repeats": steps, "warmup": 1, "dt_yr": 1000.0,
-             "levels": levels, "columns": t["ncolumns"], "thermal_scheme": "crank-nicolson",
-             "rock_transport": "interface"}
+    """Per-step time of the component and of the eroders on a 100 x 100 grid, 100 levels, and their ratio.
+
+    Two configurations of the component: the columns advanced at every call
+    (the default), and multi-rate (``thermal_timestep`` = 20 kyr, i.e. every
+    20th call, amortised over all calls). The eroders' time is the mean over
+    both runs.
+    """
+    shape, levels, dt = (100, 100), 100, 1000.0
+    every = step_times(shape, levels, steps=10 if quick else 40, dt=dt)
+    multi = step_times(shape, levels, steps=40 if quick else 100, dt=dt, thermal_timestep=MULTIRATE_TIMESTEP)
+    eroders = 0.5 * (every["eroders"] + multi["eroders"])
+    base = {"statistic": "mean", "warmup": 1, "dt_yr": dt, "levels": levels, "columns": every["ncolumns"],
+            "thermal_scheme": "crank-nicolson", "rock_transport": "interface"}
     size = list(shape)
+    tag = f"thermal_timestep={MULTIRATE_TIMESTEP / 1e3:g}kyr"
     return [
-        BenchRecord(GROUP, "step/lithosphere_columns", 1e3 * t["columns"], "ms", size,
-                    {**extra, "min_ms": 1e3 * t["columns_min"]}),
-        BenchRecord(GROUP, "step/flow+fastscape+diffuser", 1e3 * t["eroders"], "ms", size,
-                    {**extra, "min_ms": 1e3 * t["eroders_min"]}),
-        BenchRecord(GROUP, "step/lithosphere_over_eroders", t["columns"] / t["eroders"], "ratio", size,
-                    {**extra, "target": "<= 1"}),
+        BenchRecord(GROUP, "step/lithosphere_columns", 1e3 * every["columns"], "ms", size,
+                    {**base, "repeats": 10 if quick else 40, "min_ms": 1e3 * every["columns_min"]}),
+        BenchRecord(GROUP, f"step/lithosphere_columns/{tag}", 1e3 * multi["columns"], "ms", size,
+                    {**base, "repeats": 40 if quick else 100, "thermal_timestep_yr": MULTIRATE_TIMESTEP}),
+        BenchRecord(GROUP, "step/flow+fastscape+diffuser", 1e3 * eroders, "ms", size,
+                    {**base, "repeats": 50 if quick else 140,
+                     "min_ms": 1e3 * min(every["eroders_min"], multi["eroders_min"])}),
+        BenchRecord(GROUP, "step/lithosphere_over_eroders", every["columns"] / eroders, "ratio", size,
+                    {**base, "target": "<= 1"}),
+        BenchRecord(GROUP, f"step/lithosphere_over_eroders/{tag}", multi["columns"] / eroders, "ratio", size,
+                    {**base, "target": "<= 1", "thermal_timestep_yr": MULTIRATE_TIMESTEP}),
     ]
 
 

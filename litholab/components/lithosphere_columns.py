@@ -122,6 +122,18 @@ class LithosphereColumns(Component):
     temperature_depth : float, optional
         Depth (m) of ``rock__temperature_at_depth``, in [0, column_depth];
         default 1000 m.
+    thermal_timestep : float or None, optional
+        Multi-rate coupling (yr). None (default): the columns advance at every
+        call. Otherwise they advance once the calls since their last advance
+        add up to at least ``thermal_timestep`` years, over that whole
+        interval, with its mean exhumation rate (the heat equation of a
+        column tens of km deep does not need a landscape's time step). In
+        between, the surface rock type and erodibility are those of the rock
+        at the pending exhumation depth (exact with interface tracking), and
+        the heat flux and temperature fields lag by less than
+        ``thermal_timestep``; erosion and deposition that cancel within one
+        interval leave no sediment layer. The exhumation bookkeeping stays
+        exact at every call.
 
     Examples
     --------
@@ -224,6 +236,7 @@ class LithosphereColumns(Component):
         rock_uplift_rate=0.0,
         apply_uplift: bool = True,
         temperature_depth: float = 1000.0,
+        thermal_timestep: float | None = None,
     ):
         number_of_cells = getattr(grid, "number_of_cells", 0)
         if not number_of_cells:
@@ -283,18 +296,22 @@ class LithosphereColumns(Component):
         level = temperature_depth / self._column.dz
         self._level = min(int(level), self._column.nlev - 2)
         self._level_weight = level - self._level
+        self._thermal_timestep = (None if thermal_timestep is None else
+                                  float(check_positive("thermal_timestep", thermal_timestep, "yr")))
+        self._pending_exhumation = np.zeros(self._nodes.size)
+        self._pending_time = 0.0
 
         z = grid.at_node["topographic__elevation"]
         check_finite("topographic__elevation", z[self._nodes], "m")
-        self._initial_elevation = z.copy()
         self._last_elevation = z[self._nodes].copy()
         self._cumulative_uplift = np.zeros(grid.number_of_nodes)
 
         self.initialize_output_fields()
-        self.grid.at_node["rock__cumulative_exhumation"].fill(0.0)
-        # boundary nodes (no column) keep the initial state of a representative column
-        for name, values in self._surface_state().items():
-            field = self.grid.at_node[name]
+        self._fields = {name: self.grid.at_node[name] for name in self._info}
+        self._fields["rock__cumulative_exhumation"].fill(0.0)
+        # boundary nodes (no column) keep the initial state of the first column
+        for name, values in {**self._surface_state(), **self._thermal_state()}.items():
+            field = self._fields[name]
             field[:] = values[0] if values.size else 0
             field[self._nodes] = values
 
@@ -311,7 +328,7 @@ class LithosphereColumns(Component):
         if arr.ndim == 0:
             return float(arr)
         check_shape("rock_uplift_rate", arr, (self.grid.number_of_nodes,))
-        return arr.copy()
+        return arr[self._nodes]  # a copy, at the core nodes
 
     def _parse_layers(self, layers, column_depth):
         layers = [tuple(layer) for layer in layers]
@@ -391,20 +408,35 @@ class LithosphereColumns(Component):
             return check_finite(f"rock_uplift_rate field {rate!r}", self.grid.at_node[rate][self._nodes], "m/yr")
         if isinstance(rate, float):
             return np.full(self._nodes.size, rate)
-        return rate[self._nodes]
+        return rate
 
     # -- stepping ------------------------------------------------------------
-    def _surface_state(self) -> dict[str, np.ndarray]:
+    def _surface_rock(self) -> np.ndarray:
+        """Material id of the rock at the surface, after the pending exhumation (if any)."""
         col = self._column
-        if col.interfaces is not None:
-            rock = col.interfaces.layer_material[:, 0].astype(int)  # exact: the layer at depth 0
-        else:
-            rock = col.material[:, 0].astype(int)
+        pending = self._pending_exhumation
+        if col.interfaces is not None:   # exact: the layer at depth `pending` (interfaces above it are eroded)
+            tracker = col.interfaces
+            layer = np.count_nonzero(tracker.depth <= np.maximum(pending, 0.0)[:, None], axis=1)
+            rock = tracker.layer_material[np.arange(pending.size), layer].astype(int)
+        else:                            # the dominant material of the level nearest that depth
+            level = np.clip(np.rint(pending / col.dz).astype(int), 0, col.nlev - 1)
+            rock = col.material[np.arange(pending.size), level].astype(int)
+        if col.sediment_id >= 0:
+            rock[pending < 0.0] = col.sediment_id
+        return rock
+
+    def _surface_state(self) -> dict[str, np.ndarray]:
+        """Surface rock type and erodibility (after the pending exhumation)."""
+        rock = self._surface_rock()
+        return {"rock_type__id": rock, "rock__erodibility": self._erodibility[rock]}
+
+    def _thermal_state(self) -> dict[str, np.ndarray]:
+        """Surface heat flux and temperature at ``temperature_depth`` of the columns' last advance."""
+        col = self._column
         temp = col.temperature
         w = self._level_weight
         return {
-            "rock_type__id": rock,
-            "rock__erodibility": self._erodibility[rock],
             "surface__heat_flux": col.surface_heat_flow(),
             "rock__temperature_at_depth": (1.0 - w) * temp[:, self._level] + w * temp[:, self._level + 1],
         }
@@ -426,7 +458,7 @@ class LithosphereColumns(Component):
         """
         dt = float(check_positive("dt", dt, "yr"))
         nodes = self._nodes
-        z = self.grid.at_node["topographic__elevation"]
+        z = self._fields["topographic__elevation"]
         uplift = self.uplift_rate() * dt
         surface = z[nodes] + uplift if self._apply_uplift else z[nodes].copy()
         check_finite("topographic__elevation", surface, "m")
@@ -437,10 +469,20 @@ class LithosphereColumns(Component):
                 f"the surface rose {-exhumation[bad]:.6g} m above the rock at node {int(nodes[bad])} (deposition), "
                 "but sediment=None forbids deposition; pass sediment='<material name>'"
             )
-        self._column.step(dt * SECONDS_PER_YEAR, exhumation / (dt * SECONDS_PER_YEAR))
+        self._pending_exhumation += exhumation
+        self._pending_time += dt
+        if self._thermal_timestep is None or self._pending_time >= self._thermal_timestep * (1.0 - 1e-12):
+            seconds = self._pending_time * SECONDS_PER_YEAR
+            self._column.step(seconds, self._pending_exhumation / seconds)
+            self._pending_exhumation[:] = 0.0
+            self._pending_time = 0.0
+            self._write(self._thermal_state())
         z[nodes] = surface
         self._last_elevation = surface
         self._cumulative_uplift[nodes] += uplift
-        self.grid.at_node["rock__cumulative_exhumation"][nodes] += exhumation
-        for name, values in self._surface_state().items():
-            self.grid.at_node[name][nodes] = values
+        self._fields["rock__cumulative_exhumation"][nodes] += exhumation
+        self._write(self._surface_state())
+
+    def _write(self, values: dict[str, np.ndarray]) -> None:
+        for name, v in values.items():
+            self._fields[name][self._nodes] = v

@@ -78,7 +78,7 @@ def _eroders(grid, K_sp, diffusivity):
 
 
 def run_steady_uplift(levels: int, *, thermal_scheme: str = "crank-nicolson", advection: str = "centred",
-                      setup: dict | None = None) -> dict:
+                      thermal_timestep: float | None = None, setup: dict | None = None) -> dict:
     """Run the coupled landscape and the stand-alone column of ``steady_uplift_geotherm``.
 
     Parameters
@@ -87,6 +87,10 @@ def run_steady_uplift(levels: int, *, thermal_scheme: str = "crank-nicolson", ad
         Nodes per column.
     thermal_scheme, advection : str
         The column's schemes (both runs use the same).
+    thermal_timestep : float, optional
+        Multi-rate coupling (yr, a multiple of the landscape step): the
+        columns advance at this interval; the 1D column then takes steps of
+        this length.
     setup : dict, optional
         Overrides of :data:`STEADY`.
 
@@ -115,7 +119,7 @@ def run_steady_uplift(levels: int, *, thermal_scheme: str = "crank-nicolson", ad
         erode = _eroders(grid, s["K_sp"], s["diffusivity"])
         cols = LithosphereColumns(grid, materials=table, layers=[(s["material"], None)], sediment=None,
                                   thermal_scheme=thermal_scheme, advection=advection,
-                                  rock_uplift_rate=s["uplift_rate"], **thermal)
+                                  rock_uplift_rate=s["uplift_rate"], thermal_timestep=thermal_timestep, **thermal)
         z = grid.at_node["topographic__elevation"]
         for _ in range(nsteps):
             z_before = z[grid.core_nodes].copy()
@@ -130,7 +134,8 @@ def run_steady_uplift(levels: int, *, thermal_scheme: str = "crank-nicolson", ad
         col = Column(table, thickness=s["column_depth"], nodes=levels, layers=[s["material"]],
                      thermal=thermal_scheme, advection=advection, exhumation_rate=u_si,
                      top_temperature=s["surface_temperature"], base_value=s["basal_temperature"])
-        col.run(s["dt"] * SECONDS_PER_YEAR, nsteps)
+        column_dt = thermal_timestep or s["dt"]
+        col.run(column_dt * SECONDS_PER_YEAR, int(round(s["duration"] / column_dt)))
         return col
 
     col, column_wall = timed(column)
@@ -149,17 +154,25 @@ def run_steady_uplift(levels: int, *, thermal_scheme: str = "crank-nicolson", ad
 
 
 def steady_uplift_geotherm(quick: bool) -> list[Record]:
-    """Case ``steady_uplift_geotherm``: coupled and 1D errors at each vertical resolution."""
+    """Case ``steady_uplift_geotherm``: coupled and 1D errors at each vertical resolution.
+
+    Methods: the 1D column, the coupled columns advanced at every landscape
+    step, and multi-rate coupled columns (``thermal_timestep`` = 5 landscape
+    steps, compared with the 1D column stepping at that interval).
+    """
     records = []
-    for levels in ((16, 31) if quick else (16, 31, 61, 121)):
-        r = run_steady_uplift(levels)
+    runs = [(levels, None) for levels in ((16, 31) if quick else (16, 31, 61, 121))]
+    runs += [(levels, 5 * STEADY["dt"]) for levels in ((31,) if quick else (16, 31, 61))]
+    for levels, thermal_timestep in runs:
+        r = run_steady_uplift(levels, thermal_timestep=thermal_timestep)
         common = dict(case="steady_uplift_geotherm", group=GROUP, resolution=levels, metric="max_abs_T_K",
                       value=None, reference=None)
         extra = {"h": r["h"], "peclet": r["peclet"]}
-        records.append(Record(method="column/crank-nicolson/centred", error=r["column_error"],
+        tag = "" if thermal_timestep is None else f"/thermal_timestep={thermal_timestep / 1e3:g}kyr"
+        records.append(Record(method=f"column/crank-nicolson/centred{tag}", error=r["column_error"],
                               wall_s=r["column_wall_s"], extra=dict(extra), **common))
         records.append(Record(
-            method="coupled/crank-nicolson/centred", error=r["coupled_error"], wall_s=r["coupled_wall_s"],
+            method=f"coupled/crank-nicolson/centred{tag}", error=r["coupled_error"], wall_s=r["coupled_wall_s"],
             extra={**extra, "ratio_to_column": r["coupled_error"] / r["column_error"], "columns": r["columns"],
                    "max_erosion_minus_uplift_m_per_yr": r["erosion_misfit"]},
             **common))

@@ -243,3 +243,49 @@ def test_non_finite_topography_is_refused():
     grid.at_node["topographic__elevation"][grid.core_nodes[1]] = np.nan
     with pytest.raises(ValueError, match=r"topographic__elevation must be finite \(m\)"):
         cols.run_one_step(1e3)
+
+
+# -- multi-rate coupling ----------------------------------------------------------
+def _erode_steps(cols, grid, erosion, nsteps, dt):
+    z = grid.at_node["topographic__elevation"]
+    history = []
+    for _ in range(nsteps):
+        z[grid.core_nodes] -= erosion
+        cols.run_one_step(dt)
+        history.append(grid.at_node["rock_type__id"].copy())
+    return history
+
+
+def test_thermal_timestep_keeps_bookkeeping_and_surface_rock_exact():
+    erosion = np.linspace(1.0, 12.0, 6)          # m per 1 kyr step: the 50 m cover goes at different times
+    every, multi = raster(), raster()
+    kwargs = dict(layers=[("weak_cover", 50.0), ("basement", None)], rock_uplift_rate=1e-3, **SMALL)
+    c_every = LithosphereColumns(every, **kwargs)
+    c_multi = LithosphereColumns(multi, thermal_timestep=5e3, **kwargs)
+    h_every = _erode_steps(c_every, every, erosion, 20, 1e3)
+    h_multi = _erode_steps(c_multi, multi, erosion, 20, 1e3)
+    assert c_multi.column.time == pytest.approx(20e3 * SECONDS_PER_YEAR)   # 4 advances of 5 kyr
+    for a, b in zip(h_every, h_multi):
+        np.testing.assert_array_equal(a, b)       # the cover is stripped at the same call
+    for name in ("rock__cumulative_exhumation", "rock__erodibility", "topographic__elevation"):
+        np.testing.assert_allclose(every.at_node[name], multi.at_node[name], rtol=1e-12, atol=1e-12)
+
+
+def test_thermal_timestep_equals_the_column_stepped_at_that_interval():
+    """Constant erosion: the multi-rate columns are the 1D column taking steps of thermal_timestep."""
+    grid = raster()
+    cols = LithosphereColumns(grid, rock_uplift_rate=1e-3, thermal_timestep=10e3, **SMALL)
+    _erode_steps(cols, grid, 2.0, 30, 1e3)      # 2 mm/yr for 30 kyr
+    ref = Column(cols.materials, thickness=5e3, nodes=11, layers=["weak_cover", "basement"], interfaces=[500.0],
+                 thermal="crank-nicolson", transport="interface", base_value=600.0, sediment="sediment",
+                 exhumation_rate=2e-3 / SECONDS_PER_YEAR)
+    ref.run(10e3 * SECONDS_PER_YEAR, 3)
+    np.testing.assert_allclose(cols.temperature, np.broadcast_to(ref.temperature, cols.temperature.shape),
+                               rtol=1e-12, atol=1e-9)
+    np.testing.assert_allclose(grid.at_node["surface__heat_flux"][grid.core_nodes], ref.surface_heat_flow()[0],
+                               rtol=1e-12)
+
+
+def test_thermal_timestep_must_be_positive():
+    with pytest.raises(ValueError, match=r"thermal_timestep must be > 0 yr, got -1.0"):
+        LithosphereColumns(raster(), thermal_timestep=-1.0)
