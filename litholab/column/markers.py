@@ -32,25 +32,57 @@ from numba import njit
 
 
 @njit(cache=True)
-def _advect_compact(depth, column, material, n, displacement, thickness, ncol):
-    """Move, delete leavers (compacting in place); return the count and per-column extremes."""
+def _move_and_weigh(depth, column, material, n, displacement, thickness, dz, nmat, nlev):
+    """One pass over the markers: move, delete leavers (compacting in place), and accumulate.
+
+    Returns the new count, per-column depth extremes, the lecture's weights per
+    material at the nodes (``1 - |z_m - z_i| / dz`` for the two nodes of the
+    marker's cell) and the markers per cell. Markers are mostly stored in depth
+    order (lattice order; injection appends at the inflow end), so consecutive
+    markers share a (column, material, cell) run, summed in registers.
+    """
+    ncol = displacement.size
     zmin = np.full(ncol, np.inf)
     zmax = np.full(ncol, -np.inf)
+    weights = np.zeros((ncol, nmat, nlev))
+    counts = np.zeros((ncol, nlev - 1), dtype=np.int64)
+    inv_dz = 1.0 / dz
+    pj, pm, pc = -1, -1, -1
+    a0, a1, cnt = 0.0, 0.0, 0
     w = 0
     for k in range(n):
         j = column[k]
         z = depth[k] - displacement[j]
-        if 0.0 <= z <= thickness:
-            depth[w] = z
-            if w != k:
-                column[w] = j
-                material[w] = material[k]
-            w += 1
-            if z < zmin[j]:
-                zmin[j] = z
-            if z > zmax[j]:
-                zmax[j] = z
-    return w, zmin, zmax
+        if not (0.0 <= z <= thickness):
+            continue
+        m = material[k]
+        depth[w] = z
+        if w != k:
+            column[w] = j
+            material[w] = m
+        w += 1
+        if z < zmin[j]:
+            zmin[j] = z
+        if z > zmax[j]:
+            zmax[j] = z
+        x = z * inv_dz
+        c = min(int(x), nlev - 2)
+        f = x - c
+        if j != pj or m != pm or c != pc:
+            if pj >= 0:
+                weights[pj, pm, pc] += a0
+                weights[pj, pm, pc + 1] += a1
+                counts[pj, pc] += cnt
+            pj, pm, pc = j, m, c
+            a0, a1, cnt = 0.0, 0.0, 0
+        a0 += 1.0 - f
+        a1 += f
+        cnt += 1
+    if pj >= 0:
+        weights[pj, pm, pc] += a0
+        weights[pj, pm, pc + 1] += a1
+        counts[pj, pc] += cnt
+    return w, zmin, zmax, weights, counts
 
 
 @njit(cache=True)
@@ -73,54 +105,26 @@ def _inject_plan(zmin, zmax, direction, spacing, thickness):
 
 @njit(cache=True)
 def _inject_fill(depth, column, material, n, start, count, direction, spacing, thickness,
-                 base_material, top_material):
+                 base_material, top_material, dz, weights, counts):
+    """Append the planned lattice markers and add them to ``weights`` and ``counts``."""
+    nlev = weights.shape[2]
     k = n
     for j in range(start.size):
         step = spacing if direction[j] > 0 else -spacing
         mat = base_material[j] if direction[j] > 0 else top_material[j]
         for q in range(count[j]):
-            z = start[j] + q * step
-            depth[k] = min(max(z, 0.0), thickness)
+            z = min(max(start[j] + q * step, 0.0), thickness)
+            depth[k] = z
             column[k] = j
             material[k] = mat
             k += 1
+            x = z / dz
+            c = min(int(x), nlev - 2)
+            f = x - c
+            weights[j, mat, c] += 1.0 - f
+            weights[j, mat, c + 1] += f
+            counts[j, c] += 1
     return k
-
-
-@njit(cache=True)
-def _weights(depth, column, material, n, dz, ncol, nmat, nlev):
-    """Lecture's weights per material at nodes, and marker counts per cell.
-
-    Markers are mostly stored in depth order (lattice order, injection appends
-    at the inflow end), so consecutive markers share a (column, material, cell)
-    run; summing a run in registers avoids a store-to-load chain per marker.
-    """
-    weights = np.zeros((ncol, nmat, nlev))
-    counts = np.zeros((ncol, nlev - 1), dtype=np.int64)
-    inv_dz = 1.0 / dz
-    pj, pm, pc = -1, -1, -1
-    a0, a1, cnt = 0.0, 0.0, 0
-    for k in range(n):
-        x = depth[k] * inv_dz
-        c = min(int(x), nlev - 2)
-        f = x - c
-        j = column[k]
-        m = material[k]
-        if j != pj or m != pm or c != pc:
-            if pj >= 0:
-                weights[pj, pm, pc] += a0
-                weights[pj, pm, pc + 1] += a1
-                counts[pj, pc] += cnt
-            pj, pm, pc = j, m, c
-            a0, a1, cnt = 0.0, 0.0, 0
-        a0 += 1.0 - f
-        a1 += f
-        cnt += 1
-    if pj >= 0:
-        weights[pj, pm, pc] += a0
-        weights[pj, pm, pc + 1] += a1
-        counts[pj, pc] += cnt
-    return weights, counts
 
 
 @njit(cache=True)
@@ -181,7 +185,7 @@ class ColumnMarkers:
     ...                   np.array([1]), np.array([-1]), per_cell=4, min_per_cell=2)
     >>> m.size, int(m.counts_per_cell().min())
     (40, 4)
-    >>> m.step(np.array([30.0]))         # 30 m up: markers leave at the top, enter at the base
+    >>> f = m.step(np.array([30.0]))     # 30 m up: markers leave at the top, enter at the base
     >>> m.size, int(m.counts_per_cell().min()) >= 2
     (40, True)
     """
@@ -237,45 +241,57 @@ class ColumnMarkers:
         if self.size + extra > self._depth.size:
             self._allocate(int((self.size + extra) * 1.5) + 64)
 
-    def step(self, displacement: np.ndarray) -> None:
-        """Move markers up by ``displacement`` (m, per column), delete leavers, inject at the inflow.
+    def step(self, displacement: np.ndarray) -> np.ndarray:
+        """Move markers up by ``displacement``, delete leavers, inject at the inflow; return node fractions.
 
         Parameters
         ----------
         displacement : ndarray, shape (ncol,)
             Upward rock displacement of each column over the step (m); negative
             during deposition.
+
+        Returns
+        -------
+        ndarray, shape (ncol, nmat, nlev)
+            Material volume fractions at the nodes (see :meth:`fractions`).
         """
         displacement = np.ascontiguousarray(displacement, dtype=float)
-        self.size, zmin, zmax = _advect_compact(self._depth, self._column, self._material, self.size,
-                                                displacement, self.thickness, self.ncol)
+        self.size, zmin, zmax, weights, counts = _move_and_weigh(
+            self._depth, self._column, self._material, self.size, displacement, self.thickness, self.dz,
+            self.nmat, self.nlev)
         direction = np.sign(displacement)
         start, count = _inject_plan(zmin, zmax, direction, self.spacing, self.thickness)
         total = int(count.sum())
         if total:
             self._ensure(total)
             self.size = _inject_fill(self._depth, self._column, self._material, self.size, start, count, direction,
-                                     self.spacing, self.thickness, self.base_material, self.top_material)
+                                     self.spacing, self.thickness, self.base_material, self.top_material, self.dz,
+                                     weights, counts)
+        return self._finish(weights, counts)
+
+    def _weigh(self):
+        return _move_and_weigh(self._depth, self._column, self._material, self.size, np.zeros(self.ncol),
+                               self.thickness, self.dz, self.nmat, self.nlev)[3:]
+
+    def _finish(self, weights, counts) -> np.ndarray:
+        if _normalise(weights, counts) < self.min_per_cell:
+            self._refill(counts)
+            weights, counts = self._weigh()
+            _normalise(weights, counts)
+        self._fractions = weights
+        return weights
 
     def counts_per_cell(self) -> np.ndarray:
         """Markers in each cell, shape (ncol, nlev - 1)."""
-        return _weights(self._depth, self._column, self._material, self.size, self.dz, self.ncol, self.nmat,
-                        self.nlev)[1]
+        return self._weigh()[1]
 
     def fractions(self) -> np.ndarray:
         """Material volume fractions at the nodes by the lecture's weighted averaging, (ncol, nmat, nlev).
 
-        Refills cells below ``min_per_cell`` first (see the module notes).
+        Recomputed from the markers; refills cells below ``min_per_cell`` first
+        (see the module notes).
         """
-        weights, counts = _weights(self._depth, self._column, self._material, self.size, self.dz, self.ncol,
-                                   self.nmat, self.nlev)
-        if _normalise(weights, counts) < self.min_per_cell:
-            self._refill(counts)
-            weights, counts = _weights(self._depth, self._column, self._material, self.size, self.dz, self.ncol,
-                                       self.nmat, self.nlev)
-            _normalise(weights, counts)
-        self._fractions = weights
-        return weights
+        return self._finish(*self._weigh())
 
     def _refill(self, counts: np.ndarray) -> None:
         cols, cells = np.nonzero(counts < self.min_per_cell)

@@ -359,8 +359,7 @@ class Column:
                 f"(rate {float(v_rock[bad[0]]):.3g} m/s) but the column has no sediment material; pass sediment=..."
             )
         if self.transport == "markers":
-            self.markers.step(displacement)
-            self.fractions = self.markers.fractions()
+            self.fractions = self.markers.step(displacement)
         elif self.transport == "interface":
             self.interfaces.step(displacement)
             self.fractions = self.interfaces.fractions(self.dz, self.nlev, len(self.materials))

@@ -346,11 +346,57 @@ def theta_step(temperature, conductivity, rho_c, heat_production, velocity, dz, 
 @njit(cache=True)
 def theta_run(temperature, conductivity, rho_c, heat_production, velocity, dz, dt, theta, upwind,
               top_temperature, base_is_flux, base_value, nsteps):
-    """``nsteps`` steps of :func:`theta_step` with fixed properties and rate, in one call (numba)."""
+    """``nsteps`` steps of :func:`theta_step` with fixed properties and rate, in one call (numba).
+
+    With fixed coefficients the operator and the Thomas factorisation of
+    ``I - theta dt L`` are computed once; each step forms the right-hand side
+    and back-substitutes. Same arithmetic as repeated :func:`theta_step`.
+    """
+    lower, diag, upper, source = operator_bands(
+        conductivity, rho_c, heat_production, velocity, dz, upwind, base_is_flux, base_value
+    )
+    ncol, n = temperature.shape
+    # factorise M = I - theta dt L (rows of fixed-temperature nodes are identity rows)
+    m_lower = np.empty((ncol, n))
+    cp = np.empty((ncol, n))
+    inv_m = np.empty((ncol, n))
+    for j in range(ncol):
+        for i in range(n):
+            m_lower[j, i] = -theta * dt * lower[j, i]
+        prev = 0.0
+        for i in range(n):
+            d = 1.0 - theta * dt * diag[j, i]
+            m = d - m_lower[j, i] * prev if i > 0 else d
+            inv_m[j, i] = 1.0 / m
+            prev = (-theta * dt * upper[j, i]) / m if i < n - 1 else 0.0
+            cp[j, i] = prev
+    t = temperature.copy()
+    rhs = np.empty(n)
     for _ in range(nsteps):
-        temperature = theta_step(temperature, conductivity, rho_c, heat_production, velocity, dz, dt, theta,
-                                 upwind, top_temperature, base_is_flux, base_value)
-    return temperature
+        for j in range(ncol):
+            for i in range(n):
+                lt = diag[j, i] * t[j, i]
+                if i > 0:
+                    lt += lower[j, i] * t[j, i - 1]
+                if i < n - 1:
+                    lt += upper[j, i] * t[j, i + 1]
+                rhs[i] = t[j, i] + (1.0 - theta) * dt * lt + dt * source[j, i]
+            rhs[0] = top_temperature[j]
+            if not base_is_flux:
+                rhs[n - 1] = base_value[j]
+            if theta == 0.0:
+                for i in range(n):
+                    t[j, i] = rhs[i]
+                continue
+            dp = rhs[0] * inv_m[j, 0]
+            rhs[0] = dp
+            for i in range(1, n):
+                dp = (rhs[i] - m_lower[j, i] * dp) * inv_m[j, i]
+                rhs[i] = dp
+            t[j, n - 1] = rhs[n - 1]
+            for i in range(n - 2, -1, -1):
+                t[j, i] = rhs[i] - cp[j, i] * t[j, i + 1]
+    return t
 
 
 def thermal_step(temperature, conductivity, rho_c, dt: float, dz: float, velocity, *, scheme: str = "implicit",

@@ -160,3 +160,18 @@ def test_centred_advection_warns_on_large_cell_peclet():
     col = Column(rock(), thickness=125e3, nodes=11, layers=["rock"], exhumation_rate=1e-3 / 3.15e7 * 1e3)
     with pytest.warns(RuntimeWarning, match="cell Peclet number"):
         col.step(1e10)
+
+
+@pytest.mark.parametrize("scheme", ["explicit", "implicit", "crank-nicolson"])
+@pytest.mark.parametrize("base,value", [("temperature", 1300.0), ("heat_flux", 0.03)])
+def test_fused_run_equals_repeated_steps(scheme, base, value):
+    kwargs = dict(thickness=125e3, nodes=51, layers=["rock"], exhumation_rate=MM_PER_YR, thermal=scheme, base=base,
+                  base_value=value, heat_production=True, substep=True)
+    fused = Column(rock(heat_production=1e-6), **kwargs)
+    stepped = Column(rock(heat_production=1e-6), **kwargs)
+    dt = 0.1 * MYR if scheme != "explicit" else 0.9 * fused.stability(1.0)["explicit_dt_max"]
+    fused.run(dt, 300)
+    for _ in range(300):
+        stepped.step(dt)
+    assert fused.time == pytest.approx(stepped.time, rel=1e-14)
+    np.testing.assert_allclose(fused.temperature, stepped.temperature, rtol=0, atol=1e-9)
