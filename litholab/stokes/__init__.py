@@ -159,6 +159,8 @@ def solve_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=Non
     x, lin = solve_linear(matrix, rhs, solver=solver, rtol=rtol)
     t2 = time.perf_counter()
     vx, vy, p = layout.split(x)
+    # the prescribed normal velocities are known exactly: no round-off from the factorisation
+    vx[:, 0], vx[:, -1], vy[0, :], vy[-1, :] = bv.vx_left, bv.vx_right, bv.vy_bottom, bv.vy_top
     p = p * kcont
     if bc.pressure == "mean":
         p += bc.pressure_value - p.mean()
