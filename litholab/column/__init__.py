@@ -21,7 +21,8 @@ heat_production=False, sediment=None, substep=False, initial_temperature=None)``
     (:mod:`litholab.column.model`). ``step(dt, exhumation_rate=None)`` advances
     all columns by ``dt`` seconds (a per-column rate in m/s for this step
     overrides the model's history); ``run(dt, nsteps, progress=, callback=,
-    every=)``; ``stability(dt)``; ``surface_heat_flow()`` (W/m^2, (ncol,)).
+    every=)`` (fused into one numba call when only temperature changes);
+    ``stability(dt)``; ``surface_heat_flow()`` (W/m^2, (ncol,)); ``diffusivity``.
     State: ``temperature`` (ncol, nlev) degC, ``time`` s, ``depth`` (nlev,) m,
     ``dz``, ``fractions`` (ncol, nmat, nlev) material volume fractions,
     ``material`` (dominant id, (ncol, nlev)), ``properties`` dict of
@@ -37,11 +38,17 @@ Thermal kernels (:mod:`litholab.column.thermal`):
     batch step), ``theta_step(...)`` (numba kernel, no checks),
     ``solve_tridiagonal`` (numba batch Thomas), ``explicit_dt_limit``,
     ``stability_numbers``, ``check_cell_peclet``.
-Rock type: ``upwind_fractions`` (lecture's upwind FD, numba),
-    ``ColumnMarkers`` (advection, deletion, lattice injection at the inflow
-    boundary, min-count safeguard, lecture's weighted marker -> node averaging),
-    ``InterfaceTracker`` (1D interface tracking), ``PropertyMixer`` (fractions
-    -> node properties).
+Rock type: every method yields material volume fractions (ncol, nmat, nlev):
+    ``upwind_fractions(fractions, velocity, dz, dt, base_material,
+    top_material)`` (lecture's upwind FD, numba, in place);
+    ``ColumnMarkers.step(displacement) -> fractions`` (one fused pass: move,
+    delete leavers, weigh; lattice injection at the inflow boundary; refill of
+    cells below the minimum; lecture's weighted marker -> node averaging),
+    ``counts_per_cell()``, ``interpolate(node_values)``;
+    ``InterfaceTracker.step(displacement)``, ``fractions(dz, nlev, nmat)``
+    (1D interface tracking, exact control-volume shares);
+    ``PropertyMixer(materials, heat_production)(fractions)`` -> node
+    properties; ``dominant_material(fractions)``.
 Exhumation: ``ExhumationRate(rate, ncol, times=None)`` (constant, callable or
     table), ``stage_velocity(rate, t, dt, integrator)`` with ``INTEGRATORS =
     ("euler", "rk2", "rk4")``, ``MM_PER_YR``.

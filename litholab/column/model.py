@@ -176,9 +176,17 @@ class Column:
         self.mixer = PropertyMixer(materials, heat_production)
         self.markers: ColumnMarkers | None = None
         self.interfaces: InterfaceTracker | None = None
-        self.fractions: np.ndarray | None = None
-        nmat = len(materials)
-        if transport == "markers":
+        self._base_ids, self._top_ids = base_ids, top_ids
+        self.fractions = self._build_transport(interfaces, markers_per_cell, min_markers_per_cell)
+        self._update_properties()
+        self.temperature = self._initial_temperature(initial_temperature)
+        self.time = 0.0
+
+    # -- set-up helpers --------------------------------------------------
+    def _build_transport(self, interfaces, markers_per_cell, min_markers_per_cell) -> np.ndarray:
+        """Build only the transport the caller named; return the initial material fractions."""
+        nmat = len(self.materials)
+        if self.transport == "markers":
             for name, n in (("markers_per_cell", markers_per_cell), ("min_markers_per_cell", min_markers_per_cell)):
                 if int(n) != n or n < 1:
                     raise ValueError(f"{name} must be a positive integer, got {n!r}")
@@ -186,40 +194,34 @@ class Column:
                 raise ValueError(
                     f"min_markers_per_cell must be <= markers_per_cell = {markers_per_cell}, got {min_markers_per_cell}"
                 )
-            self.markers = ColumnMarkers(self.ncol, self.nlev, self.dz, self.layer_ids, interfaces, nmat, base_ids,
-                                         top_ids, per_cell=int(markers_per_cell),
+            self.markers = ColumnMarkers(self.ncol, self.nlev, self.dz, self.layer_ids, interfaces, nmat,
+                                         self._base_ids, self._top_ids, per_cell=int(markers_per_cell),
                                          min_per_cell=int(min_markers_per_cell))
-            self.fractions = self.markers.fractions()
-        elif transport == "interface":
-            self.interfaces = InterfaceTracker(interfaces, self.layer_ids, top_ids)
-            self.fractions = self.interfaces.fractions(self.dz, self.nlev, nmat)
-        elif transport == "upwind":
-            # initial field: exact control-volume shares, as interface tracking computes them
-            self.fractions = InterfaceTracker(interfaces, self.layer_ids, top_ids).fractions(self.dz, self.nlev, nmat)
-            self._base_ids, self._top_ids = base_ids, top_ids
-        else:
-            self.fractions = np.zeros((self.ncol, nmat, self.nlev))
-            self.fractions[:, self.layer_ids[0], :] = 1.0
-        self._update_properties()
+            return self.markers.fractions()
+        if self.transport == "interface":
+            self.interfaces = InterfaceTracker(interfaces, self.layer_ids, self._top_ids)
+            return self.interfaces.fractions(self.dz, self.nlev, nmat)
+        if self.transport == "upwind":
+            # initial field: the exact control-volume shares, as interface tracking computes them
+            return InterfaceTracker(interfaces, self.layer_ids, self._top_ids).fractions(self.dz, self.nlev, nmat)
+        fractions = np.zeros((self.ncol, nmat, self.nlev))
+        fractions[:, self.layer_ids[0], :] = 1.0
+        return fractions
 
+    def _initial_temperature(self, initial_temperature) -> np.ndarray:
+        """Validated initial temperature (degC), default linear between the boundary conditions."""
         if initial_temperature is None:
-            if base == "temperature":
+            if self.base == "temperature":
                 w = self.depth / self.thickness
-                temp = self.top_temperature[:, None] + (self.base_value - self.top_temperature)[:, None] * w[None, :]
-            else:
-                k = self.properties["thermal_conductivity"]
-                temp = self.top_temperature[:, None] + (self.base_value / k[:, -1])[:, None] * self.depth[None, :]
-        else:
-            temp = check_finite("initial_temperature", initial_temperature, "degC")
-            if temp.shape not in ((self.nlev,), (self.ncol, self.nlev)):
-                raise ValueError(f"initial_temperature must have shape ({self.nlev},) or ({self.ncol}, "
-                                 f"{self.nlev}), got shape {temp.shape}")
-            temp = np.broadcast_to(temp, (self.ncol, self.nlev))
-        self.temperature = np.array(temp, dtype=float)
-        self.time = 0.0
-        self._h = self.properties.get("heat_production", np.zeros((0, 0)))
+                return self.top_temperature[:, None] + (self.base_value - self.top_temperature)[:, None] * w[None, :]
+            k_base = self.properties["thermal_conductivity"][:, -1]
+            return self.top_temperature[:, None] + (self.base_value / k_base)[:, None] * self.depth[None, :]
+        temp = check_finite("initial_temperature", initial_temperature, "degC")
+        if temp.shape not in ((self.nlev,), (self.ncol, self.nlev)):
+            raise ValueError(f"initial_temperature must have shape ({self.nlev},) or ({self.ncol}, {self.nlev}), "
+                             f"got shape {temp.shape}")
+        return np.array(np.broadcast_to(temp, (self.ncol, self.nlev)), dtype=float)
 
-    # -- set-up helpers --------------------------------------------------
     def _material_id(self, parameter: str, name: str) -> int:
         try:
             return self.materials.id(name)
