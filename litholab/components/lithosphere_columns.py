@@ -245,6 +245,11 @@ class LithosphereColumns(Component):
                 f"got a {type(grid).__name__} with {number_of_cells} cells"
             )
         super().__init__(grid)
+        if grid.number_of_core_nodes == 0:
+            raise ValueError(f"grid must have core nodes to hold columns; got a {type(grid).__name__} whose "
+                             f"{grid.number_of_nodes} nodes are all boundary nodes")
+        if isinstance(number_of_levels, bool) or int(number_of_levels) != number_of_levels or number_of_levels < 3:
+            raise ValueError(f"number_of_levels must be an integer >= 3, got {number_of_levels!r}")
 
         check_choice("thermal_scheme", thermal_scheme, THERMAL_SCHEMES)
         check_choice("advection", advection, ADVECTION_SCHEMES)

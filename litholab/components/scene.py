@@ -36,7 +36,7 @@ _SECTIONS = ("description", "name", "model", "grid", "time", "uplift", "flow", "
              "lithosphere", "materials", "output")
 _LITHOSPHERE_KEYS = ("layers", "sediment", "column_depth", "number_of_levels", "surface_temperature",
                      "basal_temperature", "basal_heat_flux", "heat_production", "thermal_scheme", "advection",
-                     "rock_transport", "markers_per_cell", "temperature_depth")
+                     "rock_transport", "markers_per_cell", "temperature_depth", "thermal_timestep")
 _MAP_UNITS_FALLBACK = {"rock_type__id": "1"}
 _PNG_FIELDS = {
     "topographic__elevation": ("topography", "terrain", "elevation (m)"),

@@ -50,6 +50,10 @@ def test_grid_without_cells_is_refused():
         LithosphereColumns(net)
     with pytest.raises(ValueError, match="RasterModelGrid with 0 cells"):
         LithosphereColumns(raster((2, 3)))
+    closed = raster((3, 3))
+    closed.status_at_node[4] = closed.BC_NODE_IS_CLOSED
+    with pytest.raises(ValueError, match="grid must have core nodes"):
+        LithosphereColumns(closed)
 
 
 # -- bookkeeping, rock transport and deposition --------------------------------
@@ -206,7 +210,8 @@ def test_fastscape_reads_the_surface_erodibility_by_field_name():
 # -- bad input -------------------------------------------------------------------
 @pytest.mark.parametrize("kwargs, match", [
     ({"column_depth": -1.0}, r"column_depth must be > 0 m, got -1.0"),
-    ({"number_of_levels": 2}, r"nodes must be an integer >= 3"),
+    ({"number_of_levels": 2}, r"number_of_levels must be an integer >= 3, got 2"),
+    ({"number_of_levels": 7.5}, r"number_of_levels must be an integer >= 3, got 7.5"),
     ({"thermal_scheme": "rk9"}, r"thermal_scheme must be one of 'explicit', 'implicit', 'crank-nicolson', got 'rk9'"),
     ({"advection": "weno"}, r"advection must be one of 'centred', 'upwind', got 'weno'"),
     ({"rock_transport": "magic"}, r"rock_transport must be one of"),
