@@ -322,9 +322,13 @@ class Column:
         elif self.exhumation.is_constant:
             speed = self._constant_speed()
         else:
-            speed = float(max(np.abs(self.exhumation(self.time)).max(),
-                              np.abs(self.exhumation(self.time + 0.5 * dt)).max(),
-                              np.abs(self.exhumation(self.time + dt)).max()))
+            speed = float(np.max(np.abs([self.exhumation(self.time), self.exhumation(self.time + 0.5 * dt),
+                                         self.exhumation(self.time + dt)])))
+            if not math.isfinite(speed):  # the stages of every integrator sample exactly these times
+                raise ValueError(
+                    f"exhumation rate must be finite (m s-1) over the step from t = {self.time:.6g} s to "
+                    f"t + dt = {self.time + dt:.6g} s, got {speed!r}"
+                )
         nsub = self._substeps(dt, speed)
         if self.advection == "centred":
             warn_cell_peclet(speed * self.dz / self._kappa_min)

@@ -30,7 +30,8 @@ What each scheme guarantees
   a step beyond it is refused (:class:`ValueError` naming dt and the limit) or
   sub-stepped on request.
 * ``implicit``: unconditionally stable (L-stable: every mode decays), first
-  order in time.
+  order in time; with upwind advection the matrix is an M-matrix, so without
+  heat production no step creates new extrema (discrete maximum principle).
 * ``crank-nicolson``: unconditionally stable and second order in time, but not
   L-stable: with ``kappa dt / dz^2 >> 1`` the shortest modes decay slowly with
   alternating sign.

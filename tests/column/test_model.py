@@ -111,3 +111,38 @@ def test_per_step_rate_overrides_history():
     a = make(transport="interface", exhumation_rate=0.0)
     a.step(1e6 * 3.15576e7, exhumation_rate=2 * MM_PER_YR)
     np.testing.assert_allclose(a.interfaces.depths()[0], [8e3], rtol=1e-12)
+
+
+def test_rate_function_turning_nan_is_refused_not_propagated():
+    col = make(exhumation_rate=lambda t: np.array([MM_PER_YR if t < 3e13 else np.nan]))
+    col.step(1e13)
+    with pytest.raises(ValueError, match=r"exhumation rate must be finite \(m s-1\) over the step"):
+        col.step(1e14)
+    assert np.all(np.isfinite(col.temperature))
+
+
+def stiff_column(thermal, advection):
+    # a 1e4 conductivity contrast; the cover's cell Peclet number is 7.6
+    mats = load_materials(["weak_cover", "basement"], {"weak_cover": {"thermal_conductivity": 0.01,
+                                                                      "heat_production": 0.0},
+                                                       "basement": {"thermal_conductivity": 100.0,
+                                                                    "heat_production": 0.0}})
+    return Column(mats, thickness=50e3, nodes=51, layers=["weak_cover", "basement"], interfaces=[10e3],
+                  exhumation_rate=MM_PER_YR, transport="interface", thermal=thermal, advection=advection)
+
+
+def test_stiff_contrast_implicit_upwind_keeps_maximum_principle():
+    # backward Euler + upwind gives an M-matrix: no new extrema, whatever dt
+    col = stiff_column("implicit", "upwind")
+    for _ in range(50):
+        col.step(1e5 * 3.15576e7)
+    assert col.temperature.min() >= -1e-9 and col.temperature.max() <= 1300.0 + 1e-9
+
+
+@pytest.mark.parametrize("thermal", ["implicit", "crank-nicolson"])
+def test_stiff_contrast_centred_warns_and_stays_finite(thermal):
+    col = stiff_column(thermal, "centred")
+    with pytest.warns(RuntimeWarning, match=r"cell Peclet number \|v\| dz / kappa = 7.61 > 2"):
+        for _ in range(50):
+            col.step(1e5 * 3.15576e7)
+    assert np.all(np.isfinite(col.temperature))
