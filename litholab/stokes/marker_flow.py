@@ -118,6 +118,45 @@ class MarkerStokes:
         """
         check_positive("dt", dt, "s")
         sol = self.solve(dt)
+        return self._move(sol, dt)
+
+    def advance(self, duration: float, *, courant: float = 0.5, max_dt: float | None = None) -> list[StepResult]:
+        """Advance by ``duration`` (s) in steps limited by the marker Courant number.
+
+        Each step solves with the stabilisation set for the previous step's
+        length (a longer ``theta dt`` only damps more), then moves the markers
+        by ``dt = min(courant_dt, max_dt, time left)``, so that ``duration``
+        is honoured exactly.
+
+        Parameters
+        ----------
+        duration : float
+            Time to advance (s), > 0.
+        courant : float, optional
+            Largest marker displacement per step, in cells, in (0, 1].
+        max_dt : float, optional
+            Upper bound of a step (s).
+
+        Returns
+        -------
+        list of StepResult
+        """
+        check_positive("duration", duration, "s")
+        if not 0.0 < float(courant) <= 1.0:
+            raise ValueError(f"courant must be in (0, 1] (cells per step), got {courant!r}")
+        end = self.time + duration
+        guess = duration if max_dt is None else min(duration, float(check_positive("max_dt", max_dt, "s")))
+        results = []
+        while end - self.time > 1e-12 * duration:
+            sol = self.solve(guess)
+            dt = min(courant_dt(self.grid, sol.vx, sol.vy, courant=courant), end - self.time)
+            if max_dt is not None:
+                dt = min(dt, max_dt)
+            results.append(self._move(sol, dt))
+            guess = dt
+        return results
+
+    def _move(self, sol: StokesSolution, dt: float) -> StepResult:
         g = self.grid
         x, y = advect_on_grid(g, sol.vx, sol.vy, self.swarm.x, self.swarm.y, dt, scheme=self.scheme)
         self.swarm.x, self.swarm.y = x, y

@@ -130,3 +130,20 @@ def test_marker_stokes_rejects_bad_materials():
         MarkerStokes(g, sw, [1.0, 2.0, 3.0], [1.0, -1.0, 1.0])
     with pytest.raises(ValueError, match="density and viscosity need one value per material"):
         MarkerStokes(g, sw, [1.0, 2.0, 3.0], [1.0, 1.0])
+
+
+def test_advance_honours_duration_and_courant():
+    """Sub-steps never move markers more than the Courant fraction and add up to the duration."""
+    g = StaggeredGrid(10, 10, width=1.0, height=1.0)
+    sw = MarkerSwarm.regular(g, 9, seed=0)
+    sw.material = (sw.y > 0.5 + 0.1 * np.cos(np.pi * sw.x)).astype(np.int32)  # heavy above light
+    m = MarkerStokes(g, sw, [0.0, 1.0], [1.0, 1.0], gravity=1.0)
+    vmax = np.abs(m.solve().vy).max()
+    duration = 3.0 * 0.25 * g.dy / vmax  # about three steps at courant 0.25
+    steps = m.advance(duration, courant=0.25)
+    assert len(steps) >= 3
+    assert sum(s.dt for s in steps) == pytest.approx(duration, rel=1e-12)
+    assert m.time == pytest.approx(duration, rel=1e-12)
+    for s in steps:
+        v = max(np.abs(s.solution.vx).max() / g.dx, np.abs(s.solution.vy).max() / g.dy)
+        assert s.dt * v <= 0.25 * (1 + 1e-12)
