@@ -44,6 +44,10 @@ class LithosphereColumns(Component):
     "rock__erodibility")``), the surface heat flux and the temperature at
     ``temperature_depth`` are written to node fields.
 
+    Build this component before ``FastscapeEroder(grid,
+    K_sp="rock__erodibility")``: the eroder holds the field by reference, and
+    the component updates it in place.
+
     Rock uplift: with ``apply_uplift=True`` (default) the component itself adds
     ``rock_uplift_rate * dt`` to ``topographic__elevation`` at the core nodes at
     the end of :meth:`run_one_step`, so a driver calls the flow router and

@@ -155,8 +155,11 @@ def snapshot(grid, columns: LithosphereColumns, fields, column_temperature: bool
             raise ValueError(f"[output] maps names node field {name!r}, which the run does not make; "
                              f"node fields: {sorted(grid.at_node)}")
         units = grid.field_units(name, at="node") or _MAP_UNITS_FALLBACK.get(name, "1")
-        data[name] = (("y", "x"), np.asarray(grid.at_node[name]).reshape(grid.shape),
-                      {"units": "1" if units == "-" else units, "long_name": name.replace("__", " ").replace("_", " ")})
+        attrs = {"units": "1" if units == "-" else units, "long_name": name.replace("__", " ").replace("_", " ")}
+        if name == "rock_type__id":  # CF flags: the file names its rock types
+            attrs.update(flag_values=np.arange(len(columns.materials)),
+                         flag_meanings=" ".join(columns.materials.names))
+        data[name] = (("y", "x"), np.asarray(grid.at_node[name]).reshape(grid.shape), attrs)
     if column_temperature:
         coords["depth"] = xr.DataArray(columns.depth, dims="depth", attrs={
             "units": "m", "long_name": "depth below the land surface", "positive": "down"})
@@ -234,7 +237,8 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
     stem = str(scene.get("name", "landscape"))
     nc_path = out_dir / f"{stem}.nc"
     column_temperature = bool(output.get("column_temperature", True))
-    with SnapshotWriter(nc_path, scene_attrs(scene), title=f"litholab landscape scene {stem!r}") as writer:
+    attrs = {**scene_attrs(scene), **columns.materials.to_attrs()}
+    with SnapshotWriter(nc_path, attrs, title=f"litholab landscape scene {stem!r}") as writer:
         writer.append(0.0, snapshot(grid, columns, fields, column_temperature))
         bar = tqdm(range(1, nsteps + 1), desc=stem, unit="step", disable=not progress)
         for n in bar:

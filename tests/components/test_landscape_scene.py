@@ -47,6 +47,9 @@ def test_run_writes_cf_netcdf_on_time_y_x_depth_and_png_maps(tmp_path):
         assert ds["topographic__elevation"].attrs["units"] == "m"
         assert ds["column_temperature"].attrs["units"] == "degC"
         assert ds.attrs["scene.model.kind"] == "landscape"
+        assert ds["rock_type__id"].attrs["flag_meanings"] == "weak_cover basement sediment"
+        np.testing.assert_array_equal(ds["rock_type__id"].attrs["flag_values"], [0, 1, 2])
+        assert ds.attrs["material_1"].startswith("basement: density=2700")
         # columns only under core nodes: the frame is NaN, the interior a geotherm from 0 degC up
         temp = ds["column_temperature"].isel(time=-1).values
         assert np.all(np.isnan(temp[0])) and np.all(np.isfinite(temp[1:-1, 1:-1]))

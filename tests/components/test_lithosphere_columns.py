@@ -294,3 +294,21 @@ def test_thermal_timestep_equals_the_column_stepped_at_that_interval():
 def test_thermal_timestep_must_be_positive():
     with pytest.raises(ValueError, match=r"thermal_timestep must be > 0 yr, got -1.0"):
         LithosphereColumns(raster(), thermal_timestep=-1.0)
+
+
+def test_heat_production_gives_the_conductive_geotherm_with_sources():
+    """No exhumation, H > 0: the steady state T = Ts + (TL - Ts) z/L + H z (L - z) / (2k) (quadratic: exact)."""
+    grid = raster()
+    H = 2.0e-6
+    cols = LithosphereColumns(grid, layers=[("basement", None)], sediment=None, heat_production=True,
+                              material_overrides={"basement": {"heat_production": H}}, column_depth=5e3,
+                              number_of_levels=11, basal_temperature=100.0, thermal_scheme="implicit")
+    for _ in range(20):
+        cols.run_one_step(1e6)          # 20 Myr >> L^2 / kappa = 0.9 Myr
+    k = cols.materials["basement"].thermal_conductivity
+    z = cols.depth
+    exact = 100.0 * z / 5e3 + H * z * (5e3 - z) / (2 * k)
+    np.testing.assert_allclose(cols.temperature, np.broadcast_to(exact, cols.temperature.shape), atol=1e-8)
+    # surface heat flux = k dT/dz at z = 0 = k TL / L + H L / 2 (one-sided second order: exact)
+    np.testing.assert_allclose(grid.at_node["surface__heat_flux"][grid.core_nodes], k * 100.0 / 5e3 + H * 5e3 / 2,
+                               rtol=1e-9)
