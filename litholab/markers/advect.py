@@ -18,7 +18,7 @@ from numba import njit, prange
 
 from ..grid import StaggeredGrid
 from ..validation import check_choice, check_finite, check_positive
-from .locate import check_field, check_positions
+from .locate import check_field, check_positions, dynamic_chunks
 from .velocity import VELOCITY_SCHEMES, VelocityField, velocity_at
 
 #: Names of the integrators and their number of stages.
@@ -95,18 +95,18 @@ def _rk_on_grid(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt, stages):
         py = y[k]
         u1, v1 = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, px, py)
         if stages == 1:
-            nx_[k] = px + dt * u1
-            ny_[k] = py + dt * v1
-            continue
-        u2, v2 = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, px + h * u1, py + h * v1)
-        if stages == 2:
-            nx_[k] = px + dt * u2
-            ny_[k] = py + dt * v2
-            continue
-        u3, v3 = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, px + h * u2, py + h * v2)
-        u4, v4 = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, px + dt * u3, py + dt * v3)
-        nx_[k] = px + dt / 6.0 * (u1 + 2.0 * u2 + 2.0 * u3 + u4)
-        ny_[k] = py + dt / 6.0 * (v1 + 2.0 * v2 + 2.0 * v3 + v4)
+            du, dv = u1, v1
+        else:
+            u2, v2 = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, px + h * u1, py + h * v1)
+            if stages == 2:
+                du, dv = u2, v2
+            else:
+                u3, v3 = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, px + h * u2, py + h * v2)
+                u4, v4 = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, px + dt * u3, py + dt * v3)
+                du = (u1 + 2.0 * u2 + 2.0 * u3 + u4) / 6.0
+                dv = (v1 + 2.0 * v2 + 2.0 * v3 + v4) / 6.0
+        nx_[k] = px + dt * du
+        ny_[k] = py + dt * dv
     return nx_, ny_
 
 
@@ -184,4 +184,5 @@ def advect_on_grid(grid: StaggeredGrid, vx, vy, x, y, dt: float, *, scheme: str 
     if dt > limit:
         raise ValueError(f"dt must be <= {limit:.6g} s (max_courant={max_courant:g} cells per step), got {dt!r}")
     x, y = check_positions(grid, x, y)
-    return _rk_on_grid(*field.args, x, y, dt, stages)
+    with dynamic_chunks():
+        return _rk_on_grid(*field.args, x, y, dt, stages)

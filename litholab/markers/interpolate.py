@@ -26,11 +26,14 @@ from numba import njit, prange
 
 from ..grid import StaggeredGrid
 from ..validation import check_choice, check_finite, check_positive
-from .locate import cell_coordinate, check_field, check_positions, family_geometry
+from .locate import cell_coordinate, check_field, check_positions, dynamic_chunks, family_geometry
 
 #: Names of the marker -> grid means.
 MEANS = ("arithmetic", "geometric", "harmonic")
 _MEAN_CODE = {name: i for i, name in enumerate(MEANS)}
+
+#: Scatter-add buffers per numba thread (see :func:`_scatter_add`).
+SCATTER_CHUNKS_PER_THREAD = 4
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -78,53 +81,113 @@ def grid_to_markers(grid: StaggeredGrid, family: str, field: np.ndarray, x, y) -
     """
     field = check_field(grid, family, field)
     x, y = check_positions(grid, x, y)
-    return _gather(field, *family_geometry(grid, family), x, y)
+    with dynamic_chunks():
+        return _gather(field, *family_geometry(grid, family), x, y)
+
+
+@njit(cache=True, inline="always")
+def _marker_value(v, k, mean):
+    val = v[k]
+    if mean == 1:
+        return np.log(val)
+    if mean == 2:
+        return 1.0 / val
+    return val
 
 
 @njit(cache=True, error_model="numpy")
-def _scatter_chunk(x, y, v, w, use_w, mean, local, start, stop, x0, dx, nc, y0, dy, nr, acc):
+def _scatter_chunk(x, y, v, w, use_w, mean, local, runs, start, stop, x0, dx, nc, y0, dy, nr, acc):
     # acc[i, j, 0] sums w * value, acc[i, j, 1] sums w: interleaved so a node's pair shares a cache line
-    for k in range(start, stop):
-        wk = w[k] if use_w else 1.0
-        val = v[k]
-        if mean == 1:
-            val = np.log(val)
-        elif mean == 2:
-            val = 1.0 / val
-        if local:
+    if local:
+        for k in range(start, stop):
+            wk = w[k] if use_w else 1.0
             t = (x[k] - x0) / dx
             s = (y[k] - y0) / dy
             j = min(max(int(np.floor(t + 0.5)), 0), nc - 1)
             i = min(max(int(np.floor(s + 0.5)), 0), nr - 1)
             wt = max(0.0, 1.0 - abs(t - j)) * max(0.0, 1.0 - abs(s - i)) * wk
-            acc[i, j, 0] += wt * val
+            acc[i, j, 0] += wt * _marker_value(v, k, mean)
             acc[i, j, 1] += wt
-        else:
+        return
+    if not runs:
+        for k in range(start, stop):
+            wk = w[k] if use_w else 1.0
+            val = _marker_value(v, k, mean)
             j, fx = cell_coordinate(x[k], x0, dx, nc)
             i, fy = cell_coordinate(y[k], y0, dy, nr)
             fx = min(max(fx, 0.0), 1.0)
             fy = min(max(fy, 0.0), 1.0)
-            w00 = (1.0 - fx) * (1.0 - fy) * wk
-            w01 = fx * (1.0 - fy) * wk
-            w10 = (1.0 - fx) * fy * wk
-            w11 = fx * fy * wk
-            acc[i, j, 0] += w00 * val
-            acc[i, j, 1] += w00
-            acc[i, j + 1, 0] += w01 * val
-            acc[i, j + 1, 1] += w01
-            acc[i + 1, j, 0] += w10 * val
-            acc[i + 1, j, 1] += w10
-            acc[i + 1, j + 1, 0] += w11 * val
-            acc[i + 1, j + 1, 1] += w11
+            _flush(acc, i, j, (1.0 - fx) * (1.0 - fy) * wk * val, fx * (1.0 - fy) * wk * val,
+                   (1.0 - fx) * fy * wk * val, fx * fy * wk * val, (1.0 - fx) * (1.0 - fy) * wk,
+                   fx * (1.0 - fy) * wk, (1.0 - fx) * fy * wk, fx * fy * wk)
+        return
+    # basic nodes: the interpolation cell is the grid cell, so runs of markers in
+    # one cell (a swarm sorted by cell, as the generators and population control
+    # leave it) are summed in registers and added to the nodes once per run
+    ci, cj = -1, -1
+    s00 = s01 = s10 = s11 = 0.0
+    d00 = d01 = d10 = d11 = 0.0
+    for k in range(start, stop):
+        wk = w[k] if use_w else 1.0
+        val = _marker_value(v, k, mean)
+        j, fx = cell_coordinate(x[k], x0, dx, nc)
+        i, fy = cell_coordinate(y[k], y0, dy, nr)
+        if i != ci or j != cj:
+            if ci >= 0:
+                _flush(acc, ci, cj, s00, s01, s10, s11, d00, d01, d10, d11)
+            ci, cj = i, j
+            s00 = s01 = s10 = s11 = 0.0
+            d00 = d01 = d10 = d11 = 0.0
+        fx = min(max(fx, 0.0), 1.0)
+        fy = min(max(fy, 0.0), 1.0)
+        w00 = (1.0 - fx) * (1.0 - fy) * wk
+        w01 = fx * (1.0 - fy) * wk
+        w10 = (1.0 - fx) * fy * wk
+        w11 = fx * fy * wk
+        s00 += w00 * val
+        s01 += w01 * val
+        s10 += w10 * val
+        s11 += w11 * val
+        d00 += w00
+        d01 += w01
+        d10 += w10
+        d11 += w11
+    if ci >= 0:
+        _flush(acc, ci, cj, s00, s01, s10, s11, d00, d01, d10, d11)
+
+
+@njit(cache=True, inline="always")
+def _flush(acc, i, j, s00, s01, s10, s11, d00, d01, d10, d11):
+    acc[i, j, 0] += s00
+    acc[i, j, 1] += d00
+    acc[i, j + 1, 0] += s01
+    acc[i, j + 1, 1] += d01
+    acc[i + 1, j, 0] += s10
+    acc[i + 1, j, 1] += d10
+    acc[i + 1, j + 1, 0] += s11
+    acc[i + 1, j + 1, 1] += d11
 
 
 @njit(cache=True, parallel=True)
-def _scatter(x, y, v, w, use_w, mean, local, x0, dx, nc, y0, dy, nr, nchunk):
-    acc = np.zeros((nchunk, nr, nc, 2))
+def _scatter(x, y, v, w, use_w, mean, local, runs, x0, dx, nc, y0, dy, nr, acc):
+    nchunk = acc.shape[0]
     m = x.size
     for c in prange(nchunk):
-        _scatter_chunk(x, y, v, w, use_w, mean, local, c * m // nchunk, (c + 1) * m // nchunk,
+        _scatter_chunk(x, y, v, w, use_w, mean, local, runs, c * m // nchunk, (c + 1) * m // nchunk,
                        x0, dx, nc, y0, dy, nr, acc[c])
+
+
+def _scatter_add(x, y, v, w, use_w, mean, local, runs, geom) -> tuple[np.ndarray, np.ndarray]:
+    """Weighted sums ``(sum w v, sum w)`` on the family's nodes.
+
+    The markers are split into ``SCATTER_CHUNKS_PER_THREAD`` chunks per thread,
+    each accumulating into its own buffer, handed out dynamically (one chunk at
+    a time) so that a thread slowed by other work does not hold up the rest.
+    """
+    nchunk = SCATTER_CHUNKS_PER_THREAD * numba.get_num_threads()
+    acc = np.zeros((nchunk, geom[5], geom[2], 2))
+    with dynamic_chunks(1):
+        _scatter(x, y, v, w, use_w, mean, local, runs, *geom, acc)
     total = acc.sum(axis=0)
     return np.ascontiguousarray(total[:, :, 0]), np.ascontiguousarray(total[:, :, 1])
 
@@ -210,7 +273,7 @@ def markers_to_grid(grid: StaggeredGrid, family: str, x, y, values, *, mean: str
         w = np.ascontiguousarray(check_positive("weights", weights, allow_zero=True))
         use_w = True
     geom = family_geometry(grid, family)
-    num, den = _scatter(x, y, values, w, use_w, code, bool(local), *geom, numba.get_num_threads())
+    num, den = _scatter_add(x, y, values, w, use_w, code, bool(local), family == "basic", geom)
     empty = int(np.count_nonzero(den <= 0.0))
     if empty and fill is None:
         raise ValueError(

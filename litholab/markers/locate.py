@@ -14,6 +14,7 @@ y, vy in x) has no node on the boundary, the index is clamped, so ``fx`` or
 from __future__ import annotations
 
 import math
+from contextlib import contextmanager
 
 import numba
 import numpy as np
@@ -21,6 +22,20 @@ from numba import njit, prange
 
 from ..grid import StaggeredGrid
 from ..validation import check_finite
+
+#: Markers per dynamically scheduled chunk of a parallel marker loop; dynamic
+#: chunks keep both cores busy when one of them is shared with other work.
+PARALLEL_CHUNK = 4096
+
+
+@contextmanager
+def dynamic_chunks(size: int = PARALLEL_CHUNK):
+    """Run the numba parallel loops called inside with dynamic chunks of ``size`` iterations."""
+    previous = numba.set_parallel_chunksize(size)
+    try:
+        yield
+    finally:
+        numba.set_parallel_chunksize(previous)
 
 
 def family_geometry(grid: StaggeredGrid, family: str) -> tuple[float, float, int, float, float, int]:
@@ -139,7 +154,8 @@ def cell_ids(grid: StaggeredGrid, x, y) -> np.ndarray:
     """
     x = np.ascontiguousarray(x, dtype=np.float64)
     y = np.ascontiguousarray(y, dtype=np.float64)
-    return _cells(x, y, grid.x0, grid.dx, grid.nx, grid.y0, grid.dy, grid.ny)
+    with dynamic_chunks():
+        return _cells(x, y, grid.x0, grid.dx, grid.nx, grid.y0, grid.dy, grid.ny)
 
 
 @njit(cache=True)

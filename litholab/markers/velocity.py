@@ -24,7 +24,7 @@ from numba import njit, prange
 from ..grid import StaggeredGrid
 from ..validation import check_choice
 from .interpolate import bilinear_at
-from .locate import check_field, check_positions, family_geometry
+from .locate import check_field, check_positions, dynamic_chunks, family_geometry
 
 #: Names of the velocity interpolation schemes.
 VELOCITY_SCHEMES = ("bilinear", "conservative")
@@ -138,4 +138,5 @@ def marker_velocity(grid: StaggeredGrid, vx, vy, x, y, *, scheme: str = "bilinea
     """
     field = VelocityField(grid, vx, vy, scheme)
     x, y = check_positions(grid, x, y)
-    return _velocities(*field.args, x, y)
+    with dynamic_chunks():
+        return _velocities(*field.args, x, y)
