@@ -37,7 +37,6 @@ _SECTIONS = ("description", "name", "model", "grid", "time", "uplift", "flow", "
 _LITHOSPHERE_KEYS = ("layers", "sediment", "column_depth", "number_of_levels", "surface_temperature",
                      "basal_temperature", "basal_heat_flux", "heat_production", "thermal_scheme", "advection",
                      "rock_transport", "markers_per_cell", "temperature_depth", "thermal_timestep")
-_MAP_UNITS_FALLBACK = {"rock_type__id": "1"}
 _PNG_FIELDS = {
     "topographic__elevation": ("topography", "terrain", "elevation (m)"),
     "rock_type__id": ("rock_type", None, "surface rock type"),
@@ -154,8 +153,10 @@ def snapshot(grid, columns: LithosphereColumns, fields, column_temperature: bool
         if name not in grid.at_node:
             raise ValueError(f"[output] maps names node field {name!r}, which the run does not make; "
                              f"node fields: {sorted(grid.at_node)}")
-        units = grid.field_units(name, at="node") or _MAP_UNITS_FALLBACK.get(name, "1")
-        attrs = {"units": "1" if units == "-" else units, "long_name": name.replace("__", " ").replace("_", " ")}
+        units = grid.field_units(name, at="node")
+        units = "1" if units in (None, "", "-", "?") else units  # "1": dimensionless in CF
+        info = LithosphereColumns._info.get(name)
+        attrs = {"units": units, "long_name": info["doc"] if info else name.replace("__", " ").replace("_", " ")}
         if name == "rock_type__id":  # CF flags: the file names its rock types
             attrs.update(flag_values=np.arange(len(columns.materials)),
                          flag_meanings=" ".join(columns.materials.names))
