@@ -139,6 +139,20 @@ class LithosphereColumns(Component):
         interval leave no sediment layer. The exhumation bookkeeping stays
         exact at every call.
 
+    References
+    ----------
+    **Required Software Citation(s) Specific to this Component**
+
+    Gerya, T. (2019). Introduction to Numerical Geodynamic Modelling, 2nd
+    edition. Cambridge University Press. https://doi.org/10.1017/9781316534243
+    (the marker-in-cell method and the exhuming column run here under every node).
+
+    **Additional References**
+
+    Braun, J., van der Beek, P., Batt, G. (2006). Quantitative
+    Thermochronology. Cambridge University Press (steady geotherms under
+    exhumation, Pe = U L / kappa).
+
     Examples
     --------
     A 4 x 5 raster with one 300 m weak cover over basement, uplifted at

@@ -107,6 +107,8 @@ def test_component_metadata_and_signature():
 
 def test_every_parameter_is_documented():
     doc = Comp.__doc__
+    assert "**Required Software Citation(s) Specific to this Component**" in doc  # Landlab's References layout
+    assert "Examples\n    --------\n    " in doc and ">>> " in doc
     for name in list(inspect.signature(Comp.__init__).parameters)[1:]:
         assert f"{name} :" in doc, f"parameter {name} missing from the docstring"
 
