@@ -215,6 +215,18 @@ def _cell_sort(cells, ncells):
     return order, start
 
 
+def cell_order(grid: StaggeredGrid, x, y) -> np.ndarray:
+    """Permutation that sorts points by cell (row-major), stable within a cell (counting sort).
+
+    Examples
+    --------
+    >>> g = StaggeredGrid(2, 2, width=1.0, height=1.0)
+    >>> cell_order(g, np.array([0.9, 0.1, 0.6, 0.2]), np.array([0.9, 0.1, 0.1, 0.2]))
+    array([1, 3, 2, 0])
+    """
+    return _cell_sort(cell_ids(grid, x, y), grid.n_cells)[0]
+
+
 @njit(cache=True, parallel=True)
 def _nearest(qx, qy, qcell, px, py, order, start, nx, ny, dx, dy):
     out = np.empty(qx.size, dtype=np.int64)

@@ -86,6 +86,9 @@ class PopulationControl:
         Sides where material enters.
     seed : int, optional
         Seed of the random generator for positions and deletions.
+    sort : bool, optional
+        After a pass that injected markers, sort the swarm by cell
+        (:meth:`MarkerSwarm.sort_by_cell`) for memory locality (default True).
 
     Examples
     --------
@@ -99,7 +102,7 @@ class PopulationControl:
     """
 
     def __init__(self, min_per_cell: int = 5, max_per_cell: int | None = None, per_cell: int = 40,
-                 inflow: Sequence[Inflow] = (), seed: int = 0):
+                 inflow: Sequence[Inflow] = (), seed: int = 0, sort: bool = True):
         for name, v in (("min_per_cell", min_per_cell), ("per_cell", per_cell)):
             if int(v) != v or v < 1:
                 raise ValueError(f"{name} must be an integer >= 1 markers per cell, got {v!r}")
@@ -114,6 +117,7 @@ class PopulationControl:
             if not isinstance(f, Inflow):
                 raise ValueError(f"inflow must be a sequence of Inflow, got {type(f).__name__}")
         self.rng = np.random.default_rng(seed)
+        self.sort = bool(sort)
 
     def apply(self, grid: StaggeredGrid, swarm: MarkerSwarm,
               fields: Mapping[str, tuple[str, np.ndarray]] | None = None) -> dict[str, int]:
@@ -160,6 +164,8 @@ class PopulationControl:
         n_inflow = 0
         if new_cells.size:
             n_inflow = self._inject(grid, swarm, new_cells, fields)
+            if self.sort:
+                swarm.sort_by_cell(grid)
         return {"outflow": n_out, "deleted": n_del, "injected": int(new_cells.size), "inflow": n_inflow}
 
     def _thin(self, cells: np.ndarray, counts: np.ndarray) -> np.ndarray:

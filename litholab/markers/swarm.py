@@ -16,7 +16,7 @@ import numpy as np
 
 from ..grid import StaggeredGrid
 from ..validation import check_finite
-from .locate import check_positions
+from .locate import cell_order, check_positions
 
 #: Names of the new-marker policies besides a fixed float value.
 NEW_VALUE_POLICIES = ("nearest", "grid")
@@ -230,6 +230,24 @@ class MarkerSwarm:
         self.y = self.y[mask]
         self.material = self.material[mask]
         self.properties = {k: v[mask] for k, v in self.properties.items()}
+
+    def sort_by_cell(self, grid: StaggeredGrid) -> None:
+        """Reorder all arrays so that markers of one cell are contiguous (row-major cells).
+
+        Memory locality of the grid <-> marker kernels improves; marker indices change.
+
+        Examples
+        --------
+        >>> g = StaggeredGrid(2, 2, width=1.0, height=1.0)
+        >>> s = MarkerSwarm([0.9, 0.1, 0.6], [0.9, 0.1, 0.1], [3, 1, 2])
+        >>> s.sort_by_cell(g); s.material.tolist()
+        [1, 2, 3]
+        """
+        order = cell_order(grid, self.x, self.y)
+        self.x = self.x[order]
+        self.y = self.y[order]
+        self.material = self.material[order]
+        self.properties = {k: v[order] for k, v in self.properties.items()}
 
     def remove(self, mask) -> None:
         """Remove the markers where boolean ``mask`` is True."""

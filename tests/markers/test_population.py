@@ -43,7 +43,8 @@ def test_injection_restores_minimum_and_policies(grid):
     X, Y = grid.family("basic").meshgrid()
     temperature_field = 1000.0 + 10.0 * X + 20.0 * Y
     n_old = len(s)
-    out = PopulationControl(min_per_cell=5, per_cell=16).apply(grid, s, {"temperature": ("basic", temperature_field)})
+    control = PopulationControl(min_per_cell=5, per_cell=16, sort=False)  # new markers stay at the end
+    out = control.apply(grid, s, {"temperature": ("basic", temperature_field)})
     assert out["injected"] == 2 * 4 * 16 and out["deleted"] == 0 and out["outflow"] == 0
     assert markers_per_cell(grid, s.x, s.y).min() >= 5
     new = slice(n_old, None)

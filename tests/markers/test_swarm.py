@@ -49,3 +49,16 @@ def test_marker_writer_round_trip(tmp_path):
     ds = read_marker_snapshot(path)
     np.testing.assert_allclose(ds["temperature"].values, s["temperature"])
     assert ds["temperature"].attrs["units"] == "K" and ds["material"].values.tolist() == s.material.tolist()
+
+
+def test_sort_by_cell_keeps_markers_and_orders_cells():
+    g = StaggeredGrid(5, 4, width=5.0, height=4.0)
+    rng = np.random.default_rng(0)
+    s = MarkerSwarm(5.0 * rng.random(300), 4.0 * rng.random(300), rng.integers(0, 4, 300))
+    s.add_property("temperature", 100.0 * s.x + s.y, units="K", long_name="temperature")
+    before = sorted(zip(s.x, s.y, s.material, s["temperature"]))
+    s.sort_by_cell(g)
+    assert sorted(zip(s.x, s.y, s.material, s["temperature"])) == before
+    np.testing.assert_array_equal(s["temperature"], 100.0 * s.x + s.y)  # rows stay together
+    cells = np.floor(s.y).astype(int) * 5 + np.floor(s.x).astype(int)
+    assert np.all(np.diff(cells) >= 0)
