@@ -81,6 +81,8 @@ def steady_geotherm_case(quick: bool) -> list[Record]:
     """Steady geotherm under constant exhumation, every scheme, with and without heat production."""
     warm_up()
     resolutions = [26, 51, 101, 251] if quick else [26, 51, 101, 251, 501]
+    p = STEADY
+    peclet = p["rate"] * p["thickness"] * p["density"] * p["heat_capacity"] / p["conductivity"]
     records = []
     for h in (0.0, STEADY["heat_production"]):
         for scheme in THERMAL_SCHEMES:
@@ -92,8 +94,7 @@ def steady_geotherm_case(quick: bool) -> list[Record]:
                     records.append(Record(
                         case="steady_geotherm", group=GROUP, method=method, resolution=n, metric="max_abs_T_K",
                         value=None, reference=None, error=err, wall_s=wall,
-                        extra={"h": col.dz, "dt_s": dt, "steps": nsteps, "peclet": STEADY["rate"] * STEADY[
-                            "thickness"] * 3e6 / 2.5, "heat_production_W_m3": h},
+                        extra={"h": col.dz, "dt_s": dt, "steps": nsteps, "peclet": peclet, "heat_production_W_m3": h},
                     ))
     return records
 
