@@ -4,13 +4,11 @@ The problem is SolCx (a 1e6 viscosity jump) on n x n cells. ``solve`` is the
 factorisation, triangular solves and iterative refinement; ``assembly`` is
 everything else :func:`~litholab.stokes.solve_stokes` does around them (input
 checks, boundary values, COO -> CSR assembly, row equilibration, unpacking),
-i.e. its total time minus ``solve``. Each figure is the minimum over repeated calls after
-a warm-up call.
+i.e. its total time minus ``solve``. Each figure is the minimum over repeated
+calls after a warm-up call.
 """
 
 from __future__ import annotations
-
-import numpy as np
 
 from ..grid import StaggeredGrid
 from ..stokes import pardiso_available, solve_stokes

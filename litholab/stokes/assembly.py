@@ -169,7 +169,7 @@ def assemble(grid: StaggeredGrid, eta_basic: np.ndarray, eta_pressure: np.ndarra
         Pressure there (Pa).
     fssa_drho_dx, fssa_drho_dy : ndarray (ny + 1, nx), optional
         ``theta dt g drho/dx`` and ``theta dt g drho/dy`` on the vy nodes
-        (kg m^-3 s^-1... i.e. N s m^-4): the stabilisation coefficients.
+        (N s m^-4): the stabilisation coefficients.
 
     Returns
     -------

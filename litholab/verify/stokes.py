@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..grid import StaggeredGrid
-from ..markers import MarkerSwarm, advect_on_grid, courant_dt, markers_to_grid
+from ..markers import MEANS, MarkerSwarm, markers_to_grid
 from ..stokes import BoundaryConditions, SolverError, pardiso_available, solve_stokes
 from ..stokes.analytic import SolCx, SolKz
 from ..surface import InterfaceChain, StickyAir, fraction_below
@@ -18,7 +18,6 @@ from .report import Record, fill_orders, timed
 
 GROUP = "stokes"
 SECONDS_PER_YEAR = 365.25 * 24 * 3600.0
-MEANS = ("arithmetic", "geometric", "harmonic")
 
 
 def _record(case, method, resolution, metric, value, reference, error, wall, **extra):
