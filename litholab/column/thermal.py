@@ -277,35 +277,46 @@ def operator_bands(conductivity, rho_c, heat_production, velocity, dz, upwind, b
     diag = np.zeros((ncol, n))
     upper = np.zeros((ncol, n))
     source = np.zeros((ncol, n))
+    for j in range(ncol):
+        _column_bands(j, conductivity, rho_c, heat_production, velocity, dz, upwind, base_is_flux, base_value,
+                      lower[j], diag[j], upper[j], source[j])
+    return lower, diag, upper, source
+
+
+@njit(cache=True, inline="always")
+def _column_bands(j, conductivity, rho_c, heat_production, velocity, dz, upwind, base_is_flux, base_value,
+                  lower, diag, upper, source):
+    """Fill the 1D bands of column ``j`` (see :func:`operator_bands`); rows 0 and fixed-T base are zero."""
+    n = conductivity.shape[1]
     has_h = heat_production.shape[0] > 0
     last = n - 1 if base_is_flux else n - 2
-    for j in range(ncol):
-        v = velocity[j]
-        vp = max(v, 0.0)
-        vm = min(v, 0.0)
-        for i in range(1, last + 1):
-            r = 1.0 / (rho_c[j, i] * dz * dz)
-            if i < n - 1:
-                km = 0.5 * (conductivity[j, i - 1] + conductivity[j, i])
-                kp = 0.5 * (conductivity[j, i] + conductivity[j, i + 1])
-                lower[j, i] = km * r
-                upper[j, i] = kp * r
-                diag[j, i] = -(km + kp) * r
-                if upwind:
-                    upper[j, i] += vp / dz
-                    diag[j, i] += (vm - vp) / dz
-                    lower[j, i] -= vm / dz
-                else:
-                    upper[j, i] += 0.5 * v / dz
-                    lower[j, i] -= 0.5 * v / dz
-            else:  # base node with a fixed heat flux: half control volume
-                km = 0.5 * (conductivity[j, i - 1] + conductivity[j, i])
-                lower[j, i] = 2.0 * km * r
-                diag[j, i] = -2.0 * km * r
-                source[j, i] = 2.0 * base_value[j] / (rho_c[j, i] * dz) + v * base_value[j] / conductivity[j, i]
-            if has_h:
-                source[j, i] += heat_production[j, i] / rho_c[j, i]
-    return lower, diag, upper, source
+    v = velocity[j]
+    vp = max(v, 0.0)
+    vm = min(v, 0.0)
+    lower[0] = diag[0] = upper[0] = source[0] = 0.0
+    lower[n - 1] = diag[n - 1] = upper[n - 1] = source[n - 1] = 0.0
+    for i in range(1, last + 1):
+        r = 1.0 / (rho_c[j, i] * dz * dz)
+        km = 0.5 * (conductivity[j, i - 1] + conductivity[j, i])
+        if i < n - 1:
+            kp = 0.5 * (conductivity[j, i] + conductivity[j, i + 1])
+            lower[i] = km * r
+            upper[i] = kp * r
+            diag[i] = -(km + kp) * r
+            source[i] = 0.0
+            if upwind:
+                upper[i] += vp / dz
+                diag[i] += (vm - vp) / dz
+                lower[i] -= vm / dz
+            else:
+                upper[i] += 0.5 * v / dz
+                lower[i] -= 0.5 * v / dz
+        else:  # base node with a fixed heat flux: half control volume
+            lower[i] = 2.0 * km * r
+            diag[i] = -2.0 * km * r
+            source[i] = 2.0 * base_value[j] / (rho_c[j, i] * dz) + v * base_value[j] / conductivity[j, i]
+        if has_h:
+            source[i] += heat_production[j, i] / rho_c[j, i]
 
 
 @njit(cache=True)
@@ -318,30 +329,46 @@ def theta_step(temperature, conductivity, rho_c, heat_production, velocity, dz, 
     in degC; ``base_value`` is the base temperature (degC) or heat flux (W/m^2).
     No checks: callers validate (see :func:`thermal_step`).
     """
-    lower, diag, upper, source = operator_bands(
-        conductivity, rho_c, heat_production, velocity, dz, upwind, base_is_flux, base_value
-    )
     ncol, n = temperature.shape
-    rhs = np.empty((ncol, n))
+    out = np.empty((ncol, n))
+    # per-column scratch (stays in cache): bands, right-hand side, Thomas coefficients
+    lower = np.empty(n)
+    diag = np.empty(n)
+    upper = np.empty(n)
+    source = np.empty(n)
+    rhs = np.empty(n)
+    cp = np.empty(n)
     for j in range(ncol):
+        _column_bands(j, conductivity, rho_c, heat_production, velocity, dz, upwind, base_is_flux, base_value,
+                      lower, diag, upper, source)
         for i in range(n):
-            lt = diag[j, i] * temperature[j, i]
+            lt = diag[i] * temperature[j, i]
             if i > 0:
-                lt += lower[j, i] * temperature[j, i - 1]
+                lt += lower[i] * temperature[j, i - 1]
             if i < n - 1:
-                lt += upper[j, i] * temperature[j, i + 1]
-            rhs[j, i] = temperature[j, i] + (1.0 - theta) * dt * lt + dt * source[j, i]
-        rhs[j, 0] = top_temperature[j]
+                lt += upper[i] * temperature[j, i + 1]
+            rhs[i] = temperature[j, i] + (1.0 - theta) * dt * lt + dt * source[i]
+        rhs[0] = top_temperature[j]
         if not base_is_flux:
-            rhs[j, n - 1] = base_value[j]
-    if theta == 0.0:
-        return rhs
-    for j in range(ncol):
-        for i in range(n):
-            lower[j, i] = -theta * dt * lower[j, i]
-            upper[j, i] = -theta * dt * upper[j, i]
-            diag[j, i] = 1.0 - theta * dt * diag[j, i]
-    return solve_tridiagonal(lower, diag, upper, rhs)
+            rhs[n - 1] = base_value[j]
+        if theta == 0.0:
+            for i in range(n):
+                out[j, i] = rhs[i]
+            continue
+        # Thomas on (I - theta dt L) x = rhs
+        tdt = theta * dt
+        inv = 1.0 / (1.0 - tdt * diag[0])
+        cp[0] = -tdt * upper[0] * inv
+        rhs[0] = rhs[0] * inv
+        for i in range(1, n):
+            a = -tdt * lower[i]
+            inv = 1.0 / (1.0 - tdt * diag[i] - a * cp[i - 1])
+            cp[i] = -tdt * upper[i] * inv
+            rhs[i] = (rhs[i] - a * rhs[i - 1]) * inv
+        out[j, n - 1] = rhs[n - 1]
+        for i in range(n - 2, -1, -1):
+            out[j, i] = rhs[i] - cp[i] * out[j, i + 1]
+    return out
 
 
 @njit(cache=True)
