@@ -11,6 +11,8 @@
 
 from __future__ import annotations
 
+from contextlib import contextmanager
+
 import numpy as np
 import scipy.sparse.linalg as spla
 from scipy.special import erf
@@ -144,6 +146,71 @@ def halfspace_cooling(quick: bool) -> list[Record]:
     return fill_orders(records)
 
 
+# --------------------------------------------------------------------------- markers
+@contextmanager
+def serial_numba():
+    """Run numba kernels on one thread inside the block (restored after).
+
+    The marker counts of these cases (< 1e5) gain nothing from threads, and on
+    a shared 2-core machine a parallel region can stall for milliseconds.
+    """
+    import numba
+
+    before = numba.get_num_threads()
+    numba.set_num_threads(1)
+    try:
+        yield
+    finally:
+        numba.set_num_threads(before)
+
+
+#: Rotating Gaussian: angular velocity (rad per time unit), radius of its path, width; kappa halves the peak in t = 1.
+ROTATION = dict(omega=2.0 * np.pi, radius=0.25, sigma=0.07, duration=1.0)
+
+
+def _rotation_run(n: int, subgrid: float):
+    from litholab.materials import load_materials
+    from litholab.markers import MarkerSwarm, PopulationControl
+    from litholab.model import Model, PrescribedFlow, Thermal
+
+    p = ROTATION
+    kappa = p["sigma"] ** 2 / (4.0 * p["duration"])
+    g = StaggeredGrid(n, n, 1.0, 1.0)
+    Xx, Yx = g.family("vx").meshgrid()
+    Xy, Yy = g.family("vy").meshgrid()
+    flow = PrescribedFlow(-p["omega"] * (Yx - 0.5), p["omega"] * (Xy - 0.5))
+    swarm = MarkerSwarm.regular(g, 36)
+    swarm.add_property("temperature", gaussian_anomaly(swarm.x, swarm.y, 0.0, sigma=p["sigma"], x0=0.5 + p["radius"],
+                                                       y0=0.5), units="K", long_name="temperature", new_value="grid")
+    mats = load_materials(["medium"], {"medium": dict(density=1.0, thermal_conductivity=kappa, heat_capacity=1.0)})
+    model = Model(g, swarm, mats, stokes=flow, population=PopulationControl(per_cell=36),
+                  thermal=Thermal(bc=ThermalBC(*(("temperature", 0.0),) * 4), subgrid=subgrid))
+    steps = len(model.run(p["duration"]))
+    angle = p["omega"] * p["duration"]
+    centre = dict(x0=0.5 + p["radius"] * np.cos(angle), y0=0.5 + p["radius"] * np.sin(angle))
+    X, Y = g.family("basic").meshgrid()
+    ref_grid = gaussian_anomaly(X, Y, p["duration"], sigma=p["sigma"], kappa=kappa, **centre)
+    ref_markers = gaussian_anomaly(swarm.x, swarm.y, p["duration"], sigma=p["sigma"], kappa=kappa, **centre)
+    return (float(np.abs(model.fields["temperature"] - ref_grid).max()),
+            float(np.abs(swarm["temperature"] - ref_markers).max()), steps, len(swarm))
+
+
+def marker_advection_diffusion(quick: bool) -> list[Record]:
+    """A Gaussian carried by markers through one rigid rotation while it diffuses (peak halves)."""
+    records = []
+    sizes = (24, 32) if quick else (24, 32, 48, 64)
+    with serial_numba():
+        for subgrid, method in ((1.0, "markers/subgrid-d1"), (0.0, "markers/no-subgrid")):
+            for n in sizes:
+                (err_grid, err_markers, steps, count), wall = timed(_rotation_run, n, subgrid)
+                extra = {"steps": steps, "markers": count, "courant": 0.5, "subgrid": subgrid, "numba_threads": 1}
+                records.append(Record("marker_advection_diffusion", GROUP, method, [n, n], "max_abs_T_markers",
+                                      None, None, err_markers, wall, extra=dict(extra)))
+                records.append(Record("marker_advection_diffusion", GROUP, method, [n, n], "max_abs_T_grid",
+                                      None, None, err_grid, wall, extra=dict(extra)))
+    return fill_orders(records)
+
+
 # --------------------------------------------------------------------------- Blankenbach
 #: Blankenbach et al. (1989) steady-state references: (Ra, gamma of eta = exp(-gamma T), Nu, vrms).
 BLANKENBACH = {
@@ -177,21 +244,77 @@ def _blankenbach_grid(case: str, sizes, dt: float) -> list[Record]:
     return records
 
 
+def _blankenbach_markers_run(case: str, n: int, duration: float, subgrid: float):
+    from litholab.markers import MarkerSwarm, PopulationControl, grid_to_markers
+    from litholab.materials import load_materials
+    from litholab.model import Model, StokesFlow, Thermal
+    from litholab.thermal.convection import benchmark_bc, steady_convection
+    from litholab.thermal.coupling import ViscosityLaw
+    from litholab.thermal.diagnostics import nusselt
+    from litholab.thermal.kinematics import vrms
+
+    ref = BLANKENBACH[case]
+    law = ViscosityLaw("frank-kamenetskii", eta0=1.0, gamma=ref["gamma"])
+    # a good initial condition: the Eulerian steady state of a 16 x 16 grid
+    coarse = StaggeredGrid(16, 16, 1.0, 1.0)
+    start = steady_convection(coarse, ref["rayleigh"], law, tol=1e-4)
+    g = StaggeredGrid(n, n, 1.0, 1.0)
+    swarm = MarkerSwarm.regular(g, 36)
+    swarm.add_property("temperature", grid_to_markers(coarse, "basic", start.temperature, swarm.x, swarm.y),
+                       units="1", long_name="non-dimensional temperature", new_value="grid")
+    fluid = load_materials(["fluid"], {"fluid": dict(density=1.0, thermal_conductivity=1.0, heat_capacity=1.0,
+                                                     viscosity=1.0)})
+    model = Model(g, swarm, fluid, population=PopulationControl(per_cell=36),
+                  stokes=StokesFlow(viscosity=law if ref["gamma"] else None, rayleigh=ref["rayleigh"],
+                                    solver="superlu"),
+                  thermal=Thermal(bc=benchmark_bc(), subgrid=subgrid))
+    nu, v = [], []
+    while model.time < duration:
+        model.step()
+        nu.append(nusselt(g, model.fields["temperature"]))
+        v.append(vrms(g, model.fields["vx"], model.fields["vy"]))
+    tail = slice(3 * len(nu) // 4, None)  # statistics over the last quarter of the run
+    return (float(np.mean(nu[tail])), float(np.mean(v[tail])),
+            {"steps": len(nu), "duration": duration, "markers": len(swarm), "subgrid": subgrid,
+             "Nu_std_last_quarter": float(np.std(nu[tail])), "vrms_std_last_quarter": float(np.std(v[tail])),
+             "initial_condition": "Eulerian steady state on 16x16", "temperature": "markers", "numba_threads": 1,
+             "statistic": "mean over the last quarter of the steps"})
+
+
+def _blankenbach_markers(case: str, sizes, duration: float) -> list[Record]:
+    records = []
+    with serial_numba():
+        for n in sizes:
+            (nu, v, extra), wall = timed(_blankenbach_markers_run, case, n, duration, 1.0)
+            records += _blankenbach_records(case, "markers/subgrid-d1", n, nu, v, wall, extra)
+    return records
+
+
 def blankenbach_1a(quick: bool) -> list[Record]:
-    """Blankenbach case 1a (Ra = 1e4, isoviscous): Nu and vrms at steady state."""
+    """Blankenbach case 1a (Ra = 1e4, isoviscous): Nu and vrms at steady state.
+
+    Two methods: Eulerian temperature on the grid (``grid/implicit-centred``,
+    time-stepped to ``max|dT/dt| < 1e-5``) and the full marker-in-cell loop
+    with temperature on markers (``markers/subgrid-d1``, run for a fixed time
+    from a coarse steady state; Nu and vrms averaged over the last quarter).
+    """
     records = _blankenbach_grid("blankenbach_1a", (32, 64) if quick else (32, 64, 128), 5e-3)
+    records += _blankenbach_markers("blankenbach_1a", (24, 32) if quick else (32, 48, 64), 0.1)
     return fill_orders(records)
 
 
 def blankenbach_2a(quick: bool) -> list[Record]:
     """Blankenbach case 2a (Ra = 1e4, eta = exp(-ln(1000) T)): Nu and vrms at steady state."""
     records = _blankenbach_grid("blankenbach_2a", (32, 48) if quick else (32, 64, 128), 5e-3)
+    if not quick:
+        records += _blankenbach_markers("blankenbach_2a", (32, 48), 0.05)
     return fill_orders(records)
 
 
 CASES = {
     "gaussian_diffusion": gaussian_diffusion,
     "halfspace_cooling": halfspace_cooling,
+    "marker_advection_diffusion": marker_advection_diffusion,
     "blankenbach_1a": blankenbach_1a,
     "blankenbach_2a": blankenbach_2a,
 }

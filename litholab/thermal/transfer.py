@@ -1,0 +1,117 @@
+"""Temperature between markers and the grid, with sub-grid diffusion (Gerya 2010, ch. 10).
+
+Temperature lives on the markers (advected without numerical diffusion) and
+diffuses on the basic nodes. One thermal step:
+
+1. :func:`temperature_to_grid`: marker temperature averaged onto the basic
+   nodes, weighted by the markers' heat content ``rho c`` (bilinear weights
+   times ``rho c``), giving ``T0``.
+2. The heat solve on the grid gives ``T1`` and the change ``dT = T1 - T0``.
+3. :func:`temperature_change_to_markers`: the *change* is interpolated back
+   (never the field itself, which would diffuse the markers' sub-grid
+   detail). With sub-grid diffusion (on by default), each marker first relaxes
+   towards the grid temperature at its position,
+   ``dT_sub = (T0(x_m) - T_m) (1 - exp(-d dt / t_diff))``,
+   ``t_diff = 1 / (kappa_m (2/dx^2 + 2/dy^2))``; the part of the grid change
+   that this relaxation already accounts for (``dT_sub`` averaged back to the
+   nodes with ``rho c``) is subtracted before the rest is interpolated.
+   ``d`` is the dimensionless relaxation coefficient (Gerya uses 1; 0 turns
+   the correction off).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from litholab.grid import StaggeredGrid
+from litholab.markers import grid_to_markers, markers_to_grid
+from litholab.validation import check_finite, check_positive, check_shape
+
+
+def temperature_to_grid(grid: StaggeredGrid, x, y, temperature, rho_c) -> np.ndarray:
+    """Marker temperature on the basic nodes, weighted by heat content (K).
+
+    ``T_node = sum(w_m rho_c_m T_m) / sum(w_m rho_c_m)`` with bilinear weights ``w_m``.
+
+    Parameters
+    ----------
+    grid : StaggeredGrid
+    x, y : ndarray
+        Marker positions (m).
+    temperature : ndarray
+        Marker temperature (K).
+    rho_c : ndarray
+        Marker volumetric heat capacity (J/m^3/K), > 0.
+
+    Raises
+    ------
+    ValueError
+        If a basic node has no marker within reach (run population control).
+
+    Examples
+    --------
+    >>> g = StaggeredGrid(2, 2, 1.0, 1.0)
+    >>> x = np.array([0.25, 0.75, 0.25, 0.75]); y = np.array([0.25, 0.25, 0.75, 0.75])
+    >>> T = temperature_to_grid(g, x, y, np.array([100.0, 100.0, 400.0, 400.0]), np.array([1.0, 1.0, 3.0, 3.0]))
+    >>> float(T[1, 1])
+    325.0
+    """
+    check_positive("rho_c", rho_c, "J m-3 K-1")
+    T, _ = markers_to_grid(grid, "basic", x, y, check_finite("temperature", temperature, "K"), weights=rho_c)
+    return T
+
+
+def temperature_change_to_markers(grid: StaggeredGrid, x, y, temperature, rho_c, diffusivity, *,
+                                  grid_before, grid_change, dt: float, subgrid: float = 1.0) -> np.ndarray:
+    """Temperature change of each marker from a grid heat step (K).
+
+    Parameters
+    ----------
+    grid : StaggeredGrid
+    x, y : ndarray
+        Marker positions (m).
+    temperature : ndarray
+        Marker temperature before the step (K).
+    rho_c : ndarray
+        Marker volumetric heat capacity (J/m^3/K), > 0.
+    diffusivity : ndarray or float
+        Marker thermal diffusivity ``k / (rho c)`` (m^2/s), > 0.
+    grid_before : ndarray
+        The basic-node temperature the step started from, ``T0`` (K).
+    grid_change : ndarray
+        The grid's change over the step, ``T1 - T0`` (K).
+    dt : float
+        The step (s), > 0.
+    subgrid : float, optional
+        Sub-grid diffusion relaxation coefficient ``d`` (dimensionless, >= 0);
+        0 interpolates the grid change only.
+
+    Returns
+    -------
+    ndarray
+        The increment to add to the marker temperature (K).
+
+    Examples
+    --------
+    A uniform grid change reaches every marker, with or without sub-grid diffusion:
+
+    >>> g = StaggeredGrid(2, 2, 1.0, 1.0)
+    >>> x = np.array([0.2, 0.7, 0.3, 0.8]); y = np.array([0.1, 0.3, 0.6, 0.9])
+    >>> T = np.full(4, 10.0); T0 = np.full((3, 3), 10.0)
+    >>> temperature_change_to_markers(g, x, y, T, np.ones(4), 1.0, grid_before=T0,
+    ...                               grid_change=np.full((3, 3), 2.0), dt=0.1)
+    array([2., 2., 2., 2.])
+    """
+    shape = grid.shape("basic")
+    T0 = check_finite("grid_before", check_shape("grid_before", grid_before, shape), "K")
+    dT = check_finite("grid_change", check_shape("grid_change", grid_change, shape), "K")
+    T_m = check_finite("temperature", temperature, "K")
+    d = float(check_positive("subgrid", subgrid, allow_zero=True))
+    if d == 0.0:
+        return grid_to_markers(grid, "basic", dT, x, y)
+    kappa = check_positive("diffusivity", diffusivity, "m2 s-1")
+    dt = float(check_positive("dt", dt, "s"))
+    relax = 1.0 - np.exp(-d * dt * kappa * (2.0 / grid.dx**2 + 2.0 / grid.dy**2))
+    dT_sub = (grid_to_markers(grid, "basic", T0, x, y) - T_m) * relax
+    dT_sub_nodes, _ = markers_to_grid(grid, "basic", x, y, dT_sub, weights=rho_c)
+    return dT_sub + grid_to_markers(grid, "basic", dT - dT_sub_nodes, x, y)
