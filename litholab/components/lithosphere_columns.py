@@ -111,7 +111,12 @@ class LithosphereColumns(Component):
     thermal_scheme : {"crank-nicolson", "implicit", "explicit"}, optional
         Time scheme of the heat equation (default Crank-Nicolson).
     advection : {"centred", "upwind"}, optional
-        Discretisation of heat advection (default centred).
+        Discretisation of heat advection (default centred, second order).
+        Centred advection warns when the cell Peclet number ``|v| dz / kappa``
+        exceeds 2 (very fast exhumation, e.g. a knickpoint eroding metres per
+        year), where it may oscillate; ``advection="upwind"`` with
+        ``thermal_scheme="implicit"`` keeps temperatures within their bounds
+        at any rate.
     rock_transport : {"interface", "markers", "upwind"}, optional
         How rock type moves in the columns (default interface tracking, exact
         for layered stacks).

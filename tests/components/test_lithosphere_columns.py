@@ -312,3 +312,25 @@ def test_heat_production_gives_the_conductive_geotherm_with_sources():
     # surface heat flux = k dT/dz at z = 0 = k TL / L + H L / 2 (one-sided second order: exact)
     np.testing.assert_allclose(grid.at_node["surface__heat_flux"][grid.core_nodes], k * 100.0 / 5e3 + H * 5e3 / 2,
                                rtol=1e-9)
+
+
+def test_extreme_exhumation_warns_with_centred_advection_and_stays_bounded_with_implicit_upwind():
+    """Kilometres per year: centred advection warns (cell Peclet >> 2); implicit + upwind keeps the maximum principle."""
+    jumps = np.array([1.0, 10.0, 100.0, 1e3, 5e3, 2e4])      # m in one 1-yr step; the last exceeds the column
+    grid = raster()
+    cols = LithosphereColumns(grid, column_depth=10e3, number_of_levels=21)
+    grid.at_node["topographic__elevation"][grid.core_nodes] -= jumps
+    with pytest.warns(RuntimeWarning, match="cell Peclet number"):
+        cols.run_one_step(1.0)
+    assert np.all(np.isfinite(cols.temperature))
+
+    grid = raster()
+    z = grid.at_node["topographic__elevation"]
+    cols = LithosphereColumns(grid, column_depth=10e3, number_of_levels=21, thermal_scheme="implicit",
+                              advection="upwind")
+    for sign in (-1.0, 1.0):                                   # strip, then bury under sediment
+        z[grid.core_nodes] += sign * jumps
+        cols.run_one_step(1.0)
+        assert np.all(cols.temperature >= -1e-9) and np.all(cols.temperature <= 600.0 + 1e-9)
+    assert np.all(grid.at_node["rock_type__id"][grid.core_nodes] == cols.materials.id("sediment"))
+    np.testing.assert_allclose(grid.at_node["rock__cumulative_exhumation"][grid.core_nodes], 0.0, atol=1e-9)
