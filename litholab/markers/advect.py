@@ -2,8 +2,8 @@
 
 :func:`advect` integrates ``dx/dt = u(x, y, t)`` for any velocity given as a
 callable (time-varying allowed); :func:`advect_on_grid` is the fused numba
-kernel for a staggered-grid velocity that is constant over the step (the
-marker-in-cell case). The error after a fixed time is of order 1, 2 and 4 in
+kernel for a staggered-grid velocity, constant over the step or linear in time
+between its start and end fields. The error after a fixed time is of order 1, 2 and 4 in
 ``dt`` (verified by ``litholab verify advection`` case ``rotation_order``).
 :func:`courant_dt` gives the marker time-step limit: markers move at most
 ``courant`` cells per step.
@@ -85,24 +85,35 @@ def advect(x, y, velocity: Callable, dt: float, *, scheme: str = "rk4", t: float
     return x + s * (u1 + 2 * u2 + 2 * u3 + u4), y + s * (v1 + 2 * v2 + 2 * v3 + v4)
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _velocity_in_step(f0, f1, varying, tau, a, gx, gy, gp, x, y):
+    """Velocity at ``(x, y)`` at fraction ``tau`` of the step, linear in time between f0 and f1."""
+    u, v = velocity_at(f0[0], f0[1], f0[2], f0[3], a, gx, gy, gp, x, y)
+    if varying and tau > 0.0:
+        u1, v1 = velocity_at(f1[0], f1[1], f1[2], f1[3], a, gx, gy, gp, x, y)
+        u = (1.0 - tau) * u + tau * u1
+        v = (1.0 - tau) * v + tau * v1
+    return u, v
+
+
 @njit(cache=True, parallel=True, error_model="numpy")
-def _rk_on_grid(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt, stages):
+def _rk_on_grid(f0, f1, varying, a, gx, gy, gp, x, y, dt, stages):
     nx_ = np.empty(x.size)
     ny_ = np.empty(x.size)
     h = 0.5 * dt
     for k in prange(x.size):
         px = x[k]
         py = y[k]
-        u1, v1 = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, px, py)
+        u1, v1 = _velocity_in_step(f0, f1, varying, 0.0, a, gx, gy, gp, px, py)
         if stages == 1:
             du, dv = u1, v1
         else:
-            u2, v2 = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, px + h * u1, py + h * v1)
+            u2, v2 = _velocity_in_step(f0, f1, varying, 0.5, a, gx, gy, gp, px + h * u1, py + h * v1)
             if stages == 2:
                 du, dv = u2, v2
             else:
-                u3, v3 = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, px + h * u2, py + h * v2)
-                u4, v4 = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, px + dt * u3, py + dt * v3)
+                u3, v3 = _velocity_in_step(f0, f1, varying, 0.5, a, gx, gy, gp, px + h * u2, py + h * v2)
+                u4, v4 = _velocity_in_step(f0, f1, varying, 1.0, a, gx, gy, gp, px + dt * u3, py + dt * v3)
                 du = (u1 + 2.0 * u2 + 2.0 * u3 + u4) / 6.0
                 dv = (v1 + 2.0 * v2 + 2.0 * v3 + v4) / 6.0
         nx_[k] = px + dt * du
@@ -144,8 +155,13 @@ def courant_dt(grid: StaggeredGrid, vx, vy, *, courant: float = 0.5) -> float:
 
 
 def advect_on_grid(grid: StaggeredGrid, vx, vy, x, y, dt: float, *, scheme: str = "rk4",
-                   velocity_scheme: str = "bilinear", max_courant: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
-    """Move markers one step through a staggered velocity field (steady over the step).
+                   velocity_scheme: str = "bilinear", max_courant: float = 1.0,
+                   vx_end=None, vy_end=None) -> tuple[np.ndarray, np.ndarray]:
+    """Move markers one step through a staggered velocity field.
+
+    The field is ``vx, vy`` over the whole step, or, given ``vx_end, vy_end``
+    (the field at the end of the step), linear in time between the two, so
+    that the Runge-Kutta stages see the velocity of their own time.
 
     Parameters
     ----------
@@ -162,6 +178,8 @@ def advect_on_grid(grid: StaggeredGrid, vx, vy, x, y, dt: float, *, scheme: str 
         Velocity interpolation (:mod:`litholab.markers.velocity`).
     max_courant : float, optional
         Largest allowed displacement per step, in cells (default 1).
+    vx_end, vy_end : ndarray, optional
+        Staggered velocities at the end of the step (m/s), both or neither.
 
     Returns
     -------
@@ -180,9 +198,13 @@ def advect_on_grid(grid: StaggeredGrid, vx, vy, x, y, dt: float, *, scheme: str 
     check_choice("velocity_scheme", velocity_scheme, VELOCITY_SCHEMES)
     dt, _ = _check_step(dt, 0.0)
     field = VelocityField(grid, vx, vy, velocity_scheme)
-    limit = courant_dt(grid, field.vx, field.vy, courant=1.0) * float(check_positive("max_courant", max_courant))
+    if (vx_end is None) != (vy_end is None):
+        raise ValueError("vx_end and vy_end must be given together (the velocity at the end of the step)")
+    end = field if vx_end is None else VelocityField(grid, vx_end, vy_end, velocity_scheme)
+    unit = float(check_positive("max_courant", max_courant))
+    limit = min(courant_dt(grid, f.vx, f.vy, courant=1.0) for f in (field, end)) * unit
     if dt > limit:
         raise ValueError(f"dt must be <= {limit:.6g} s (max_courant={max_courant:g} cells per step), got {dt!r}")
     x, y = check_positions(grid, x, y)
     with dynamic_chunks():
-        return _rk_on_grid(*field.args, x, y, dt, stages)
+        return _rk_on_grid(field.arrays, end.arrays, end is not field, *field.args[4:], x, y, dt, stages)

@@ -66,6 +66,11 @@ class VelocityField:
         centres = (grid.x0 - 0.5 * grid.dx, grid.dx, grid.nx + 2, grid.y0 - 0.5 * grid.dy, grid.dy, grid.ny + 2)
         self.args = (vx, vy, vxp, vyp, a, family_geometry(grid, "vx"), family_geometry(grid, "vy"), centres)
 
+    @property
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(vx, vy, vx_centres, vy_centres)``: the arrays of :attr:`args`."""
+        return self.args[:4]
+
 
 def _centre_velocity(v: np.ndarray, axis: int) -> np.ndarray:
     """Face velocity averaged to the cell centres, with one ghost layer all round.

@@ -200,7 +200,8 @@ def clustering(quick: bool) -> list[Record]:
                                   float(empty), wall,
                                   extra=dict(empty_cells=empty, min_per_cell=int(counts.min()),
                                              max_per_cell=int(counts.max()), initial_per_cell=16,
-                                             steps=n_steps, courant=0.5, markers_lost=lost)))
+                                             steps=n_steps, courant=0.5, markers_lost=lost),
+                                  order=float("nan")))  # a count, not a convergent error: no order (null)
     return records
 
 

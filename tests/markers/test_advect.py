@@ -82,3 +82,23 @@ def test_bad_inputs():
         advect([0.0], [0.0], np.zeros(2), 0.1)
     with pytest.raises(ValueError, match="outside or NaN"):
         advect_on_grid(g, vx, vy, [0.5, np.nan], [0.5, 0.5], 0.1)
+
+
+@pytest.mark.parametrize("scheme", ["euler", "rk2", "rk4"])
+def test_grid_kernel_in_time_varying_field_matches_callable(scheme):
+    # omega(t) linear in time: the start/end blend reproduces the field at every stage
+    g = StaggeredGrid(10, 10, width=2.0, height=2.0, x0=-1.0, y0=-1.0)
+    _, Yx = g.family("vx").meshgrid()
+    Xy, _ = g.family("vy").meshgrid()
+    w = lambda t: 1.0 + 3.0 * t
+    t0, dt = 0.2, 0.05
+    s = MarkerSwarm.random(g, 5, seed=2)
+    keep = np.hypot(s.x, s.y) < 0.8
+    x, y = s.x[keep], s.y[keep]
+    xg, yg = advect_on_grid(g, -w(t0) * Yx, w(t0) * Xy, x, y, dt, scheme=scheme,
+                            vx_end=-w(t0 + dt) * Yx, vy_end=w(t0 + dt) * Xy)
+    xc, yc = advect(x, y, lambda x, y, t: (-w(t) * y, w(t) * x), dt, scheme=scheme, t=t0)
+    np.testing.assert_allclose(xg, xc, atol=1e-13)
+    np.testing.assert_allclose(yg, yc, atol=1e-13)
+    with pytest.raises(ValueError, match="vx_end and vy_end must be given together"):
+        advect_on_grid(g, -w(t0) * Yx, w(t0) * Xy, x, y, dt, vx_end=-w(t0 + dt) * Yx)
