@@ -334,3 +334,42 @@ def test_extreme_exhumation_warns_with_centred_advection_and_stays_bounded_with_
         assert np.all(cols.temperature >= -1e-9) and np.all(cols.temperature <= 600.0 + 1e-9)
     assert np.all(grid.at_node["rock_type__id"][grid.core_nodes] == cols.materials.id("sediment"))
     np.testing.assert_allclose(grid.at_node["rock__cumulative_exhumation"][grid.core_nodes], 0.0, atol=1e-9)
+
+
+def test_steady_river_profile_steepens_tenfold_where_basement_is_exposed():
+    """Feedback on the landscape: a 1D river over a cover/basement contact (K ratio 10) reaches the
+    stream-power steady state S = U / (K A^0.5) with the K of the rock each node exposes."""
+    grid = RasterModelGrid((3, 22), xy_spacing=500.0)
+    grid.set_closed_boundaries_at_grid_edges(True, True, True, True)
+    grid.status_at_node[grid.nodes_at_left_edge[1]] = grid.BC_NODE_IS_FIXED_VALUE
+    z = grid.add_zeros("topographic__elevation", at="node")
+    z[grid.core_nodes] = 1e-3 * grid.x_of_node[grid.core_nodes]
+    z0 = z.copy()
+    cover = np.where(grid.x_of_node < 5000.0, 8000.0, 10.0)   # thick cover downstream, a veneer upstream
+    U = 1e-3
+    cols = LithosphereColumns(grid, layers=[("weak_cover", cover), ("basement", None)], rock_uplift_rate=U,
+                              material_overrides={"weak_cover": {"erodibility": 1e-4},
+                                                  "basement": {"erodibility": 1e-5}},
+                              column_depth=10e3, number_of_levels=11)
+    flow = FlowAccumulator(grid, flow_director="D4")
+    fluvial = FastscapeEroder(grid, K_sp="rock__erodibility", m_sp=0.5, n_sp=1.0)
+    dt = 5000.0
+    for _ in range(600):                                     # 3 Myr: 3 km of exhumation, under the 8 km cover
+        flow.run_one_step()
+        fluvial.run_one_step(dt)
+        cols.run_one_step(dt)
+    core = grid.core_nodes
+    rock = grid.at_node["rock_type__id"][core]
+    downstream = grid.x_of_node[core] < 5000.0
+    assert np.all(rock[downstream] == cols.materials.id("weak_cover"))
+    assert np.all(rock[~downstream] == cols.materials.id("basement"))
+    K = grid.at_node["rock__erodibility"][core]
+    A = grid.at_node["drainage_area"][core]
+    S = (z[core] - z[grid.at_node["flow__receiver_node"][core]]) / 500.0
+    steepness = S * K * np.sqrt(A) / U
+    # every node but the one next to the fixed outlet; that one also carries this step's uplift U dt,
+    # i.e. a factor 1 + K A^0.5 dt / dx (the component uplifts after the eroder)
+    np.testing.assert_allclose(steepness[1:], 1.0, rtol=1e-6)
+    assert steepness[0] == pytest.approx(1.0 + K[0] * np.sqrt(A[0]) * dt / 500.0, rel=1e-6)
+    exhumed = grid.at_node["rock__cumulative_exhumation"][core]
+    np.testing.assert_allclose(exhumed + (z[core] - z0[core]), U * 3e6, rtol=1e-12)
