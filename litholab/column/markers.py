@@ -49,6 +49,7 @@ def _move_and_weigh(depth, column, material, n, displacement, thickness, dz, nma
     inv_dz = 1.0 / dz
     pj, pm, pc = -1, -1, -1
     a0, a1, cnt = 0.0, 0.0, 0
+    lo, hi = np.inf, -np.inf  # extremes of the current run, flushed with it (no store-load chain per marker)
     w = 0
     for k in range(n):
         j = column[k]
@@ -61,10 +62,6 @@ def _move_and_weigh(depth, column, material, n, displacement, thickness, dz, nma
             column[w] = j
             material[w] = m
         w += 1
-        if z < zmin[j]:
-            zmin[j] = z
-        if z > zmax[j]:
-            zmax[j] = z
         x = z * inv_dz
         c = min(int(x), nlev - 2)
         f = x - c
@@ -73,15 +70,22 @@ def _move_and_weigh(depth, column, material, n, displacement, thickness, dz, nma
                 weights[pj, pm, pc] += a0
                 weights[pj, pm, pc + 1] += a1
                 counts[pj, pc] += cnt
+                zmin[pj] = min(zmin[pj], lo)
+                zmax[pj] = max(zmax[pj], hi)
             pj, pm, pc = j, m, c
             a0, a1, cnt = 0.0, 0.0, 0
+            lo, hi = np.inf, -np.inf
         a0 += 1.0 - f
         a1 += f
         cnt += 1
+        lo = min(lo, z)
+        hi = max(hi, z)
     if pj >= 0:
         weights[pj, pm, pc] += a0
         weights[pj, pm, pc + 1] += a1
         counts[pj, pc] += cnt
+        zmin[pj] = min(zmin[pj], lo)
+        zmax[pj] = max(zmax[pj], hi)
     return w, zmin, zmax, weights, counts
 
 
