@@ -247,3 +247,20 @@ def test_rejects_grid_too_small_and_bad_options():
         Side("free_slip", tangential_velocity=1.0)
     with pytest.raises(ValueError, match=r"left.normal_velocity must be a scalar or have shape \(4,\)"):
         solve_stokes(g, *const_eta(g), bc=BoundaryConditions(left=Side(normal_velocity=np.ones(3))))
+
+
+@pytest.mark.parametrize("rate", [1e-15, -1e-15])
+def test_pure_shear_extension_and_shortening_exact(rate):
+    """Normal velocities vx = e (x - W/2), vy = -e (y - H/2) on the sides: the interior is exact."""
+    g = StaggeredGrid(9, 7, width=3.0e5, height=2.0e5)
+    vl, vr = -rate * g.width / 2, rate * g.width / 2
+    vb, vt = rate * g.height / 2, -rate * g.height / 2
+    bc = BoundaryConditions(Side("free_slip", normal_velocity=vl), Side("free_slip", normal_velocity=vr),
+                            Side("free_slip", normal_velocity=vb), Side("free_slip", normal_velocity=vt))
+    s = solve_stokes(g, *const_eta(g, 1e21), bc=bc)
+    Xx, _ = g.family("vx").meshgrid()
+    _, Yy = g.family("vy").meshgrid()
+    scale = abs(rate) * g.width
+    np.testing.assert_allclose(s.vx, rate * (Xx - g.width / 2), atol=1e-13 * scale)
+    np.testing.assert_allclose(s.vy, -rate * (Yy - g.height / 2), atol=1e-13 * scale)
+    assert np.max(np.abs(s.pressure)) < 1e-9 * 2e21 * abs(rate)  # uniform deviatoric stress, P = mean = 0
