@@ -201,8 +201,10 @@ class Thermal:
         p = self.properties(model)
         model._thermal_markers = p
         T0 = temperature_to_grid(grid, swarm.x, swarm.y, swarm["temperature"], p["rho_c"])
-        fixed, values = self.bc.fixed_nodes(grid)
-        model.fields["temperature"] = np.where(fixed, values, T0)  # the grid state obeys its boundary conditions
+        if self.subgrid > 0:  # markers relax towards imposed boundary temperatures (litholab.thermal.transfer)
+            fixed, values = self.bc.fixed_nodes(grid)
+            T0 = np.where(fixed, values, T0)
+        model.fields["temperature"] = T0
         model.fields["rho_c"], _ = markers_to_grid(grid, "basic", swarm.x, swarm.y, p["rho_c"])
         model.fields["conductivity"], _ = markers_to_grid(grid, "basic", swarm.x, swarm.y, p["conductivity"])
         if self.radiogenic:
@@ -248,7 +250,8 @@ class Thermal:
         p = model._thermal_markers
         dT_m = temperature_change_to_markers(
             grid, swarm.x, swarm.y, swarm["temperature"], p["rho_c"], p["conductivity"] / p["rho_c"],
-            grid_before=T0, grid_change=heat.change, dt=dt, subgrid=self.subgrid)
+            grid_before=T0, grid_change=heat.change, dt=dt, subgrid=self.subgrid,
+            fixed=self.bc.fixed_nodes(grid)[0])
         swarm.properties["temperature"] = swarm["temperature"] + dT_m
         f["temperature"] = heat.temperature
         model._tick("transfers")

@@ -1,0 +1,150 @@
+"""The composed model: coupling signs, composition, time-step control, bad input."""
+
+import numpy as np
+import pytest
+
+from litholab.grid import StaggeredGrid
+from litholab.markers import MarkerSwarm, PopulationControl
+from litholab.materials import load_materials
+from litholab.model import Model, PrescribedFlow, StokesFlow, Thermal
+from litholab.stokes import BoundaryConditions
+from litholab.thermal.boundary import ThermalBC
+from litholab.thermal.conduction import stable_dt
+from litholab.thermal.coupling import ViscosityLaw, boussinesq_force, combined_dt, thermal_density, thermal_dt
+
+YEAR = 3.15576e7
+
+
+def hot_blob_model(*, rayleigh=None, n=16):
+    g = StaggeredGrid(n, n, 500e3, 500e3)
+    s = MarkerSwarm.regular(g, 16, seed=1)
+    r = np.hypot(s.x - 250e3, s.y - 200e3)
+    T = np.where(r < 60e3, 1900.0, 1600.0) if rayleigh is None else np.where(r < 60e3, 1.0, 0.0)
+    s.add_property("temperature", T, units="K", long_name="temperature", new_value="grid")
+    if rayleigh is None:
+        mats = load_materials(["mantle"])
+    else:
+        mats = load_materials(["fluid"], {"fluid": dict(density=1.0, thermal_conductivity=1.0, heat_capacity=1.0,
+                                                        viscosity=1.0)})
+        g = StaggeredGrid(n, n, 1.0, 1.0)
+        s.x, s.y = s.x / 500e3, s.y / 500e3
+    model = Model(g, s, mats, stokes=StokesFlow(rayleigh=rayleigh, solver="superlu"),
+                  thermal=Thermal(bc=ThermalBC(top=("temperature", 1600.0 if rayleigh is None else 0.0))),
+                  population=PopulationControl(per_cell=16))
+    return model, r < 60e3
+
+
+@pytest.mark.parametrize("rayleigh", [None, 1e5])
+def test_hot_material_rises(rayleigh):
+    model, hot = hot_blob_model(rayleigh=rayleigh)
+    y_before = model.markers.y[hot].mean()
+    report = model.step()
+    g = model.grid
+    vy = model.fields["vy"]
+    iy = int(round(200e3 / 500e3 * g.ny)) if rayleigh is None else int(round(0.4 * g.ny))
+    centre = vy[iy, g.nx // 2 - 1: g.nx // 2 + 1]
+    assert np.all(centre > 0), centre
+    assert vy.max() == pytest.approx(centre.max())  # the blob is where the flow rises fastest
+    assert model.markers.y[hot].mean() > y_before
+    assert report.dt > 0 and set(report.timings) == {"transfers", "stokes", "heat", "advection", "population"}
+
+
+def test_thermal_expansion_and_boussinesq_force_signs():
+    assert thermal_density(3300.0, 3e-5, 1273.0, 273.0) < 3300.0
+    g = StaggeredGrid(2, 2, 1.0, 1.0)
+    assert np.all(boussinesq_force(g, np.ones((3, 3)), 1e4) > 0)
+    with pytest.raises(ValueError, match="density non-positive"):
+        thermal_density(3300.0, 1e-3, 2000.0, 0.0)
+
+
+def test_viscosity_laws_decrease_with_temperature():
+    arr = ViscosityLaw("arrhenius", eta0=1e21, T0=1600.0, activation_energy=3e5)
+    eta = arr(np.array([1400.0, 1600.0, 1800.0]))
+    assert eta[0] > eta[1] > eta[2]
+    assert eta[1] == pytest.approx(1e21)
+    assert eta[0] / 1e21 == pytest.approx(np.exp(3e5 / 8.314462618 * (1 / 1400 - 1 / 1600)))
+    fk = ViscosityLaw("frank-kamenetskii", eta0=1.0, gamma=np.log(1e3), eta_min=2e-3)
+    assert fk(1.0) == pytest.approx(2e-3)  # the cut-off
+    with pytest.raises(ValueError, match="T0 must be > 0 K"):
+        ViscosityLaw("arrhenius", eta0=1e21, T0=0.0, activation_energy=3e5)
+    with pytest.raises(ValueError, match="temperature must be > 0 K"):
+        arr(np.array([-5.0]))
+    with pytest.raises(ValueError, match="eta0 must be > 0 Pa s"):
+        ViscosityLaw("constant", eta0=-1.0)
+
+
+def test_absent_processes_are_neither_computed_nor_written():
+    g = StaggeredGrid(6, 6, 60e3, 60e3)
+    s = MarkerSwarm.regular(g, 16)
+    mats = load_materials(["basement"])
+    flow_only = Model(g, s, mats, stokes=StokesFlow(solver="superlu"))
+    flow_only.step()
+    assert "temperature" not in flow_only.fields and "temperature" not in flow_only.snapshot()
+    assert flow_only.snapshot()["vx"].attrs["units"] == "m s-1"
+    s.add_property("temperature", 600.0, units="K", long_name="temperature")
+    heat_only = Model(g, s, mats, thermal=Thermal(radiogenic=False))
+    report = heat_only.step(1e3 * YEAR)
+    assert {"vx", "vy", "pressure", "heat_production"}.isdisjoint(heat_only.fields)
+    assert report.timings["stokes"] == 0.0 and report.timings["advection"] == 0.0
+    with pytest.raises(ValueError, match="dt must be given"):
+        heat_only.step()
+
+
+def test_combined_time_step_respects_the_courant_and_thermal_limits():
+    g = StaggeredGrid(8, 8, 1.0, 1.0)
+    s = MarkerSwarm.regular(g, 16)
+    s.add_property("temperature", 0.5, units="K", long_name="temperature")
+    mats = load_materials(["m"], {"m": dict(density=1.0, thermal_conductivity=1e-3, heat_capacity=1.0)})
+    vx = np.full(g.shape("vx"), 0.0)
+    vy = np.zeros(g.shape("vy"))
+    vx[:, 1:-1] = 1.0  # interior flow; walls impermeable
+    explicit = Model(g, s, mats, stokes=PrescribedFlow(vx, vy), thermal=Thermal(scheme="explicit"), courant=0.5)
+    assert explicit.step(10.0).dt == pytest.approx(min(0.5 * g.dx / 1.0, stable_dt(g, 1e-3, 1.0)))
+    limited = Model(g, s, mats, stokes=PrescribedFlow(vx * 1e-3, vy), thermal=Thermal(max_dt_fraction=0.25))
+    assert limited.step(1e9).dt == pytest.approx(thermal_dt(g, 1e-3, fraction=0.25))
+    assert combined_dt(3.0, 2.0) == 2.0
+    with pytest.raises(ValueError, match="dt must be > 0 s"):
+        combined_dt(3.0, 2.0, requested=-1.0)
+
+
+def test_conduction_through_markers_reaches_the_linear_steady_state():
+    g = StaggeredGrid(6, 8, 60e3, 80e3)
+    s = MarkerSwarm.regular(g, 16, seed=2)
+    s.add_property("temperature", 900.0, units="K", long_name="temperature")
+    bc = ThermalBC(bottom=("temperature", 1600.0), top=("temperature", 273.0))
+    model = Model(g, s, load_materials(["mantle"]), thermal=Thermal(bc=bc))
+    errors = []
+    expected = 1600.0 + (273.0 - 1600.0) * s.y / 80e3
+    for _ in range(8):
+        model.step(1e16 * YEAR)  # far beyond the diffusion time (~200 Myr): each grid solve is steady
+        errors.append(np.abs(s["temperature"] - expected).max())
+    np.testing.assert_allclose(model.fields["temperature"][:, 3], np.linspace(1600.0, 273.0, 9), rtol=1e-9)
+    # markers converge to the linear profile within 1 % of the 166 K step across a cell (observed 1.3 K)
+    assert errors[-1] < 0.01 * 1327.0 / 8 and errors[-1] < 0.05 * errors[0]
+    assert abs(errors[-1] - errors[-2]) < 0.01  # converged, not drifting
+
+
+@pytest.mark.parametrize("make, match", [
+    (lambda g, s, m: Model(g, s, m, thermal=Thermal()), "needs a marker property 'temperature'"),
+    (lambda g, s, m: Model(g, s, m, courant=2.0), r"courant must be in \(0, 1\]"),
+    (lambda g, s, m: Model(g, s, m, advection="rk3"), "advection must be one of"),
+    (lambda g, s, m: Thermal(scheme="upwind"), "thermal scheme must be one of"),
+    (lambda g, s, m: StokesFlow(viscosity_mean="median"), "viscosity_mean must be one of"),
+    (lambda g, s, m: Model(g, s, m, stokes=StokesFlow(viscosity=ViscosityLaw())).step(), "needs a Thermal"),
+    (lambda g, s, m: Model(g, s, m, stokes=PrescribedFlow(np.zeros((2, 2)), np.zeros((2, 2)))).step(),
+     r"vx must have shape \(4, 5\)"),
+])
+def test_bad_model_input_is_refused(make, match):
+    g = StaggeredGrid(4, 4, 40e3, 40e3)
+    s = MarkerSwarm.regular(g, 16)
+    with pytest.raises(ValueError, match=match):
+        make(g, s, load_materials(["basement"]))
+
+
+def test_nan_marker_temperature_is_refused():
+    g = StaggeredGrid(4, 4, 40e3, 40e3)
+    s = MarkerSwarm.regular(g, 16)
+    s.add_property("temperature", 500.0, units="K", long_name="temperature")
+    s.properties["temperature"][3] = np.nan
+    with pytest.raises(ValueError, match="marker temperature must be finite"):
+        Model(g, s, load_materials(["basement"]), thermal=Thermal())
