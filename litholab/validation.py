@@ -20,8 +20,12 @@ def _show(value) -> str:
     bad = ""
     if arr.dtype.kind in "fc" and not np.all(np.isfinite(arr)):
         bad = f", {int(np.count_nonzero(~np.isfinite(arr)))} non-finite"
-    if arr.size and arr.dtype.kind in "iuf":
-        return f"array of shape {arr.shape} (min {np.nanmin(arr):.6g}, max {np.nanmax(arr):.6g}{bad})"
+    if arr.dtype.kind in "iu" or (arr.dtype.kind == "f" and np.any(np.isfinite(arr))):
+        finite = arr[np.isfinite(arr)] if arr.dtype.kind == "f" else arr.ravel()
+        if finite.size:
+            return f"array of shape {arr.shape} (min {finite.min():.6g}, max {finite.max():.6g}{bad})"
+    if bad:
+        return f"array of shape {arr.shape}{bad}"
     return f"array of shape {arr.shape}"
 
 
@@ -45,6 +49,10 @@ def check_finite(name: str, value, units: str = "") -> np.ndarray:
     Traceback (most recent call last):
     ...
     ValueError: temperature must be finite (K), got array of shape (2,) (min 1, max 1, 1 non-finite)
+    >>> check_finite("temperature", [float("nan")] * 3, "K")
+    Traceback (most recent call last):
+    ...
+    ValueError: temperature must be finite (K), got array of shape (3,), 3 non-finite
     """
     arr = np.asarray(value, dtype=float)
     if not np.all(np.isfinite(arr)):
