@@ -157,7 +157,6 @@ def solve_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=Non
                                    pressure_value=bc.pressure_value, fssa_drho_dx=drho_dx, fssa_drho_dy=drho_dy)
     t1 = time.perf_counter()
     x, lin = solve_linear(matrix, rhs, solver=solver, rtol=rtol)
-    t2 = time.perf_counter()
     vx, vy, p = layout.split(x)
     # the prescribed normal velocities are known exactly: no round-off from the factorisation
     vx[:, 0], vx[:, -1], vy[0, :], vy[-1, :] = bv.vx_left, bv.vx_right, bv.vy_bottom, bv.vy_top

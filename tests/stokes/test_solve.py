@@ -181,14 +181,16 @@ def test_auto_picks_backend_by_size():
     assert big == ("pardiso" if pardiso_available() else "superlu")
 
 
-def test_stiff_contrast_reaches_small_residual():
-    """A 1e10 viscosity jump through the domain still solves to a small residual."""
+@pytest.mark.parametrize("solver", BACKENDS)
+@pytest.mark.parametrize("contrast", [1e10, 1e20])
+def test_stiff_contrast_reaches_small_residual(solver, contrast):
+    """A 1e10 or 1e20 viscosity jump through the domain still solves to a small residual."""
     g = StaggeredGrid(24, 24, width=1.0, height=1.0)
     Xb, _ = g.family("basic").meshgrid()
     Xp, _ = g.family("pressure").meshgrid()
     Xv, Yv = g.family("vy").meshgrid()
-    s = solve_stokes(g, np.where(Xb > 0.5, 1e10, 1.0), np.where(Xp > 0.5, 1e10, 1.0),
-                     density_vy=-np.sin(np.pi * Yv) * np.cos(np.pi * Xv), gravity=1.0, solver="superlu")
+    s = solve_stokes(g, np.where(Xb > 0.5, contrast, 1.0), np.where(Xp > 0.5, contrast, 1.0),
+                     density_vy=-np.sin(np.pi * Yv) * np.cos(np.pi * Xv), gravity=1.0, solver=solver)
     assert s.relative_residual < 1e-10
     assert np.all(np.isfinite(s.vx)) and np.all(np.isfinite(s.pressure))
 
