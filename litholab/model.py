@@ -120,7 +120,7 @@ class StokesFlow:
                 rho_m = rho0
             rho_vy, _ = markers_to_grid(grid, "vy", swarm.x, swarm.y, rho_m)
             kwargs = dict(density_vy=rho_vy, gravity=self.gravity)
-        model._tick("transfers")
+        model.tick("transfers")
         sol = solve_stokes(grid, eta_b, eta_p, bc=self.bc, solver=self.solver, **kwargs)
         model.fields["pressure"] = sol.pressure
         model.fields["viscosity_basic"], model.fields["viscosity_pressure"] = eta_b, eta_p
@@ -240,21 +240,23 @@ class Thermal:
             H = H + adiabatic_heating(f["temperature"], alpha, rho, vy_b, self.gravity)
         return H
 
-    def step(self, model: "Model", dt: float) -> None:
-        """Solve on the grid, then apply the temperature change to the markers (in place)."""
+    def step(self, model: "Model", dt: float) -> tuple[np.ndarray, np.ndarray]:
+        """Solve on the grid; return the increments ``(grid change, marker change)`` (K).
+
+        The grid change is ``T1 - T0`` on the basic nodes; the marker change
+        is the one :func:`~litholab.thermal.transfer.temperature_change_to_markers`
+        derives from it (with sub-grid diffusion). The model applies both.
+        """
         grid, swarm, f = model.grid, model.markers, model.fields
         T0 = f["temperature"]
         heat = solve_heat(grid, T0, dt, conductivity=f["conductivity"], rho_c=f["rho_c"],
                           heat_production=self.sources(model), bc=self.bc, scheme=self.scheme)
-        model._tick("heat")
+        model.tick("heat")
         p = model._thermal_markers
         dT_m = temperature_change_to_markers(
             grid, swarm.x, swarm.y, swarm["temperature"], p["rho_c"], p["conductivity"] / p["rho_c"],
-            grid_before=T0, grid_change=heat.change, dt=dt, subgrid=self.subgrid,
-            fixed=self.bc.fixed_nodes(grid)[0])
-        swarm.properties["temperature"] = swarm["temperature"] + dT_m
-        f["temperature"] = heat.temperature
-        model._tick("transfers")
+            grid_before=T0, grid_change=heat.change, dt=dt, subgrid=self.subgrid)
+        return heat.change, dT_m
 
 
 # --------------------------------------------------------------------------- the model
@@ -350,7 +352,8 @@ class Model:
         self._clock = 0.0
         self._thermal_markers: dict[str, np.ndarray] = {}
 
-    def _tick(self, phase: str) -> None:
+    def tick(self, phase: str) -> None:
+        """Charge the wall time since the last tick to ``phase`` (a key of :data:`PHASES`)."""
         now = time.perf_counter()
         self.timings[phase] += now - self._clock
         self._clock = now
@@ -370,14 +373,14 @@ class Model:
         # 1. markers -> grid
         if self.thermal is not None:
             self.thermal.to_grid(self)
-        self._tick("transfers")
+        self.tick("transfers")
         # 2. flow
         vx = vy = None
         if self.stokes is not None:
             vx, vy, flow_info = self.stokes.velocity(self)
             info.update(flow_info)
             self.fields["vx"], self.fields["vy"] = vx, vy
-            self._tick("stokes")
+            self.tick("stokes")
         # 3. time step
         advection_limit = courant_dt(self.grid, vx, vy, courant=self.courant) if vx is not None else np.inf
         thermal_limit = self.thermal.limit(self) if self.thermal is not None else np.inf
@@ -387,13 +390,16 @@ class Model:
         self._clock = time.perf_counter()
         # 4. heat on the grid, change back to markers
         if self.thermal is not None:
-            self.thermal.step(self, dt)
+            dT_grid, dT_markers = self.thermal.step(self, dt)
+            self.fields["temperature"] = self.fields["temperature"] + dT_grid
+            self.markers.properties["temperature"] = self.markers["temperature"] + dT_markers
+            self.tick("transfers")
         # 5. advection
         if vx is not None:
             sw = self.markers
             sw.x, sw.y = advect_on_grid(self.grid, vx, vy, sw.x, sw.y, dt, scheme=self.advection,
                                         velocity_scheme=self.velocity_scheme)
-            self._tick("advection")
+            self.tick("advection")
             # 6. population
             if self.population is not None:
                 fields = {}
@@ -405,7 +411,7 @@ class Model:
                 if outside.any():
                     sw.remove(outside)
                 info["population"] = {"outflow": int(outside.sum())}
-            self._tick("population")
+            self.tick("population")
         self.time += dt
         return StepReport(dt, self.time, dict(self.timings), info)
 

@@ -18,15 +18,17 @@ diffuses on the basic nodes. One thermal step:
    ``d`` is the dimensionless relaxation coefficient (Gerya uses 1; 0 turns
    the correction off).
 
-Fixed-temperature boundaries: without sub-grid diffusion ``T0`` is the plain
-marker average, and the grid change at a fixed node (imposed value minus
-that average) pulls the markers beside it towards the imposed temperature;
-but that one-sided average is biased (it sees markers on one side only), so
-the pull repeats every step and those markers drift (tens of K over a few
-steps in ``tests/thermal/test_model.py``). Sub-grid diffusion does not have
-this bias, one more reason it is on by default.
-With sub-grid diffusion ``T0`` carries the imposed values, the markers relax
-towards them, and fixed nodes pass no remaining change (``fixed`` argument).
+Fixed-temperature boundaries: with sub-grid diffusion ``T0`` carries the
+imposed values (the grid state obeys its boundary conditions; the caller sets
+them, as :class:`litholab.model.Thermal` does), so markers beside a fixed side
+relax towards its temperature while the nodal change there stays the grid's.
+Without sub-grid diffusion ``T0`` is the plain marker average, and the grid
+change at a fixed node (imposed value minus that average) pulls the markers
+beside it towards the imposed temperature; but that one-sided average is
+biased (it sees markers on one side only), so the pull repeats every step and
+those markers drift (measured: markers started on the exact steady linear
+profile of a 6 x 8 cell box drift by 100 K within 30 steps). Sub-grid diffusion does not have this bias,
+one more reason it is on by default.
 """
 
 from __future__ import annotations
@@ -72,8 +74,7 @@ def temperature_to_grid(grid: StaggeredGrid, x, y, temperature, rho_c) -> np.nda
 
 
 def temperature_change_to_markers(grid: StaggeredGrid, x, y, temperature, rho_c, diffusivity, *,
-                                  grid_before, grid_change, dt: float, subgrid: float = 1.0,
-                                  fixed=None) -> np.ndarray:
+                                  grid_before, grid_change, dt: float, subgrid: float = 1.0) -> np.ndarray:
     """Temperature change of each marker from a grid heat step (K).
 
     Parameters
@@ -96,11 +97,6 @@ def temperature_change_to_markers(grid: StaggeredGrid, x, y, temperature, rho_c,
     subgrid : float, optional
         Sub-grid diffusion relaxation coefficient ``d`` (dimensionless, >= 0);
         0 interpolates the grid change only.
-    fixed : ndarray of bool, optional
-        Fixed-temperature basic nodes. With sub-grid diffusion, ``grid_before``
-        must already hold the imposed values there; their value is imposed, not
-        diffused, so no remaining change is interpolated from them: the markers
-        beside them relax towards the imposed temperature by sub-grid diffusion.
 
     Returns
     -------
@@ -130,7 +126,4 @@ def temperature_change_to_markers(grid: StaggeredGrid, x, y, temperature, rho_c,
     relax = 1.0 - np.exp(-d * dt * kappa * (2.0 / grid.dx**2 + 2.0 / grid.dy**2))
     dT_sub = (grid_to_markers(grid, "basic", T0, x, y) - T_m) * relax
     dT_sub_nodes, _ = markers_to_grid(grid, "basic", x, y, dT_sub, weights=rho_c)
-    remaining = dT - dT_sub_nodes
-    if fixed is not None:
-        remaining = np.where(check_shape("fixed", fixed, shape), 0.0, remaining)
-    return dT_sub + grid_to_markers(grid, "basic", remaining, x, y)
+    return dT_sub + grid_to_markers(grid, "basic", dT - dT_sub_nodes, x, y)

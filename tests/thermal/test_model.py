@@ -115,12 +115,13 @@ def test_conduction_through_markers_reaches_the_linear_steady_state():
     model = Model(g, s, load_materials(["mantle"]), thermal=Thermal(bc=bc))
     errors = []
     expected = 1600.0 + (273.0 - 1600.0) * s.y / 80e3
-    for _ in range(8):
+    for _ in range(25):
         model.step(1e16 * YEAR)  # far beyond the diffusion time (~200 Myr): each grid solve is steady
         errors.append(np.abs(s["temperature"] - expected).max())
     np.testing.assert_allclose(model.fields["temperature"][:, 3], np.linspace(1600.0, 273.0, 9), rtol=1e-9)
-    # markers converge to the linear profile within 1 % of the 166 K step across a cell (observed 1.3 K)
-    assert errors[-1] < 0.01 * 1327.0 / 8 and errors[-1] < 0.05 * errors[0]
+    # markers converge to the linear profile within 1 % of the 166 K step across a cell (observed 1.35 K
+    # after 20 steps: the markers beside the fixed sides follow the interior nodes' changes)
+    assert errors[-1] < 0.01 * 1327.0 / 8 and errors[-1] < 0.01 * errors[0]
     assert abs(errors[-1] - errors[-2]) < 0.01  # converged, not drifting
 
 
