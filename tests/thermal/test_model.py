@@ -149,3 +149,37 @@ def test_nan_marker_temperature_is_refused():
     s.properties["temperature"][3] = np.nan
     with pytest.raises(ValueError, match="marker temperature must be finite"):
         Model(g, s, load_materials(["basement"]), thermal=Thermal())
+
+
+def test_temperature_dependent_viscosity_is_lower_in_the_hot_blob():
+    model, _ = hot_blob_model()
+    model.stokes = StokesFlow(viscosity=ViscosityLaw("arrhenius", eta0=1e21, T0=1600.0, activation_energy=3e5),
+                              solver="superlu")
+    model.step()
+    eta = model.fields["viscosity_basic"]
+    g = model.grid
+    blob = eta[int(200e3 / g.dy), g.nx // 2]
+    assert blob < 0.1 * eta[-1, 0]
+    assert eta[-1, 0] == pytest.approx(1e21, rel=1e-6)
+
+
+def test_shear_heating_only_heats_and_adiabatic_heating_cools_rising_material():
+    def run(**thermal):
+        model, hot = hot_blob_model()
+        model.thermal = Thermal(bc=ThermalBC(), radiogenic=False, **thermal)
+        model.stokes = StokesFlow(solver="superlu", bc=BoundaryConditions.free_slip())
+        T0 = model.markers["temperature"].copy()
+        model.step()
+        return model.markers["temperature"] - T0, hot
+
+    base, hot = run()
+    shear, _ = run(shear_heating=True)
+    adiabatic, _ = run(adiabatic_heating=True)
+    assert np.all(shear - base >= -1e-9) and (shear - base).max() > 0
+    assert np.mean((adiabatic - base)[hot]) < 0  # the blob rises and cools adiabatically
+    with pytest.raises(ValueError, match="need a StokesFlow"):
+        g = StaggeredGrid(4, 4, 1.0, 1.0)
+        s = MarkerSwarm.regular(g, 16)
+        s.add_property("temperature", 1.0, units="K", long_name="temperature")
+        Model(g, s, load_materials(["mantle"]), thermal=Thermal(shear_heating=True),
+              stokes=PrescribedFlow(np.zeros(g.shape("vx")), np.zeros(g.shape("vy")))).step(1.0)
