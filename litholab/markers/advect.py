@@ -19,7 +19,7 @@ from numba import njit, prange
 from ..grid import StaggeredGrid
 from ..validation import check_choice, check_finite, check_positive
 from .locate import check_field, check_positions, dynamic_chunks
-from .velocity import VELOCITY_SCHEMES, VelocityField, velocity_at
+from .velocity import VELOCITY_SCHEMES, VelocityField, _velocities, velocity_at
 
 #: Names of the integrators and their number of stages.
 SCHEMES = {"euler": 1, "rk2": 2, "rk4": 4}
@@ -72,6 +72,11 @@ def advect(x, y, velocity: Callable, dt: float, *, scheme: str = "rk4", t: float
         u, v = velocity(px, py, pt)
         return np.asarray(u, dtype=float), np.asarray(v, dtype=float)
 
+    return _integrate(x, y, vel, dt, scheme, t)
+
+
+def _integrate(x, y, vel, dt, scheme, t):
+    """One step of ``scheme``; ``vel(x, y, t) -> (u, v)`` is evaluated at t, t + dt/2 and t + dt."""
     u1, v1 = vel(x, y, t)
     if scheme == "euler":
         return x + dt * u1, y + dt * v1
@@ -85,40 +90,74 @@ def advect(x, y, velocity: Callable, dt: float, *, scheme: str = "rk4", t: float
     return x + s * (u1 + 2 * u2 + 2 * u3 + u4), y + s * (v1 + 2 * v2 + 2 * v3 + v4)
 
 
-@njit(cache=True, inline="always", error_model="numpy")
-def _velocity_in_step(f0, f1, varying, tau, a, gx, gy, gp, x, y):
-    """Velocity at ``(x, y)`` at fraction ``tau`` of the step, linear in time between f0 and f1."""
-    u, v = velocity_at(f0[0], f0[1], f0[2], f0[3], a, gx, gy, gp, x, y)
-    if varying and tau > 0.0:
-        u1, v1 = velocity_at(f1[0], f1[1], f1[2], f1[3], a, gx, gy, gp, x, y)
-        u = (1.0 - tau) * u + tau * u1
-        v = (1.0 - tau) * v + tau * v1
-    return u, v
+# One kernel per integrator: a run-time stage count inside the parallel loop
+# made every scheme several times slower than its velocity evaluations.
+@njit(cache=True, parallel=True, error_model="numpy")
+def _euler_on_grid(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt):
+    ax0, adx, anc, ay0, ady, anr = gx
+    bx0, bdx, bnc, by0, bdy, bnr = gy
+    cx0, cdx, cnc, cy0, cdy, cnr = gp
+
+    def vel(px, py):
+        return velocity_at(vx, vy, vxp, vyp, a, ax0, adx, anc, ay0, ady, anr, bx0, bdx, bnc, by0, bdy, bnr,
+                           cx0, cdx, cnc, cy0, cdy, cnr, px, py)
+
+    out_x = np.empty(x.size)
+    out_y = np.empty(x.size)
+    for k in prange(x.size):
+        u1, v1 = vel(x[k], y[k])
+        out_x[k] = x[k] + dt * u1
+        out_y[k] = y[k] + dt * v1
+    return out_x, out_y
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def _rk_on_grid(f0, f1, varying, a, gx, gy, gp, x, y, dt, stages):
-    nx_ = np.empty(x.size)
-    ny_ = np.empty(x.size)
+def _rk2_on_grid(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt):
+    ax0, adx, anc, ay0, ady, anr = gx
+    bx0, bdx, bnc, by0, bdy, bnr = gy
+    cx0, cdx, cnc, cy0, cdy, cnr = gp
+
+    def vel(px, py):
+        return velocity_at(vx, vy, vxp, vyp, a, ax0, adx, anc, ay0, ady, anr, bx0, bdx, bnc, by0, bdy, bnr,
+                           cx0, cdx, cnc, cy0, cdy, cnr, px, py)
+
     h = 0.5 * dt
+    out_x = np.empty(x.size)
+    out_y = np.empty(x.size)
+    for k in prange(x.size):
+        u1, v1 = vel(x[k], y[k])
+        u2, v2 = vel(x[k] + h * u1, y[k] + h * v1)
+        out_x[k] = x[k] + dt * u2
+        out_y[k] = y[k] + dt * v2
+    return out_x, out_y
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def _rk4_on_grid(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt):
+    ax0, adx, anc, ay0, ady, anr = gx
+    bx0, bdx, bnc, by0, bdy, bnr = gy
+    cx0, cdx, cnc, cy0, cdy, cnr = gp
+
+    def vel(px, py):
+        return velocity_at(vx, vy, vxp, vyp, a, ax0, adx, anc, ay0, ady, anr, bx0, bdx, bnc, by0, bdy, bnr,
+                           cx0, cdx, cnc, cy0, cdy, cnr, px, py)
+
+    h = 0.5 * dt
+    out_x = np.empty(x.size)
+    out_y = np.empty(x.size)
     for k in prange(x.size):
         px = x[k]
         py = y[k]
-        u1, v1 = _velocity_in_step(f0, f1, varying, 0.0, a, gx, gy, gp, px, py)
-        if stages == 1:
-            du, dv = u1, v1
-        else:
-            u2, v2 = _velocity_in_step(f0, f1, varying, 0.5, a, gx, gy, gp, px + h * u1, py + h * v1)
-            if stages == 2:
-                du, dv = u2, v2
-            else:
-                u3, v3 = _velocity_in_step(f0, f1, varying, 0.5, a, gx, gy, gp, px + h * u2, py + h * v2)
-                u4, v4 = _velocity_in_step(f0, f1, varying, 1.0, a, gx, gy, gp, px + dt * u3, py + dt * v3)
-                du = (u1 + 2.0 * u2 + 2.0 * u3 + u4) / 6.0
-                dv = (v1 + 2.0 * v2 + 2.0 * v3 + v4) / 6.0
-        nx_[k] = px + dt * du
-        ny_[k] = py + dt * dv
-    return nx_, ny_
+        u1, v1 = vel(px, py)
+        u2, v2 = vel(px + h * u1, py + h * v1)
+        u3, v3 = vel(px + h * u2, py + h * v2)
+        u4, v4 = vel(px + dt * u3, py + dt * v3)
+        out_x[k] = px + dt / 6.0 * (u1 + 2.0 * u2 + 2.0 * u3 + u4)
+        out_y[k] = py + dt / 6.0 * (v1 + 2.0 * v2 + 2.0 * v3 + v4)
+    return out_x, out_y
+
+
+_KERNELS = {"euler": _euler_on_grid, "rk2": _rk2_on_grid, "rk4": _rk4_on_grid}
 
 
 def courant_dt(grid: StaggeredGrid, vx, vy, *, courant: float = 0.5) -> float:
@@ -194,7 +233,7 @@ def advect_on_grid(grid: StaggeredGrid, vx, vy, x, y, dt: float, *, scheme: str 
     >>> round(float(x[0]), 12), float(y[0])
     (0.3, 0.5)
     """
-    stages = SCHEMES[check_choice("scheme", scheme, SCHEMES)]
+    check_choice("scheme", scheme, SCHEMES)
     check_choice("velocity_scheme", velocity_scheme, VELOCITY_SCHEMES)
     dt, _ = _check_step(dt, 0.0)
     field = VelocityField(grid, vx, vy, velocity_scheme)
@@ -206,5 +245,16 @@ def advect_on_grid(grid: StaggeredGrid, vx, vy, x, y, dt: float, *, scheme: str 
     if dt > limit:
         raise ValueError(f"dt must be <= {limit:.6g} s (max_courant={max_courant:g} cells per step), got {dt!r}")
     x, y = check_positions(grid, x, y)
-    with dynamic_chunks():
-        return _rk_on_grid(field.arrays, end.arrays, end is not field, *field.args[4:], x, y, dt, stages)
+    if end is field:
+        with dynamic_chunks():
+            return _KERNELS[scheme](*field.args, x, y, dt)
+    # Interpolation is linear in the nodal values, so the field at the half step
+    # is the average of the start and end fields: evaluate stage by stage.
+    half = VelocityField(grid, 0.5 * (field.vx + end.vx), 0.5 * (field.vy + end.vy), velocity_scheme)
+    at_time = {0.0: field, 0.5 * dt: half, dt: end}
+
+    def vel(px, py, pt):
+        with dynamic_chunks():
+            return _velocities(*at_time[pt].args, px, py)
+
+    return _integrate(x, y, vel, dt, scheme, 0.0)

@@ -66,11 +66,6 @@ class VelocityField:
         centres = (grid.x0 - 0.5 * grid.dx, grid.dx, grid.nx + 2, grid.y0 - 0.5 * grid.dy, grid.dy, grid.ny + 2)
         self.args = (vx, vy, vxp, vyp, a, family_geometry(grid, "vx"), family_geometry(grid, "vy"), centres)
 
-    @property
-    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """``(vx, vy, vx_centres, vy_centres)``: the arrays of :attr:`args`."""
-        return self.args[:4]
-
 
 def _centre_velocity(v: np.ndarray, axis: int) -> np.ndarray:
     """Face velocity averaged to the cell centres, with one ghost layer all round.
@@ -90,13 +85,19 @@ def _centre_velocity(v: np.ndarray, axis: int) -> np.ndarray:
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, x, y):
-    """Velocity ``(u, v)`` (m/s) at ``(x, y)``: blend weight ``a`` (1 = bilinear)."""
-    u = bilinear_at(vx, gx[0], gx[1], gx[2], gx[3], gx[4], gx[5], x, y)
-    v = bilinear_at(vy, gy[0], gy[1], gy[2], gy[3], gy[4], gy[5], x, y)
+def velocity_at(vx, vy, vxp, vyp, a, ax0, adx, anc, ay0, ady, anr, bx0, bdx, bnc, by0, bdy, bnr,
+                cx0, cdx, cnc, cy0, cdy, cnr, x, y):
+    """Velocity ``(u, v)`` (m/s) at ``(x, y)``: blend weight ``a`` (1 = bilinear).
+
+    The geometry of the vx (``a*``), vy (``b*``) and ghosted centre (``c*``)
+    families comes as scalars: kernels unpack :attr:`VelocityField.args` once,
+    outside their marker loop, which is markedly faster than passing tuples.
+    """
+    u = bilinear_at(vx, ax0, adx, anc, ay0, ady, anr, x, y)
+    v = bilinear_at(vy, bx0, bdx, bnc, by0, bdy, bnr, x, y)
     if a < 1.0:
-        up = bilinear_at(vxp, gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], x, y)
-        vp = bilinear_at(vyp, gp[0], gp[1], gp[2], gp[3], gp[4], gp[5], x, y)
+        up = bilinear_at(vxp, cx0, cdx, cnc, cy0, cdy, cnr, x, y)
+        vp = bilinear_at(vyp, cx0, cdx, cnc, cy0, cdy, cnr, x, y)
         u = a * u + (1.0 - a) * up
         v = a * v + (1.0 - a) * vp
     return u, v
@@ -104,10 +105,14 @@ def velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, x, y):
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def _velocities(vx, vy, vxp, vyp, a, gx, gy, gp, x, y):
+    ax0, adx, anc, ay0, ady, anr = gx
+    bx0, bdx, bnc, by0, bdy, bnr = gy
+    cx0, cdx, cnc, cy0, cdy, cnr = gp
     u = np.empty(x.size)
     v = np.empty(x.size)
     for k in prange(x.size):
-        u[k], v[k] = velocity_at(vx, vy, vxp, vyp, a, gx, gy, gp, x[k], y[k])
+        u[k], v[k] = velocity_at(vx, vy, vxp, vyp, a, ax0, adx, anc, ay0, ady, anr, bx0, bdx, bnc, by0, bdy, bnr,
+                                 cx0, cdx, cnc, cy0, cdy, cnr, x[k], y[k])
     return u, v
 
 
