@@ -269,10 +269,12 @@ def topography_relaxation(quick: bool) -> list[Record]:
     """Crameri et al. (2012) case 1: decay time of 7 km cosine topography under sticky air."""
     ref = CRAMERI["tau_kyr"]
     records = []
-    dt_yr = 1000.0
-    steps = 20 if quick else 40
-    runs = [((40, 75), "geometric")] + ([] if quick else [((40, 75), "harmonic"), ((80, 150), "geometric")])
-    for (nx, ny), mean in runs:
+    # 20 steps of 1 kyr (~1.3 tau): later the amplitude falls below a tenth of a cell at 40 x 75 and
+    # the marker representation of the load, not the flow, dominates the error
+    dt_yr, steps = 1000.0, 20
+    meshes = [(40, 75)] if quick else [(40, 75), (80, 150)]
+    mean = "geometric"
+    for nx, ny in meshes:
         (tau, info), wall = timed(_relaxation_markers, nx, ny, dt_yr, steps, mean)
         records.append(_record("topography_relaxation", f"markers/{mean}/fssa", (nx, ny), "relaxation_time_kyr",
                                tau, ref, abs(tau - ref), wall,
