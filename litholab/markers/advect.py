@@ -240,8 +240,8 @@ def advect_on_grid(grid: StaggeredGrid, vx, vy, x, y, dt: float, *, scheme: str 
     if (vx_end is None) != (vy_end is None):
         raise ValueError("vx_end and vy_end must be given together (the velocity at the end of the step)")
     end = field if vx_end is None else VelocityField(grid, vx_end, vy_end, velocity_scheme)
-    unit = float(check_positive("max_courant", max_courant))
-    limit = min(courant_dt(grid, f.vx, f.vy, courant=1.0) for f in (field, end)) * unit
+    max_cells = float(check_positive("max_courant", max_courant))
+    limit = min(courant_dt(grid, f.vx, f.vy, courant=1.0) for f in (field, end)) * max_cells
     if dt > limit:
         raise ValueError(f"dt must be <= {limit:.6g} s (max_courant={max_courant:g} cells per step), got {dt!r}")
     x, y = check_positions(grid, x, y)

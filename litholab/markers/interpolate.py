@@ -14,8 +14,12 @@
   weights. ``local=True`` is the one-cell variant: a marker contributes only to
   its nearest node, with the same bilinear weight.
 
-The kernels are numba ``@njit(cache=True, parallel=True)``; the scatter-add of
-:func:`markers_to_grid` accumulates into one buffer per thread.
+The kernels are numba ``@njit(cache=True, parallel=True)``. The scatter-add of
+:func:`markers_to_grid` accumulates into a few buffers per thread, handed out
+dynamically; on basic nodes, runs of consecutive markers in one cell are
+summed in registers first, which pays for a swarm kept sorted by cell
+(:meth:`~litholab.markers.swarm.MarkerSwarm.sort_by_cell`; the generators and
+population control leave it so).
 """
 
 from __future__ import annotations

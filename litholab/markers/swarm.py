@@ -123,7 +123,7 @@ class MarkerSwarm:
 
         Each cell gets ``k x k`` markers with ``k = round(sqrt(per_cell))``
         (36 for the default 40); each is moved by up to ``jitter`` of its
-        sub-cell spacing in each direction.
+        sub-cell spacing in each direction. The markers come sorted by cell.
 
         Parameters
         ----------
@@ -153,11 +153,13 @@ class MarkerSwarm:
         rng = np.random.default_rng(seed)
         x = X.ravel() + jitter * hx * (rng.random(X.size) - 0.5)
         y = Y.ravel() + jitter * hy * (rng.random(Y.size) - 0.5)
-        return cls(x, y, material)
+        swarm = cls(x, y, material)
+        swarm.sort_by_cell(grid)
+        return swarm
 
     @classmethod
     def random(cls, grid: StaggeredGrid, per_cell: int = 40, *, seed: int = 0, material: int = 0) -> "MarkerSwarm":
-        """``per_cell`` uniformly random markers in every cell.
+        """``per_cell`` uniformly random markers in every cell, sorted by cell.
 
         Examples
         --------
