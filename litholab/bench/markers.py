@@ -34,7 +34,7 @@ def _setup(quick: bool):
     n = 100 if quick else 200
     grid = StaggeredGrid(n, n, width=1.0, height=1.0)
     swarm = MarkerSwarm.random(grid, 40, seed=0)
-    return grid, swarm, (3 if quick else 7)
+    return grid, swarm, (3 if quick else 15)
 
 
 def _record(name, seconds, grid, n_markers, repeats, **extra):
