@@ -38,8 +38,14 @@ def test_sum_of_weights_is_number_of_markers(grid, family, local):
     w = np.random.default_rng(2).random(len(s))
     _, den = markers_to_grid(grid, family, s.x, s.y, np.ones(len(s)), local=local, fill=0.0)
     if local:
-        # one-cell weights are <= 1 and sum to at most the number of markers
-        assert 0 < den.sum() <= len(s)
+        # one-cell weights: each marker gives (1 - |t - j|)(1 - |s - i|) to its nearest node only
+        fam = grid.family(family)
+        t = (s.x - fam.x[0]) / grid.dx
+        r = (s.y - fam.y[0]) / grid.dy
+        j = np.clip(np.floor(t + 0.5), 0, fam.x.size - 1)
+        i = np.clip(np.floor(r + 0.5), 0, fam.y.size - 1)
+        expected = np.sum((1 - np.abs(t - j)) * (1 - np.abs(r - i)))
+        assert den.sum() == pytest.approx(expected, rel=1e-12)
     else:
         assert den.sum() == pytest.approx(len(s), rel=1e-12)
         _, den_w = markers_to_grid(grid, family, s.x, s.y, np.ones(len(s)), weights=w, fill=0.0)
