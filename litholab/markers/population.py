@@ -141,6 +141,10 @@ class PopulationControl:
         for name, spec in swarm.schema.items():
             if spec.new_value == "grid" and name not in fields:
                 raise ValueError(f"property {name!r} has policy 'grid': pass fields={{{name!r}: (family, array)}}")
+        for f in self.inflow:
+            unknown = sorted(set(f.values) - set(swarm.schema))
+            if unknown:
+                raise ValueError(f"inflow values for {unknown}: no such marker property; have {sorted(swarm.schema)}")
         if not (np.all(np.isfinite(swarm.x)) and np.all(np.isfinite(swarm.y))):
             raise ValueError("marker positions must be finite, got NaN or inf (a failed solve or advection?)")
         outside = ~grid.contains(swarm.x, swarm.y)
@@ -210,8 +214,6 @@ class PopulationControl:
                 continue
             material[sel] = f.material
             for name, value in f.values.items():
-                if name not in props:
-                    raise ValueError(f"inflow value for {name!r}: no such marker property; have {sorted(props)}")
                 props[name][sel] = value
         swarm.append(x, y, material, props)
         return int(np.count_nonzero(side >= 0))

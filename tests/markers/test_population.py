@@ -102,6 +102,8 @@ def test_bad_inputs(grid):
     s.add_property("temperature", 300.0, units="K", long_name="temperature", new_value="grid")
     with pytest.raises(ValueError, match="policy 'grid'"):
         PopulationControl().apply(grid, s)
+    with pytest.raises(ValueError, match=r"inflow values for \['strain'\]: no such marker property"):
+        PopulationControl(inflow=[Inflow("top", 1, {"strain": 0.0})]).apply(grid, MarkerSwarm.regular(grid, 4))
     s = MarkerSwarm.regular(grid, 4)
     s.x[3] = np.nan
     with pytest.raises(ValueError, match="marker positions must be finite"):
