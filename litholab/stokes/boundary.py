@@ -210,7 +210,7 @@ def resolve(bc: BoundaryConditions, grid: StaggeredGrid) -> BoundaryValues:
             f"against total boundary flux {total:.6g} m^2/s (left, right, bottom, top outflow: "
             f"{', '.join(f'{f:.4g}' for f in fluxes)}); expected |net| <= {bc.mass_balance_rtol:g} * total"
         )
-    ny_, nx_ = bc.pressure_cell if len(bc.pressure_cell) == 2 else (None, None)
-    if ny_ is None or not (-ny <= ny_ < ny and -nx <= nx_ < nx):
+    iy, ix = bc.pressure_cell if len(bc.pressure_cell) == 2 else (None, None)
+    if iy is None or not (-ny <= iy < ny and -nx <= ix < nx):
         raise ValueError(f"pressure_cell must be (iy, ix) inside the {ny}x{nx} cells, got {bc.pressure_cell!r}")
     return vals

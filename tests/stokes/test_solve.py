@@ -266,3 +266,21 @@ def test_pure_shear_extension_and_shortening_exact(rate):
     np.testing.assert_allclose(s.vx, rate * (Xx - g.width / 2), atol=1e-13 * scale)
     np.testing.assert_allclose(s.vy, -rate * (Yy - g.height / 2), atol=1e-13 * scale)
     assert np.max(np.abs(s.pressure)) < 1e-9 * 2e21 * abs(rate)  # uniform deviatoric stress, P = mean = 0
+
+
+def test_rejects_pressure_cell_outside():
+    g = StaggeredGrid(4, 3, width=1.0, height=1.0)
+    with pytest.raises(ValueError, match=r"pressure_cell must be \(iy, ix\) inside the 3x4 cells, got \(3, 0\)"):
+        solve_stokes(g, *const_eta(g), bc=BoundaryConditions(pressure="point", pressure_cell=(3, 0)))
+    with pytest.raises(ValueError, match="pressure must be one of 'mean', 'point', got 'zero'"):
+        BoundaryConditions(pressure="zero")
+
+
+def test_smallest_grid_solves():
+    """2 x 2 cells (the smallest grid) with no-slip walls: the extrapolation stencil still fits."""
+    g = StaggeredGrid(2, 2, width=1.0, height=1.0)
+    s = solve_stokes(g, *const_eta(g), density_vy=np.array([[0.0, 0.0], [1.0, -1.0], [0.0, 0.0]]), gravity=1.0,
+                     bc=BoundaryConditions.no_slip())
+    assert s.relative_residual < 1e-12
+    assert s.vy[1, 0] < 0 < s.vy[1, 1]  # heavy side sinks, light side rises
+    assert np.max(np.abs(divergence(g, s.vx, s.vy))) < 1e-12 * np.abs(s.vy).max() / g.dx
