@@ -144,7 +144,7 @@ def _fmt(x, width=10):
     if isinstance(x, (int, np.integer)):
         return str(x).rjust(width)
     if isinstance(x, (float, np.floating)):
-        return f"{x:.4g}".rjust(width)
+        return (f"{x:.4g}" if math.isfinite(x) else "-").rjust(width)
     if isinstance(x, (list, tuple)):
         return "x".join(str(v) for v in x).rjust(width)
     return str(x).rjust(width)
