@@ -193,6 +193,45 @@ def rayleigh_taylor(quick: bool) -> list[Record]:
     return fill_orders(records)
 
 
+RT_VRMS_PEAK, RT_T_PEAK = 3.0916e-3, 208.99
+
+
+def _rt_evolution(ny, max_dt, courant):
+    """Markers (rk4) through the first overturn; the first vrms peak by a parabola through the maximum."""
+    from ..stokes.diagnostics import vrms
+    from ..stokes.marker_flow import MarkerStokes
+
+    g = StaggeredGrid(int(round(ny * RT_WIDTH)), ny, width=RT_WIDTH, height=1.0)
+    swarm = MarkerSwarm.regular(g, 16, seed=0)
+    swarm.material = (swarm.y > 0.2 + 0.02 * np.cos(np.pi * swarm.x / RT_WIDTH)).astype(np.int32)
+    model = MarkerStokes(g, swarm, [0.0, 1.0], [1.0, 1.0], gravity=1.0, viscosity_mean="arithmetic",
+                         bc=BoundaryConditions("free_slip", "free_slip", "no_slip", "no_slip"))
+    t, v = [], []
+    while model.time < 400.0 and not (len(v) > 3 and v[-1] < v[-2] < v[-3] and max(v) > 0.5 * RT_VRMS_PEAK):
+        for r in model.advance(max_dt, courant=courant):
+            t.append(model.time - r.dt)  # the velocity is that of the step's start
+            v.append(vrms(g, r.solution.vx, r.solution.vy))
+    k = int(np.argmax(v))
+    a, b, c = np.polyfit(t[k - 1:k + 2], v[k - 1:k + 2], 2)
+    t_peak = -b / (2 * a)
+    return g, float(np.polyval([a, b, c], t_peak)), float(t_peak), len(v)
+
+
+def rayleigh_taylor_evolution(quick: bool) -> list[Record]:
+    """van Keken et al. (1997) isoviscous RT with markers: the first vrms peak and its time."""
+    records = []
+    for ny in (32,) if quick else (32, 64):
+        max_dt, courant = 1.0, 0.25
+        (g, peak, t_peak, steps), wall = timed(_rt_evolution, ny, max_dt, courant)
+        records.append(_record("rayleigh_taylor_evolution", "markers/rk4", (g.nx, g.ny), "vrms_peak", peak,
+                               RT_VRMS_PEAK, abs(peak - RT_VRMS_PEAK), wall, h=1.0 / ny,
+                               relative_error=abs(peak - RT_VRMS_PEAK) / RT_VRMS_PEAK, t_peak=t_peak,
+                               t_peak_reference=RT_T_PEAK, t_peak_relative_error=abs(t_peak - RT_T_PEAK) / RT_T_PEAK,
+                               steps=steps, max_dt=max_dt, courant=courant, markers_per_cell=16,
+                               density_mean="arithmetic"))
+    return fill_orders(records)
+
+
 # --- topography relaxation (Crameri et al. 2012, case 1) ------------------------------------------
 
 CRAMERI = dict(width=2800e3, depth=700e3, lid=100e3, eta_lid=1e23, eta_mantle=1e21, density=3300.0, gravity=10.0,
@@ -343,6 +382,7 @@ CASES = {
     "solkz": solkz,
     "sinking_block": sinking_block,
     "rayleigh_taylor": rayleigh_taylor,
+    "rayleigh_taylor_evolution": rayleigh_taylor_evolution,
     "topography_relaxation": topography_relaxation,
     "drunken_sailor": drunken_sailor,
     "stiffness_sweep": stiffness_sweep,

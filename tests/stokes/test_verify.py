@@ -22,8 +22,15 @@ def by_case(records, case):
 
 
 def test_all_seven_cases(records):
-    assert {r["case"] for r in records} == {"solcx", "solkz", "sinking_block", "rayleigh_taylor",
+    assert {r["case"] for r in records} >= {"solcx", "solkz", "sinking_block", "rayleigh_taylor",
                                             "topography_relaxation", "drunken_sailor", "stiffness_sweep"}
+
+
+def test_rayleigh_taylor_first_vrms_peak(records):
+    """Markers through the overturn: van Keken's first peak 3.0916e-3 at t = 208.99 (0.2 % and 2.3 % seen)."""
+    for r in by_case(records, "rayleigh_taylor_evolution"):
+        assert abs(r["value"] - 3.0916e-3) <= 0.03 * 3.0916e-3
+        assert abs(r["extra"]["t_peak"] - 208.99) <= 0.05 * 208.99
 
 
 def test_solcx_orders(records):

@@ -1,0 +1,23 @@
+"""Velocity diagnostics."""
+
+import numpy as np
+import pytest
+
+from litholab.grid import StaggeredGrid
+from litholab.stokes.diagnostics import vrms
+
+
+@pytest.mark.parametrize("n", [16, 64])
+def test_vrms_of_the_cellular_mode(n):
+    """vx = sin(pi x) cos(pi y), vy = -cos(pi x) sin(pi y): vrms = 1/sqrt(2), second order."""
+    g = StaggeredGrid(n, n, width=1.0, height=1.0)
+    Xx, Yx = g.family("vx").meshgrid()
+    Xy, Yy = g.family("vy").meshgrid()
+    v = vrms(g, np.sin(np.pi * Xx) * np.cos(np.pi * Yx), -np.cos(np.pi * Xy) * np.sin(np.pi * Yy))
+    assert v == pytest.approx(1 / np.sqrt(2), abs=2.0 / n**2)
+
+
+def test_vrms_rejects_wrong_shape():
+    g = StaggeredGrid(4, 4, width=1.0, height=1.0)
+    with pytest.raises(ValueError, match=r"vx must have shape \(4, 5\)"):
+        vrms(g, np.zeros((5, 4)), np.zeros((5, 4)))
