@@ -171,6 +171,8 @@ class Thermal:
         (the explicit scheme always keeps its stability limit).
     gravity : float, optional
         Gravity (m/s^2) of the adiabatic term.
+    solver : str, optional
+        Sparse back end of the heat solve (``"auto"``, ``"superlu"``, ``"pardiso"``).
     """
 
     bc: ThermalBC = field(default_factory=ThermalBC)
@@ -181,6 +183,7 @@ class Thermal:
     adiabatic_heating: bool = False
     max_dt_fraction: float | None = None
     gravity: float = 9.81
+    solver: str = "auto"
 
     def __post_init__(self):
         check_choice("thermal scheme", self.scheme, THERMAL_SCHEMES)
@@ -250,7 +253,8 @@ class Thermal:
         grid, swarm, f = model.grid, model.markers, model.fields
         T0 = f["temperature"]
         heat = solve_heat(grid, T0, dt, conductivity=f["conductivity"], rho_c=f["rho_c"],
-                          heat_production=self.sources(model), bc=self.bc, scheme=self.scheme)
+                          heat_production=self.sources(model), bc=self.bc, scheme=self.scheme,
+                          solver=self.solver)
         model.tick("heat")
         p = model._thermal_markers
         dT_m = temperature_change_to_markers(

@@ -15,8 +15,8 @@ number ``|v| dx / kappa`` stays below about 2, or carry temperature on markers).
 Time stepping is the theta method: ``"explicit"`` (theta = 0, refused past its
 stability limit), ``"crank-nicolson"`` (theta = 1/2) and ``"implicit"``
 (backward Euler, theta = 1; ``dt = inf`` gives the steady state). Matrices are
-assembled from index arrays (COO -> CSR) and solved with SciPy's sparse direct
-solver.
+assembled from index arrays (COO -> CSR) and solved with a sparse direct
+solver (SciPy's SuperLU or pypardiso).
 """
 
 from __future__ import annotations
@@ -28,6 +28,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from litholab.grid import StaggeredGrid
+from litholab.stokes.solvers import resolve_backend
 from litholab.validation import check_choice, check_finite, check_positive, check_shape
 
 from .boundary import ThermalBC, side_index
@@ -217,6 +218,7 @@ def solve_heat(
     bc: ThermalBC | None = None,
     scheme: str = "implicit",
     velocity: tuple | None = None,
+    solver: str = "auto",
 ) -> HeatSolution:
     """Advance temperature on the basic nodes by one time step.
 
@@ -242,6 +244,12 @@ def solve_heat(
     velocity : (array_like, array_like), optional
         ``(vx, vy)`` on the basic nodes (m/s): adds centred advection
         ``-rho c v . grad T`` (for Eulerian temperature transport).
+    solver : str, optional
+        Sparse direct back end, named as in :mod:`litholab.stokes.solvers`:
+        ``"superlu"`` (SciPy), ``"pardiso"`` (pypardiso, which keeps the last
+        factorisation and reuses it while the matrix is unchanged: constant
+        properties and step) or ``"auto"`` (pardiso when installed, except for
+        small systems).
 
     Returns
     -------
@@ -286,13 +294,14 @@ def solve_heat(
                 f"(kappa dt (1/dx^2 + 1/dy^2) <= 1/2), got {dt!r}; use 'implicit' or a smaller step"
             )
     bc = bc or ThermalBC()
-    new = _theta_step(grid, T, dt, k, m, H, bc, theta, velocity)
+    backend = resolve_backend(solver, T.size)
+    new = _theta_step(grid, T, dt, k, m, H, bc, theta, velocity, backend)
     if not np.all(np.isfinite(new)):
         raise ValueError("the heat solve produced non-finite temperatures; check dt and the material properties")
     return HeatSolution(new, new - T, dt, scheme)
 
 
-def _theta_step(grid, T, dt, k, m, H, bc, theta, velocity) -> np.ndarray:
+def _theta_step(grid, T, dt, k, m, H, bc, theta, velocity, backend) -> np.ndarray:
     """The theta-method step without input checks (inputs validated by the caller)."""
     shape = T.shape
     L, s = conduction_operator(grid, k, bc, rho_c=m, velocity=velocity)
@@ -308,6 +317,12 @@ def _theta_step(grid, T, dt, k, m, H, bc, theta, velocity) -> np.ndarray:
     else:
         free = (~fixed).astype(float)
         K = sp.diags(free) @ (sp.diags(mdt) - theta * L) + sp.diags(fixed.astype(float))
-        new = spla.spsolve(K.tocsc(), np.where(fixed, 0.0, rhs) + np.where(fixed, values, 0.0))
+        b = np.where(fixed, values, rhs)
+        if backend == "pardiso":
+            import pypardiso
+
+            new = pypardiso.spsolve(K.tocsr(), b)
+        else:
+            new = spla.spsolve(K.tocsc(), b, permc_spec="MMD_AT_PLUS_A")
     new = np.where(fixed, values, new)
     return new.reshape(shape)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from litholab.grid import StaggeredGrid
+from litholab.stokes.solvers import pardiso_available
 from litholab.thermal.boundary import SideBC, ThermalBC
 from litholab.thermal.conduction import node_volumes, solve_heat, stable_dt
 from litholab.thermal.kinematics import velocity_on_basic, vrms
@@ -90,6 +91,21 @@ def test_uniform_advection_of_a_linear_profile_is_exact():
     T = solve_heat(g, np.zeros(g.shape("basic")), np.inf, conductivity=1.0, rho_c=1.0, heat_production=v,
                    bc=bc, velocity=(np.zeros(g.shape("basic")), np.full(g.shape("basic"), v))).temperature
     np.testing.assert_allclose(T, Y, atol=1e-12)
+
+
+def test_superlu_and_pardiso_back_ends_agree():
+    k, rho_c = random_field(1.0, 4.0, 9), random_field(2e6, 4e6, 10)
+    bc = ThermalBC(top=("temperature", 273.0), bottom=("flux", 0.05))
+    T0 = random_field(300.0, 1500.0, 11)
+    a = solve_heat(GRID, T0, 1e5 * YEAR, conductivity=k, rho_c=rho_c, bc=bc, solver="superlu").temperature
+    if pardiso_available():
+        b = solve_heat(GRID, T0, 1e5 * YEAR, conductivity=k, rho_c=rho_c, bc=bc, solver="pardiso").temperature
+        np.testing.assert_allclose(a, b, rtol=1e-12)
+    else:  # the optional back end is refused by name when it is missing
+        with pytest.raises(ValueError, match="needs the pypardiso package"):
+            solve_heat(GRID, T0, 1e5 * YEAR, conductivity=k, rho_c=rho_c, bc=bc, solver="pardiso")
+    with pytest.raises(ValueError, match="solver must be one of"):
+        solve_heat(GRID, T0, 1.0, conductivity=k, rho_c=rho_c, solver="cholmod")
 
 
 def test_explicit_refuses_a_step_past_its_stability_limit():
