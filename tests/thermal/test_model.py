@@ -183,3 +183,19 @@ def test_shear_heating_only_heats_and_adiabatic_heating_cools_rising_material():
         s.add_property("temperature", 1.0, units="K", long_name="temperature")
         Model(g, s, load_materials(["mantle"]), thermal=Thermal(shear_heating=True),
               stokes=PrescribedFlow(np.zeros(g.shape("vx")), np.zeros(g.shape("vy")))).step(1.0)
+
+
+def test_snapshot_is_cf_and_writes_only_what_was_computed(tmp_path):
+    import xarray as xr
+
+    from litholab.io.netcdf import SnapshotWriter
+
+    model, _ = hot_blob_model()
+    model.step()
+    with SnapshotWriter(tmp_path / "out.nc") as writer:
+        writer.append(0.0, model.snapshot())
+    ds = xr.open_dataset(tmp_path / "out.nc")
+    assert ds["temperature"].attrs["units"] == "K" and ds["vy"].attrs["long_name"]
+    assert ds["temperature"].shape == (1, model.grid.ny + 1, model.grid.nx + 1)
+    np.testing.assert_allclose(ds["temperature"][0], model.fields["temperature"])
+    ds.close()
