@@ -21,6 +21,7 @@ from ..grid import StaggeredGrid
 from ..validation import check_finite, check_positive, check_shape
 from .assembly import Layout, assemble, pressure_scale
 from .boundary import BoundaryConditions, Side, resolve
+from .diagnostics import vrms
 from .solvers import BACKENDS, SolverError, pardiso_available, resolve_backend, solve_linear
 
 
@@ -171,5 +172,5 @@ def solve_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=Non
 
 __all__ = [
     "BACKENDS", "BoundaryConditions", "Layout", "Side", "SolverError", "StokesSolution", "pardiso_available",
-    "solve_stokes",
+    "solve_stokes", "vrms",
 ]
