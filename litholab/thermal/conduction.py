@@ -316,13 +316,14 @@ def _theta_step(grid, T, dt, k, m, H, bc, theta, velocity, backend) -> np.ndarra
         new = rhs / mdt
     else:
         free = (~fixed).astype(float)
-        K = sp.diags(free) @ (sp.diags(mdt) - theta * L) + sp.diags(fixed.astype(float))
+        K = (sp.diags(free) @ (sp.diags(mdt) - theta * L) + sp.diags(fixed.astype(float))).tocsr()
+        K.eliminate_zeros()
         b = np.where(fixed, values, rhs)
         if backend == "pardiso":
             import pypardiso
 
-            new = pypardiso.spsolve(K.tocsr(), b)
+            new = pypardiso.spsolve(K, b)
         else:
-            new = spla.spsolve(K.tocsc(), b, permc_spec="MMD_AT_PLUS_A")
+            new = spla.spsolve(K.tocsc(), b)
     new = np.where(fixed, values, new)
     return new.reshape(shape)
