@@ -185,12 +185,19 @@ def _rotation_run(n: int, subgrid: float):
     mats = load_materials(["medium"], {"medium": dict(density=1.0, thermal_conductivity=kappa, heat_capacity=1.0)})
     model = Model(g, swarm, mats, stokes=flow, population=PopulationControl(per_cell=36),
                   thermal=Thermal(bc=ThermalBC(*(("temperature", 0.0),) * 4), subgrid=subgrid))
-    steps = len(model.run(p["duration"]))
-    angle = p["omega"] * p["duration"]
-    centre = dict(x0=0.5 + p["radius"] * np.cos(angle), y0=0.5 + p["radius"] * np.sin(angle))
+    reports = model.run(p["duration"])
+    steps = len(reports)
+
+    def centre(t):
+        return dict(x0=0.5 + p["radius"] * np.cos(p["omega"] * t), y0=0.5 + p["radius"] * np.sin(p["omega"] * t))
+
     X, Y = g.family("basic").meshgrid()
-    ref_grid = gaussian_anomaly(X, Y, p["duration"], sigma=p["sigma"], kappa=kappa, **centre)
-    ref_markers = gaussian_anomaly(swarm.x, swarm.y, p["duration"], sigma=p["sigma"], kappa=kappa, **centre)
+    # the grid field comes from the last heat solve, before the last advection: it has diffused to
+    # t = duration on the marker positions of t = duration - dt_last
+    ref_grid = gaussian_anomaly(X, Y, p["duration"], sigma=p["sigma"], kappa=kappa,
+                                **centre(p["duration"] - reports[-1].dt))
+    ref_markers = gaussian_anomaly(swarm.x, swarm.y, p["duration"], sigma=p["sigma"], kappa=kappa,
+                                   **centre(p["duration"]))
     return (float(np.abs(model.fields["temperature"] - ref_grid).max()),
             float(np.abs(swarm["temperature"] - ref_markers).max()), steps, len(swarm))
 
