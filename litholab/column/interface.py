@@ -16,36 +16,138 @@ is represented to within one control volume and never smears.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
-from numba import njit
+from numba import njit, prange
+
+
+@njit(cache=True, inline="always")
+def _move_column(j, depth, count, layer_material, d, top_material):
+    """Move the interfaces of column ``j`` up by ``d`` (m); erode those above the surface, insert sediment."""
+    n = count[j]
+    for q in range(n):
+        depth[j, q] -= d
+    r = 0
+    while r < n and depth[j, r] <= 0.0:
+        r += 1
+    if r:
+        for q in range(n - r):
+            depth[j, q] = depth[j, q + r]
+        for q in range(n - r + 1):
+            layer_material[j, q] = layer_material[j, q + r]
+        n -= r
+    if d < 0.0 and top_material[j] >= 0 and layer_material[j, 0] != top_material[j]:
+        for q in range(n, 0, -1):
+            depth[j, q] = depth[j, q - 1]
+        for q in range(n + 1, 0, -1):
+            layer_material[j, q] = layer_material[j, q - 1]
+        depth[j, 0] = -d
+        layer_material[j, 0] = top_material[j]
+        n += 1
+    count[j] = n
 
 
 @njit(cache=True)
 def _move(depth, count, layer_material, displacement, top_material):
-    ncol = depth.shape[0]
-    for j in range(ncol):
-        d = displacement[j]
-        n = count[j]
-        for q in range(n):
-            depth[j, q] -= d
-        r = 0
-        while r < n and depth[j, r] <= 0.0:
+    for j in range(depth.shape[0]):
+        _move_column(j, depth, count, layer_material, displacement[j], top_material)
+
+
+@njit(cache=True, inline="always")
+def _mix_node(j, i, depth, count, layer_material, dz, thickness, values, out):
+    """Properties of node ``i`` of column ``j``: ``values[p, m]`` averaged over its control volume's layers.
+
+    The layer shares are those of :func:`_fractions`, accumulated in the same
+    order, so a node inside one layer gets that layer's value exactly.
+    """
+    n = count[j]
+    a = max(0.0, (i - 0.5) * dz)
+    b = min(thickness, (i + 0.5) * dz)
+    width = b - a
+    q = 0
+    while q < n and depth[j, q] <= a:
+        q += 1
+    for p in range(values.shape[0]):
+        total = 0.0
+        start = a
+        r = q
+        while r < n and depth[j, r] < b:
+            total += (depth[j, r] - start) / width * values[p, layer_material[j, r]]
+            start = depth[j, r]
             r += 1
-        if r:
-            for q in range(n - r):
-                depth[j, q] = depth[j, q + r]
-            for q in range(n - r + 1):
-                layer_material[j, q] = layer_material[j, q + r]
-            n -= r
-        if d < 0.0 and top_material[j] >= 0 and layer_material[j, 0] != top_material[j]:
-            for q in range(n, 0, -1):
-                depth[j, q] = depth[j, q - 1]
-            for q in range(n + 1, 0, -1):
-                layer_material[j, q] = layer_material[j, q - 1]
-            depth[j, 0] = -d
-            layer_material[j, 0] = top_material[j]
-            n += 1
-        count[j] = n
+        out[p, i, j] = total + (b - start) / width * values[p, layer_material[j, r]]
+
+
+@njit(cache=True, parallel=True)
+def mix_layers(depth, count, layer_material, dz, values, out):
+    """Node properties of every column from its layers, into ``out`` (numba, parallel over columns).
+
+    Parameters
+    ----------
+    depth, count, layer_material : ndarray
+        The state of an :class:`InterfaceTracker`.
+    dz : float
+        Node spacing (m).
+    values : ndarray, shape (nprop, nmat)
+        Property ``p`` of material ``m`` (SI units).
+    out : ndarray, shape (nprop, nlev, ncol)
+        Level-major node properties, overwritten: the control-volume average
+        of each property over the layers.
+    """
+    nlev, ncol = out.shape[1], out.shape[2]
+    thickness = dz * (nlev - 1)
+    for j in prange(ncol):
+        for i in range(nlev):
+            _mix_node(j, i, depth, count, layer_material, dz, thickness, values, out)
+
+
+@njit(cache=True, inline="always")
+def _remix_span(j, lo, hi, depth, count, layer_material, dz, thickness, values, out):
+    """Recompute the nodes of column ``j`` whose control volumes meet ``[lo, hi]`` (m), one node wider each side."""
+    nlev = out.shape[1]
+    if hi < 0.0 or lo > thickness:
+        return
+    first = max(0, int(math.ceil(lo / dz - 0.5)) - 1)
+    last = min(nlev - 1, int(math.floor(hi / dz + 0.5)) + 1)
+    for i in range(first, last + 1):
+        _mix_node(j, i, depth, count, layer_material, dz, thickness, values, out)
+
+
+@njit(cache=True, parallel=True)
+def move_and_mix(depth, count, layer_material, displacement, top_material, dz, values, out):
+    """Move the interfaces (as :meth:`InterfaceTracker.step`) and update only the node properties that change.
+
+    A node's layer shares change only where an interface swept through its
+    control volume: between each interface's old and new depth, and in the
+    top ``|displacement|`` (erosion of interfaces, deposition). Those nodes are
+    recomputed as :func:`mix_layers` does; all others keep their values, so
+    ``out`` equals a full :func:`mix_layers` afterwards. Parallel over columns.
+    """
+    thickness = dz * (out.shape[1] - 1)
+    for j in prange(depth.shape[0]):
+        d = displacement[j]
+        if d == 0.0:
+            continue
+        _move_column(j, depth, count, layer_material, d, top_material)
+        swept = abs(d)
+        _remix_span(j, 0.0, swept, depth, count, layer_material, dz, thickness, values, out)
+        for q in range(count[j]):
+            z = depth[j, q]
+            _remix_span(j, z + min(d, 0.0), z + max(d, 0.0), depth, count, layer_material, dz, thickness,
+                        values, out)
+
+
+@njit(cache=True)
+def _material_at(depth, count, layer_material, query):
+    out = np.empty(depth.shape[0], dtype=np.int64)
+    for j in range(depth.shape[0]):
+        z = max(query[j], 0.0)
+        layer = 0
+        while layer < count[j] and depth[j, layer] <= z:
+            layer += 1
+        out[j] = layer_material[j, layer]
+    return out
 
 
 @njit(cache=True)
@@ -114,12 +216,42 @@ class InterfaceTracker:
         lm[:, : cap + 1] = self.layer_material
         self.depth, self.layer_material = depth, lm
 
-    def step(self, displacement: np.ndarray) -> None:
-        """Move the interfaces up by ``displacement`` (m per column; negative: deposition)."""
+    def _reserve(self):
         if self.count.max() + 1 >= self.depth.shape[1]:
             self._grow()
+
+    def step(self, displacement: np.ndarray) -> None:
+        """Move the interfaces up by ``displacement`` (m per column; negative: deposition)."""
+        self._reserve()
         _move(self.depth, self.count, self.layer_material, np.ascontiguousarray(displacement, dtype=float),
               self.top_material)
+
+    def step_and_mix(self, displacement: np.ndarray, dz: float, values: np.ndarray, out: np.ndarray) -> None:
+        """:meth:`step`, updating the level-major node properties ``out`` (nprop, nlev, ncol) where they change.
+
+        ``out`` must hold :meth:`mix` of the state before the step; ``values``
+        is (nprop, nmat) in SI units (see :func:`move_and_mix`).
+        """
+        self._reserve()
+        move_and_mix(self.depth, self.count, self.layer_material, np.ascontiguousarray(displacement, dtype=float),
+                     self.top_material, float(dz), values, out)
+
+    def mix(self, dz: float, values: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Node properties (control-volume averages of ``values`` (nprop, nmat)) into ``out`` (nprop, nlev, ncol)."""
+        mix_layers(self.depth, self.count, self.layer_material, float(dz), values, out)
+        return out
+
+    def material_at(self, depth) -> np.ndarray:
+        """Material id of the layer at ``depth`` (m below the surface, per column; clipped at 0), shape (ncol,).
+
+        Examples
+        --------
+        >>> t = InterfaceTracker(np.array([[150.0]]), [0, 1], np.array([-1]))
+        >>> t.material_at(np.array([100.0])), t.material_at(np.array([150.0]))
+        (array([0]), array([1]))
+        """
+        query = np.broadcast_to(np.asarray(depth, dtype=float), self.count.shape)
+        return _material_at(self.depth, self.count, self.layer_material, np.ascontiguousarray(query))
 
     def depths(self) -> list[np.ndarray]:
         """Current interface depths of each column (m)."""

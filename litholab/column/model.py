@@ -22,7 +22,8 @@ from .interface import InterfaceTracker
 from .markers import ColumnMarkers
 from .thermal import (
     ADVECTION_SCHEMES, BASE_CONDITIONS, THERMAL_SCHEMES, explicit_dt_limit, explicit_limit_scalar,
-    refuse_explicit_step, stability_numbers, substeps_needed, theta_run, theta_step, warn_cell_peclet,
+    refuse_explicit_step, stability_numbers, substeps_needed, theta_run, theta_update, thermal_work,
+    warn_cell_peclet,
 )
 from .transport import PropertyMixer, dominant_material, upwind_fractions
 
@@ -177,9 +178,18 @@ class Column:
         self.markers: ColumnMarkers | None = None
         self.interfaces: InterfaceTracker | None = None
         self._base_ids, self._top_ids = base_ids, top_ids
-        self.fractions = self._build_transport(interfaces, markers_per_cell, min_markers_per_cell)
-        self._update_properties()
-        self.temperature = self._initial_temperature(initial_temperature)
+        # node state is level-major, (nlev, ncol): each level of many columns is contiguous for the kernels
+        self._properties = self.mixer.empty(self.nlev, self.ncol)
+        self._k, self._rho_c = self._properties[1], self._properties[2]
+        self._h = self._properties[3] if heat_production else np.zeros((0, 0))
+        self._fractions = self._build_transport(interfaces, markers_per_cell, min_markers_per_cell)
+        if self.interfaces is not None:
+            self.interfaces.mix(self.dz, self.mixer.values, self._properties)
+        else:
+            self.mixer.mix_into(self._fractions, self._properties)
+        self._kappa_extremes = None
+        self._temperature = np.ascontiguousarray(self._initial_temperature(initial_temperature).T)
+        self._work = thermal_work(self.nlev)
         self.time = 0.0
 
     # -- set-up helpers --------------------------------------------------
@@ -198,9 +208,9 @@ class Column:
                                          self._base_ids, self._top_ids, per_cell=int(markers_per_cell),
                                          min_per_cell=int(min_markers_per_cell))
             return self.markers.fractions()
-        if self.transport == "interface":
+        if self.transport == "interface":   # fractions only on request: properties come from the layers
             self.interfaces = InterfaceTracker(interfaces, self.layer_ids, self._top_ids)
-            return self.interfaces.fractions(self.dz, self.nlev, nmat)
+            return None
         if self.transport == "upwind":
             # initial field: the exact control-volume shares, as interface tracking computes them
             return InterfaceTracker(interfaces, self.layer_ids, self._top_ids).fractions(self.dz, self.nlev, nmat)
@@ -230,32 +240,97 @@ class Column:
                 f"{parameter} names unknown material {name!r}; the table has {self.materials.names}"
             ) from None
 
-    def _update_properties(self):
-        self.properties = self.mixer(self.fractions)
-        self._k = np.ascontiguousarray(self.properties["thermal_conductivity"])
-        self._rho_c = np.ascontiguousarray(self.properties["rho_c"])
-        self._h = self.properties.get("heat_production", np.zeros((0, 0)))
-        kappa = self._k / self._rho_c
-        self._kappa_max, self._kappa_min = float(kappa.max()), float(kappa.min())
+    def _diffusivity_extremes(self) -> tuple[float, float]:
+        """Smallest and largest node diffusivity (m^2/s), computed on demand and kept until properties change."""
+        if self._kappa_extremes is None:
+            kappa = self._k / self._rho_c
+            self._kappa_extremes = (float(kappa.min()), float(kappa.max()))
+        return self._kappa_extremes
 
     # -- fields ----------------------------------------------------------
+    @property
+    def temperature(self) -> np.ndarray:
+        """Temperature (degC), shape (ncol, nlev): a view of the state, updated in place by every step.
+
+        Copy it to keep a profile; assign to it to set a new one.
+        """
+        return self._temperature.T
+
+    @temperature.setter
+    def temperature(self, value) -> None:
+        value = check_finite("temperature", value, "degC")
+        self._temperature[...] = np.broadcast_to(check_shape("temperature", value, (self.ncol, self.nlev)).T,
+                                                 self._temperature.shape)
+
+    @property
+    def fractions(self) -> np.ndarray:
+        """Material volume fractions of each node's control volume, shape (ncol, nmat, nlev).
+
+        Computed on request with interface tracking (the properties come from
+        the layers directly); the transported state otherwise.
+        """
+        if self.interfaces is not None:
+            return self.interfaces.fractions(self.dz, self.nlev, len(self.materials))
+        return self._fractions
+
+    @property
+    def properties(self) -> dict[str, np.ndarray]:
+        """Node properties, (ncol, nlev) views: ``density``, ``thermal_conductivity``, ``rho_c``, ``heat_capacity``
+        and, only with heat production, ``heat_production`` (SI units; see :class:`PropertyMixer`)."""
+        return self.mixer.as_dict(self._properties)
+
     @property
     def material(self) -> np.ndarray:
         """Dominant material id at each node, shape (ncol, nlev)."""
         return dominant_material(self.fractions)
 
+    def surface_material(self, depth=0.0) -> np.ndarray:
+        """Material id of the rock at ``depth`` below the surface in every column, shape (ncol,).
+
+        Parameters
+        ----------
+        depth : float or array_like (ncol,)
+            Depth (m) below the current surface; negative depths are above it,
+            where ``sediment`` would have been deposited (its id; the top rock
+            when the column has no sediment).
+
+        Returns
+        -------
+        ndarray of int
+            Exact with interface tracking (the layer at that depth); with
+            markers or upwind transport the dominant material of the node
+            nearest that depth.
+
+        Examples
+        --------
+        >>> from litholab.materials import load_materials
+        >>> col = Column(load_materials(["weak_cover", "basement"]), thickness=10e3, nodes=11,
+        ...              layers=["weak_cover", "basement"], interfaces=[300.0], transport="interface")
+        >>> [col.materials.names[i] for i in col.surface_material([0.0])], col.surface_material(500.0)
+        (['weak_cover'], array([1]))
+        """
+        z = np.array(np.broadcast_to(check_finite("depth", depth, "m"), (self.ncol,)), dtype=float)
+        if self.interfaces is not None:
+            rock = self.interfaces.material_at(z)
+        else:
+            level = np.clip(np.rint(z / self.dz).astype(int), 0, self.nlev - 1)
+            rock = np.argmax(self._fractions[np.arange(self.ncol), :, level], axis=1)
+        if self.sediment_id >= 0:
+            rock[z < 0.0] = self.sediment_id
+        return rock
+
     @property
     def diffusivity(self) -> np.ndarray:
         """Thermal diffusivity k / (rho c) at the nodes (m^2/s), shape (ncol, nlev)."""
-        return self._k / self._rho_c
+        return (self._k / self._rho_c).T
 
     def surface_heat_flow(self) -> np.ndarray:
         """Surface heat flow ``k dT/dz`` at z = 0 (W/m^2, positive up), shape (ncol,).
 
         Second-order one-sided difference.
         """
-        t = self.temperature
-        return self._k[:, 0] * (-3.0 * t[:, 0] + 4.0 * t[:, 1] - t[:, 2]) / (2.0 * self.dz)
+        t = self._temperature
+        return self._k[0] * (-3.0 * t[0] + 4.0 * t[1] - t[2]) / (2.0 * self.dz)
 
     # -- stability -------------------------------------------------------
     def stability(self, dt: float, exhumation_rate=None) -> dict:
@@ -275,9 +350,12 @@ class Column:
     def _substeps(self, dt: float, speed: float) -> int:
         """Sub-steps that a step ``dt`` (s) needs at the largest rate ``speed`` (m/s); refuse without substep."""
         nsub = 1
-        if self.theta == 0.0:
-            limit, rule = explicit_limit_scalar(self.dz, self._kappa_max, self._kappa_min, speed,
-                                                self.advection == "upwind")
+        upwind = self.advection == "upwind"
+        if self.theta == 0.0 and dt > explicit_limit_scalar(self.dz, *self.mixer.diffusivity_range[::-1], speed,
+                                                            upwind)[0]:
+            # beyond the limit of the materials' extreme diffusivities: decide on the nodes' own
+            kappa_min, kappa_max = self._diffusivity_extremes()
+            limit, rule = explicit_limit_scalar(self.dz, kappa_max, kappa_min, speed, upwind)
             if dt > limit:
                 if not self.substep:
                     refuse_explicit_step(dt, limit, rule)
@@ -330,13 +408,17 @@ class Column:
                     f"t + dt = {self.time + dt:.6g} s, got {speed!r}"
                 )
         nsub = self._substeps(dt, speed)
-        if self.advection == "centred":
-            warn_cell_peclet(speed * self.dz / self._kappa_min)
+        self._check_cell_peclet(speed)
         sub = dt / nsub
         t0 = self.time
         for q in range(nsub):
             self._advance(t0 + q * sub, sub, exhumation_rate)
         self.time = t0 + dt
+
+    def _check_cell_peclet(self, speed: float) -> None:
+        """Warn when centred advection at ``speed`` (m/s) may oscillate on the nodes (cell Peclet number > 2)."""
+        if self.advection == "centred" and speed * self.dz > 2.0 * self.mixer.diffusivity_range[0]:
+            warn_cell_peclet(speed * self.dz / self._diffusivity_extremes()[0])
 
     def _constant_speed(self) -> float:
         if not hasattr(self, "_speed"):
@@ -349,11 +431,12 @@ class Column:
         elif self.exhumation.is_constant:
             v_heat = v_rock = self.exhumation(t)
         else:
-            v_heat = np.ascontiguousarray(self.exhumation(t + self.theta * dt), dtype=float)
+            v_heat = self.exhumation(t + self.theta * dt)
             v_rock = stage_velocity(self.exhumation, t, dt, self.integrator)
-        self.temperature = theta_step(
-            self.temperature, self._k, self._rho_c, self._h, v_heat, self.dz, dt, self.theta,
-            self.advection == "upwind", self.top_temperature, self.base == "heat_flux", self.base_value,
+        theta_update(
+            self._temperature, self._k, self._rho_c, self._h, np.ascontiguousarray(v_heat, dtype=float), self.dz,
+            dt, self.theta, self.advection == "upwind", np.ascontiguousarray(self.top_temperature, dtype=float),
+            self.base == "heat_flux", np.ascontiguousarray(self.base_value, dtype=float), self._work,
         )
         if self.transport is None:
             return
@@ -364,15 +447,16 @@ class Column:
                 f"exhumation rate is negative (deposition) in column(s) {bad[:5].tolist()} "
                 f"(rate {float(v_rock[bad[0]]):.3g} m/s) but the column has no sediment material; pass sediment=..."
             )
-        if self.transport == "markers":
-            self.fractions = self.markers.step(displacement)
-        elif self.transport == "interface":
-            self.interfaces.step(displacement)
-            self.fractions = self.interfaces.fractions(self.dz, self.nlev, len(self.materials))
+        if self.transport == "interface":   # only the nodes an interface swept through change
+            self.interfaces.step_and_mix(displacement, self.dz, self.mixer.values, self._properties)
         else:
-            upwind_fractions(self.fractions, np.ascontiguousarray(v_rock, dtype=float), self.dz, dt,
-                             self._base_ids, self._top_ids)
-        self._update_properties()
+            if self.transport == "markers":
+                self._fractions = self.markers.step(displacement)
+            else:
+                upwind_fractions(self._fractions, np.ascontiguousarray(v_rock, dtype=float), self.dz, dt,
+                                 self._base_ids, self._top_ids)
+            self.mixer.mix_into(self._fractions, self._properties)
+        self._kappa_extremes = None
 
     def run(self, dt: float, nsteps: int, *, progress: bool = False, callback: Callable | None = None,
             every: int = 0) -> None:
@@ -423,12 +507,13 @@ class Column:
             return
         speed = self._constant_speed()
         nsub = self._substeps(dt, speed)
-        if self.advection == "centred":
-            warn_cell_peclet(speed * self.dz / self._kappa_min)
+        self._check_cell_peclet(speed)
         v = np.ascontiguousarray(self.exhumation(0.0), dtype=float)
-        self.temperature = theta_run(
-            self.temperature, self._k, self._rho_c, self._h, v, self.dz, dt / nsub, self.theta,
-            self.advection == "upwind", self.top_temperature, self.base == "heat_flux", self.base_value,
-            nsteps * nsub,
+        column_major = [np.ascontiguousarray(a.T) for a in (self._temperature, self._k, self._rho_c)]
+        heat = np.ascontiguousarray(self._h.T) if self._h.size else self._h
+        temperature = theta_run(
+            *column_major, heat, v, self.dz, dt / nsub, self.theta, self.advection == "upwind",
+            self.top_temperature, self.base == "heat_flux", self.base_value, nsteps * nsub,
         )
+        self._temperature[...] = temperature.T
         self.time += nsteps * dt

@@ -48,8 +48,9 @@ from __future__ import annotations
 import math
 import warnings
 
+import numba
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from litholab.validation import check_choice, check_finite, check_positive, check_shape
 
@@ -283,6 +284,24 @@ def operator_bands(conductivity, rho_c, heat_production, velocity, dz, upwind, b
     return lower, diag, upper, source
 
 
+@njit(cache=True, inline="always", error_model="numpy")
+def _interior_bands(km, kp, r, v, dz, upwind):
+    """``(lower, diag, upper)`` of an interior row: conduction ``km, kp`` (W/m/K) over ``rho c dz^2`` (``r``), advection ``v``."""
+    lower = km * r
+    upper = kp * r
+    diag = -(km + kp) * r
+    if upwind:
+        vp = max(v, 0.0)
+        vm = min(v, 0.0)
+        upper += vp / dz
+        diag += (vm - vp) / dz
+        lower -= vm / dz
+    else:
+        upper += 0.5 * v / dz
+        lower -= 0.5 * v / dz
+    return lower, diag, upper
+
+
 @njit(cache=True, inline="always")
 def _column_bands(j, conductivity, rho_c, heat_production, velocity, dz, upwind, base_is_flux, base_value,
                   lower, diag, upper, source):
@@ -291,8 +310,6 @@ def _column_bands(j, conductivity, rho_c, heat_production, velocity, dz, upwind,
     has_h = heat_production.shape[0] > 0
     last = n - 1 if base_is_flux else n - 2
     v = velocity[j]
-    vp = max(v, 0.0)
-    vm = min(v, 0.0)
     lower[0] = diag[0] = upper[0] = source[0] = 0.0
     lower[n - 1] = diag[n - 1] = upper[n - 1] = source[n - 1] = 0.0
     for i in range(1, last + 1):
@@ -300,17 +317,8 @@ def _column_bands(j, conductivity, rho_c, heat_production, velocity, dz, upwind,
         km = 0.5 * (conductivity[j, i - 1] + conductivity[j, i])
         if i < n - 1:
             kp = 0.5 * (conductivity[j, i] + conductivity[j, i + 1])
-            lower[i] = km * r
-            upper[i] = kp * r
-            diag[i] = -(km + kp) * r
+            lower[i], diag[i], upper[i] = _interior_bands(km, kp, r, v, dz, upwind)
             source[i] = 0.0
-            if upwind:
-                upper[i] += vp / dz
-                diag[i] += (vm - vp) / dz
-                lower[i] -= vm / dz
-            else:
-                upper[i] += 0.5 * v / dz
-                lower[i] -= 0.5 * v / dz
         else:  # base node with a fixed heat flux: half control volume
             lower[i] = 2.0 * km * r
             diag[i] = -2.0 * km * r
@@ -319,56 +327,145 @@ def _column_bands(j, conductivity, rho_c, heat_production, velocity, dz, upwind,
             source[i] += heat_production[j, i] / rho_c[j, i]
 
 
-@njit(cache=True)
+#: Columns per block of :func:`theta_update` (its scratch, 2 x nlev x BLOCK doubles per thread, stays in L2).
+BLOCK = 256
+
+
+def thermal_work(nlev: int) -> tuple[np.ndarray, ...]:
+    """Scratch of :func:`theta_update` for columns of ``nlev`` nodes, one slab per possible numba thread.
+
+    Four separate arrays (Thomas coefficients and right-hand sides of every
+    level, and of the previous level only), so that the compiler may vectorise
+    the sweeps across columns: rows of one array would be a dependence it
+    cannot rule out.
+    """
+    nthreads = numba.config.NUMBA_NUM_THREADS
+    return (np.empty((nthreads, nlev, BLOCK)), np.empty((nthreads, nlev, BLOCK)),
+            np.empty((nthreads, BLOCK)), np.empty((nthreads, BLOCK)))
+
+
+@njit(cache=True, parallel=True, error_model="numpy")
+def theta_update(temperature, conductivity, rho_c, heat_production, velocity, dz, dt, theta, upwind,
+                 top_temperature, base_is_flux, base_value, work):
+    """Advance every column by one theta-scheme step, in place (numba, parallel over column blocks).
+
+    The batch kernel of :class:`~litholab.column.Column`: arrays are
+    **level-major**, shape ``(nlev, ncol)`` (C order), so that each level of a
+    block of columns is contiguous; no allocation (``work`` from
+    :func:`thermal_work`). Blocks of :data:`BLOCK` columns are spread over the
+    numba threads (``numba.set_num_threads``). Results equal
+    :func:`theta_step`'s bit for bit.
+
+    In each block, rows are assembled and eliminated in one forward sweep, level by level with
+    the columns innermost (contiguous, SIMD); the previous row's Thomas
+    coefficients live in their own vectors (``cprev``, ``dprev``) so that the sweep
+    carries no dependence through the big scratch; the back substitution does
+    the same with the next row's solution. Same arithmetic, in the same order,
+    as the per-column Thomas solve of the bands of :func:`operator_bands`.
+
+    Parameters
+    ----------
+    temperature : ndarray, shape (nlev, ncol)
+        Temperature (degC), overwritten with the new one.
+    conductivity, rho_c : ndarray, shape (nlev, ncol)
+        Thermal conductivity (W/m/K) and ``rho c`` (J/m^3/K).
+    heat_production : ndarray, shape (nlev, ncol) or (0, 0)
+        Heat production (W/m^3); empty for none.
+    velocity, top_temperature, base_value : ndarray, shape (ncol,)
+        Exhumation rate (m/s), surface temperature (degC), base temperature
+        (degC) or heat flux (W/m^2).
+    dz, dt, theta : float
+        Node spacing (m), time step (s), theta (0, 1/2, 1).
+    upwind, base_is_flux : bool
+        Advection and base condition as in :func:`operator_bands`.
+    work : tuple of ndarray
+        Scratch from :func:`thermal_work` (``nlev`` must match).
+    """
+    n, ncol = temperature.shape
+    cps, dds, cprevs, dprevs = work
+    # one block of BLOCK columns per iteration; column indices are unsigned so that numba emits no negative-index
+    # wraparound, which would keep the compiler from vectorising the sweeps across columns
+    for q in prange((ncol + BLOCK - 1) // BLOCK):
+        tid = numba.get_thread_id()
+        cp, dd, cprev, dprev = cps[tid], dds[tid], cprevs[tid], dprevs[tid]
+        j0 = np.uint64(q * BLOCK)
+        nb = np.uint64(min(BLOCK, ncol - q * BLOCK))
+        has_h = heat_production.shape[0] > 0
+        tdt = theta * dt
+        e = (1.0 - theta) * dt
+        for b in range(nb):   # surface row: identity, value top_temperature
+            cprev[b] = -0.0
+            dprev[b] = top_temperature[j0 + b]
+            cp[0, b] = -0.0
+            dd[0, b] = dprev[b]
+        for i in range(1, n - 1):
+            for b in range(nb):
+                j = j0 + b
+                r = 1.0 / (rho_c[i, j] * dz * dz)
+                km = 0.5 * (conductivity[i - 1, j] + conductivity[i, j])
+                kp = 0.5 * (conductivity[i, j] + conductivity[i + 1, j])
+                lower, diag, upper = _interior_bands(km, kp, r, velocity[j], dz, upwind)
+                old = temperature[i, j]
+                lt = diag * old + lower * temperature[i - 1, j] + upper * temperature[i + 1, j]
+                s = 0.0
+                if has_h:
+                    s += heat_production[i, j] / rho_c[i, j]
+                rhs = old + e * lt + dt * s
+                a = -tdt * lower
+                inv = 1.0 / (1.0 - tdt * diag - a * cprev[b])
+                c = -tdt * upper * inv
+                x = (rhs - a * dprev[b]) * inv
+                cprev[b] = c
+                dprev[b] = x
+                cp[i, b] = c
+                dd[i, b] = x
+        i = n - 1
+        for b in range(nb):   # base row: fixed temperature (identity) or fixed flux (half control volume)
+            j = j0 + b
+            if base_is_flux:
+                r = 1.0 / (rho_c[i, j] * dz * dz)
+                km = 0.5 * (conductivity[i - 1, j] + conductivity[i, j])
+                lower = 2.0 * km * r
+                diag = -2.0 * km * r
+                s = 2.0 * base_value[j] / (rho_c[i, j] * dz) + velocity[j] * base_value[j] / conductivity[i, j]
+                if has_h:
+                    s += heat_production[i, j] / rho_c[i, j]
+                old = temperature[i, j]
+                rhs = old + e * (diag * old + lower * temperature[i - 1, j]) + dt * s
+            else:
+                lower = 0.0
+                diag = 0.0
+                rhs = base_value[j]
+            a = -tdt * lower
+            inv = 1.0 / (1.0 - tdt * diag - a * cprev[b])
+            x = (rhs - a * dprev[b]) * inv
+            dprev[b] = x
+            temperature[i, j] = x
+        for i in range(n - 2, -1, -1):
+            for b in range(nb):
+                x = dd[i, b] - cp[i, b] * dprev[b]
+                dprev[b] = x
+                temperature[i, j0 + b] = x
+
+
 def theta_step(temperature, conductivity, rho_c, heat_production, velocity, dz, dt, theta, upwind,
                top_temperature, base_is_flux, base_value):
-    """Advance every column by one theta-scheme step and return the new temperature (numba).
+    """Advance every column by one theta-scheme step and return the new temperature.
 
-    Arguments as in :func:`operator_bands`, plus ``temperature`` (ncol, nlev)
-    in degC, ``dt`` (s), ``theta`` (0, 1/2 or 1) and ``top_temperature`` (ncol,)
-    in degC; ``base_value`` is the base temperature (degC) or heat flux (W/m^2).
-    No checks: callers validate (see :func:`thermal_step`).
+    Arguments as in :func:`operator_bands` (column-major, shape ``(ncol,
+    nlev)``), plus ``temperature`` (ncol, nlev) in degC, ``dt`` (s), ``theta``
+    (0, 1/2 or 1) and ``top_temperature`` (ncol,) in degC; ``base_value`` is
+    the base temperature (degC) or heat flux (W/m^2). No checks: callers
+    validate (see :func:`thermal_step`). Runs :func:`theta_update` on
+    level-major copies.
     """
-    ncol, n = temperature.shape
-    out = np.empty((ncol, n))
-    # per-column scratch (stays in cache): bands, right-hand side, Thomas coefficients
-    lower = np.empty(n)
-    diag = np.empty(n)
-    upper = np.empty(n)
-    source = np.empty(n)
-    rhs = np.empty(n)
-    cp = np.empty(n)
-    for j in range(ncol):
-        _column_bands(j, conductivity, rho_c, heat_production, velocity, dz, upwind, base_is_flux, base_value,
-                      lower, diag, upper, source)
-        for i in range(n):
-            lt = diag[i] * temperature[j, i]
-            if i > 0:
-                lt += lower[i] * temperature[j, i - 1]
-            if i < n - 1:
-                lt += upper[i] * temperature[j, i + 1]
-            rhs[i] = temperature[j, i] + (1.0 - theta) * dt * lt + dt * source[i]
-        rhs[0] = top_temperature[j]
-        if not base_is_flux:
-            rhs[n - 1] = base_value[j]
-        if theta == 0.0:
-            for i in range(n):
-                out[j, i] = rhs[i]
-            continue
-        # Thomas on (I - theta dt L) x = rhs
-        tdt = theta * dt
-        inv = 1.0 / (1.0 - tdt * diag[0])
-        cp[0] = -tdt * upper[0] * inv
-        rhs[0] = rhs[0] * inv
-        for i in range(1, n):
-            a = -tdt * lower[i]
-            inv = 1.0 / (1.0 - tdt * diag[i] - a * cp[i - 1])
-            cp[i] = -tdt * upper[i] * inv
-            rhs[i] = (rhs[i] - a * rhs[i - 1]) * inv
-        out[j, n - 1] = rhs[n - 1]
-        for i in range(n - 2, -1, -1):
-            out[j, i] = rhs[i] - cp[i] * out[j, i + 1]
-    return out
+    level_major = [np.ascontiguousarray(np.asarray(a, dtype=float).T) for a in (temperature, conductivity, rho_c)]
+    heat = np.ascontiguousarray(heat_production.T) if heat_production.size else np.zeros((0, 0))
+    t, k, rc = level_major
+    theta_update(t, k, rc, heat, np.ascontiguousarray(velocity, dtype=float), float(dz), float(dt), float(theta),
+                 bool(upwind), np.ascontiguousarray(top_temperature, dtype=float), bool(base_is_flux),
+                 np.ascontiguousarray(base_value, dtype=float), thermal_work(t.shape[0]))
+    return np.ascontiguousarray(t.T)
 
 
 @njit(cache=True)

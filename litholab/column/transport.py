@@ -5,7 +5,7 @@ material ``m`` at node ``i`` of column ``j`` (they sum to one). Every transport
 method (upwind finite differences here, markers in
 :mod:`litholab.column.markers`, interface tracking in
 :mod:`litholab.column.interface`) produces such fractions, and
-:func:`mix_properties` turns them into node properties in one place.
+:class:`PropertyMixer` turns them into node properties in one place.
 
 The upwind formula is the lecture's (Gerya 2010, ch. 9): with rock moving up
 at ``v > 0`` the value at node ``i`` is taken from the deeper node ``i + 1``,
@@ -18,7 +18,7 @@ sharp interface with a numerical diffusivity ``|v| dz / 2 (1 - C)``.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, prange
 
 from litholab.materials import MaterialTable
 
@@ -65,23 +65,27 @@ NODE_PROPERTIES = {
 }
 
 
-@njit(cache=True)
-def _mix(fractions, density, conductivity, rho_c, heat_production, with_heat):
+@njit(cache=True, parallel=True)
+def mix_fractions(fractions, values, out):
+    """Volume-fraction averages of material values at the nodes, into ``out`` (numba, parallel over columns).
+
+    Parameters
+    ----------
+    fractions : ndarray, shape (ncol, nmat, nlev)
+        Material volume fractions.
+    values : ndarray, shape (nprop, nmat)
+        Property ``p`` of material ``m`` (SI units).
+    out : ndarray, shape (nprop, nlev, ncol)
+        Level-major node properties, overwritten.
+    """
     ncol, nmat, n = fractions.shape
-    out_density = np.zeros((ncol, n))
-    out_conductivity = np.zeros((ncol, n))
-    out_rho_c = np.zeros((ncol, n))
-    out_h = np.zeros((ncol, n)) if with_heat else np.zeros((0, 0))
-    for j in range(ncol):
-        for m in range(nmat):
+    for j in prange(ncol):
+        for p in range(values.shape[0]):
             for i in range(n):
-                f = fractions[j, m, i]
-                out_density[j, i] += f * density[m]
-                out_conductivity[j, i] += f * conductivity[m]
-                out_rho_c[j, i] += f * rho_c[m]
-                if with_heat:
-                    out_h[j, i] += f * heat_production[m]
-    return out_density, out_conductivity, out_rho_c, out_h
+                total = 0.0
+                for m in range(nmat):
+                    total += fractions[j, m, i] * values[p, m]
+                out[p, i, j] = total
 
 
 class PropertyMixer:
@@ -90,6 +94,9 @@ class PropertyMixer:
     Density, conductivity and volumetric heat capacity ``rho c`` are averaged
     with the volume fractions (the lecture's weighted averaging when the
     fractions come from markers); heat capacity per mass is ``(rho c) / rho``.
+    Node properties are kept level-major, one ``(nprop, nlev, ncol)`` array in
+    the order of :attr:`names`, so that the thermal kernel reads each level of
+    many columns contiguously; :meth:`as_dict` gives the ``(ncol, nlev)`` views.
 
     Parameters
     ----------
@@ -97,6 +104,18 @@ class PropertyMixer:
         The rock types, by id.
     heat_production : bool
         Whether to compute the heat-production field at all.
+
+    Attributes
+    ----------
+    names : tuple of str
+        ``density`` (kg/m^3), ``thermal_conductivity`` (W/m/K), ``rho_c``
+        (J/m^3/K) and, only with heat production, ``heat_production`` (W/m^3).
+    values : ndarray, shape (nprop, nmat)
+        Those properties of every material.
+    diffusivity_range : tuple of float
+        Smallest and largest material diffusivity ``k / (rho c)`` (m^2/s):
+        bounds of every mixed node's diffusivity (a ratio of two averages with
+        the same weights lies between the materials' ratios).
 
     Examples
     --------
@@ -111,20 +130,40 @@ class PropertyMixer:
     def __init__(self, materials: MaterialTable, heat_production: bool):
         self.materials = materials
         self.heat_production = bool(heat_production)
-        self._density = materials.values("density")
-        self._conductivity = materials.values("thermal_conductivity")
-        self._rho_c = self._density * materials.values("heat_capacity")
-        self._h = materials.values("heat_production")
+        density = materials.values("density")
+        conductivity = materials.values("thermal_conductivity")
+        rho_c = density * materials.values("heat_capacity")
+        rows = [density, conductivity, rho_c]
+        self.names = ("density", "thermal_conductivity", "rho_c")
+        if self.heat_production:
+            rows.append(materials.values("heat_production"))
+            self.names += ("heat_production",)
+        self.values = np.ascontiguousarray(np.array(rows, dtype=float))
+        kappa = conductivity / rho_c
+        self.diffusivity_range = (float(kappa.min()), float(kappa.max()))
+
+    def empty(self, nlev: int, ncol: int) -> np.ndarray:
+        """An uninitialised level-major property array, shape (nprop, nlev, ncol)."""
+        return np.empty((len(self.names), nlev, ncol))
+
+    def mix_into(self, fractions: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Mix ``fractions`` (ncol, nmat, nlev) into the level-major ``out`` (nprop, nlev, ncol); return ``out``."""
+        mix_fractions(fractions, self.values, out)
+        return out
+
+    def as_dict(self, properties: np.ndarray) -> dict[str, np.ndarray]:
+        """``{density, thermal_conductivity, rho_c, heat_capacity[, heat_production]}`` as (ncol, nlev) views.
+
+        ``heat_capacity`` (J/kg/K) is computed, the others view ``properties``.
+        """
+        out = {name: properties[p].T for p, name in enumerate(self.names)}
+        out["heat_capacity"] = out["rho_c"] / out["density"]
+        return out
 
     def __call__(self, fractions: np.ndarray) -> dict[str, np.ndarray]:
         """Return ``{density, thermal_conductivity, rho_c, heat_capacity[, heat_production]}``, each (ncol, nlev)."""
-        density, conductivity, rho_c, h = _mix(fractions, self._density, self._conductivity, self._rho_c, self._h,
-                                               self.heat_production)
-        out = {"density": density, "thermal_conductivity": conductivity, "rho_c": rho_c,
-               "heat_capacity": rho_c / density}
-        if self.heat_production:
-            out["heat_production"] = h
-        return out
+        ncol, _, nlev = fractions.shape
+        return self.as_dict(self.mix_into(fractions, self.empty(nlev, ncol)))
 
 
 def dominant_material(fractions: np.ndarray) -> np.ndarray:

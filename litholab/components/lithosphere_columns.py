@@ -439,24 +439,9 @@ class LithosphereColumns(Component):
         return rate
 
     # -- stepping ------------------------------------------------------------
-    def _surface_rock(self) -> np.ndarray:
-        """Material id of the rock at the surface, after the pending exhumation (if any)."""
-        col = self._column
-        pending = self._pending_exhumation
-        if col.interfaces is not None:   # exact: the layer at depth `pending` (interfaces above it are eroded)
-            tracker = col.interfaces
-            layer = np.count_nonzero(tracker.depth <= np.maximum(pending, 0.0)[:, None], axis=1)
-            rock = tracker.layer_material[np.arange(pending.size), layer].astype(int)
-        else:                            # the dominant material of the level nearest that depth
-            level = np.clip(np.rint(pending / col.dz).astype(int), 0, col.nlev - 1)
-            rock = col.material[np.arange(pending.size), level].astype(int)
-        if col.sediment_id >= 0:
-            rock[pending < 0.0] = col.sediment_id
-        return rock
-
     def _surface_state(self) -> dict[str, np.ndarray]:
-        """Surface rock type and erodibility (after the pending exhumation)."""
-        rock = self._surface_rock()
+        """Surface rock type and erodibility: the rock at the pending exhumation depth (0 after an advance)."""
+        rock = self._column.surface_material(self._pending_exhumation)
         return {"rock_type__id": rock, "rock__erodibility": self._erodibility[rock]}
 
     def _thermal_state(self) -> dict[str, np.ndarray]:
