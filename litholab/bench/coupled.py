@@ -9,6 +9,9 @@ multi-rate (``thermal_timestep`` = 20 landscape steps, cost amortised over
 all steps). Both run on the same evolving landscape (eroders, then columns,
 per step), so the columns see realistic, spatially varying exhumation; each
 is timed separately after a warm-up step that absorbs numba compilation.
+The component runs on one numba thread (its default, like the eroders); a
+third run gives it numba's whole pool (``threads=None``) to show whether
+parallel kernels pay beside single-threaded eroders on this machine.
 """
 
 from __future__ import annotations
@@ -81,32 +84,46 @@ MULTIRATE_TIMESTEP = 20.0e3
 def step(quick: bool) -> list[BenchRecord]:
     """Per-step time of the component and of the eroders on a 100 x 100 grid, 100 levels, and their ratio.
 
-    Two configurations of the component: the columns advanced at every call
-    (the default), and multi-rate (``thermal_timestep`` = 20 kyr, i.e. every
-    20th call, amortised over all calls). The eroders' time is the mean over
-    both runs.
+    Three configurations of the component: the columns advanced at every call
+    on one thread (the default), the same on numba's whole thread pool, and
+    multi-rate (``thermal_timestep`` = 20 kyr, i.e. every 20th call, amortised
+    over all calls). The eroders' time is the mean over the runs.
     """
+    import numba
+
     shape, levels, dt = (100, 100), 100, 1000.0
-    every = step_times(shape, levels, steps=10 if quick else 40, dt=dt)
-    multi = step_times(shape, levels, steps=40 if quick else 100, dt=dt, thermal_timestep=MULTIRATE_TIMESTEP)
-    eroders = 0.5 * (every["eroders"] + multi["eroders"])
+    n_every, n_multi = (10, 40) if quick else (40, 100)
+    every = step_times(shape, levels, steps=n_every, dt=dt)
+    pool = numba.config.NUMBA_NUM_THREADS
+    threaded = step_times(shape, levels, steps=n_every, dt=dt, threads=None) if pool > 1 else None
+    multi = step_times(shape, levels, steps=n_multi, dt=dt, thermal_timestep=MULTIRATE_TIMESTEP)
+    runs = [r for r in (every, threaded, multi) if r is not None]
+    eroders = float(np.mean([r["eroders"] for r in runs]))
     base = {"statistic": "mean", "warmup": 1, "dt_yr": dt, "levels": levels, "columns": every["ncolumns"],
-            "thermal_scheme": "crank-nicolson", "rock_transport": "interface"}
+            "thermal_scheme": "crank-nicolson", "rock_transport": "interface", "threads": 1}
     size = list(shape)
     tag = f"thermal_timestep={MULTIRATE_TIMESTEP / 1e3:g}kyr"
-    return [
+    records = [
         BenchRecord(GROUP, "step/lithosphere_columns", 1e3 * every["columns"], "ms", size,
-                    {**base, "repeats": 10 if quick else 40, "min_ms": 1e3 * every["columns_min"]}),
+                    {**base, "repeats": n_every, "min_ms": 1e3 * every["columns_min"]}),
         BenchRecord(GROUP, f"step/lithosphere_columns/{tag}", 1e3 * multi["columns"], "ms", size,
-                    {**base, "repeats": 40 if quick else 100, "thermal_timestep_yr": MULTIRATE_TIMESTEP}),
+                    {**base, "repeats": n_multi, "thermal_timestep_yr": MULTIRATE_TIMESTEP}),
         BenchRecord(GROUP, "step/flow+fastscape+diffuser", 1e3 * eroders, "ms", size,
-                    {**base, "repeats": 50 if quick else 140,
-                     "min_ms": 1e3 * min(every["eroders_min"], multi["eroders_min"])}),
+                    {**base, "repeats": n_every * (len(runs) - 1) + n_multi,
+                     "min_ms": 1e3 * min(r["eroders_min"] for r in runs), "threads": "OMP_NUM_THREADS=1"}),
         BenchRecord(GROUP, "step/lithosphere_over_eroders", every["columns"] / eroders, "ratio", size,
                     {**base, "target": "<= 1"}),
         BenchRecord(GROUP, f"step/lithosphere_over_eroders/{tag}", multi["columns"] / eroders, "ratio", size,
                     {**base, "target": "<= 1", "thermal_timestep_yr": MULTIRATE_TIMESTEP}),
     ]
+    if threaded is not None:
+        extra = {**base, "threads": pool}
+        records[1:1] = [BenchRecord(GROUP, f"step/lithosphere_columns/threads={pool}", 1e3 * threaded["columns"], "ms",
+                                    size, {**extra, "repeats": n_every,
+                                           "min_ms": 1e3 * threaded["columns_min"]})]
+        records.append(BenchRecord(GROUP, f"step/lithosphere_over_eroders/threads={pool}",
+                                   threaded["columns"] / eroders, "ratio", size, {**extra, "target": "<= 1"}))
+    return records
 
 
 BENCHES = {"step": step}

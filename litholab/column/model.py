@@ -11,7 +11,9 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from contextlib import contextmanager
 
+import numba
 import numpy as np
 
 from litholab.materials import MaterialTable
@@ -29,6 +31,10 @@ from .transport import PropertyMixer, dominant_material, upwind_fractions
 
 #: Transport methods of the rock-type field (None: a single rock type, nothing to transport).
 TRANSPORTS = ("markers", "upwind", "interface")
+#: Smallest batch (columns x levels) whose steps run the kernels on more than one thread: below it, waking the
+#: worker threads at every step costs more than they save (a 251-node column: 0.06 ms per step on one thread,
+#: over 2 ms with two on a busy machine).
+PARALLEL_MIN_NODES = 100_000
 
 
 class Column:
@@ -82,6 +88,19 @@ class Column:
         stable sub-steps instead of refusing them.
     initial_temperature : array_like (nlev,) or (ncol, nlev), optional
         Initial temperature (degC); default linear between the boundaries.
+    threads : int, optional
+        Numba threads the batch kernels of :meth:`step` may use (1 ..
+        ``numba.config.NUMBA_NUM_THREADS``); default: numba's current setting.
+        One thread avoids waking worker threads at every step, which costs
+        more than it saves on a busy machine or next to single-threaded
+        Landlab eroders (``litholab bench coupled`` measures both). Batches
+        below :data:`PARALLEL_MIN_NODES` nodes always step on one thread.
+
+    Notes
+    -----
+    Node state is stored level-major (``(nlev, ncol)``, each level of all
+    columns contiguous) for the vectorised kernels; :attr:`temperature` and
+    :attr:`properties` are ``(ncol, nlev)`` views of it, updated in place.
 
     Examples
     --------
@@ -117,6 +136,7 @@ class Column:
         sediment: str | None = None,
         substep: bool = False,
         initial_temperature=None,
+        threads: int | None = None,
     ):
         self.materials = materials
         self.thermal = check_choice("thermal", thermal, THERMAL_SCHEMES)
@@ -128,6 +148,11 @@ class Column:
             check_choice("transport", transport, TRANSPORTS)
         self.transport = transport
         self.substep = bool(substep)
+        if threads is not None and (isinstance(threads, bool) or int(threads) != threads
+                                    or not 1 <= threads <= numba.config.NUMBA_NUM_THREADS):
+            raise ValueError(f"threads must be None or an integer in [1, {numba.config.NUMBA_NUM_THREADS}] "
+                             f"(numba's thread pool), got {threads!r}")
+        self.threads = None if threads is None else int(threads)
         if int(ncol) != ncol or ncol < 1:
             raise ValueError(f"ncol must be a positive integer, got {ncol!r}")
         if int(nodes) != nodes or nodes < 3:
@@ -183,10 +208,11 @@ class Column:
         self._k, self._rho_c = self._properties[1], self._properties[2]
         self._h = self._properties[3] if heat_production else np.zeros((0, 0))
         self._fractions = self._build_transport(interfaces, markers_per_cell, min_markers_per_cell)
-        if self.interfaces is not None:
-            self.interfaces.mix(self.dz, self.mixer.values, self._properties)
-        else:
-            self.mixer.mix_into(self._fractions, self._properties)
+        with self._thread_limit():
+            if self.interfaces is not None:
+                self.interfaces.mix(self.dz, self.mixer.values, self._properties)
+            else:
+                self.mixer.mix_into(self._fractions, self._properties)
         self._kappa_extremes = None
         self._temperature = np.ascontiguousarray(self._initial_temperature(initial_temperature).T)
         self._work = thermal_work(self.nlev)
@@ -411,9 +437,24 @@ class Column:
         self._check_cell_peclet(speed)
         sub = dt / nsub
         t0 = self.time
-        for q in range(nsub):
-            self._advance(t0 + q * sub, sub, exhumation_rate)
+        with self._thread_limit():
+            for q in range(nsub):
+                self._advance(t0 + q * sub, sub, exhumation_rate)
         self.time = t0 + dt
+
+    @contextmanager
+    def _thread_limit(self):
+        """Run the block with numba limited to :attr:`threads`, or to one below :data:`PARALLEL_MIN_NODES`."""
+        limit = self.threads if self.ncol * self.nlev >= PARALLEL_MIN_NODES else 1
+        previous = numba.get_num_threads()
+        if limit is None or limit == previous:
+            yield
+            return
+        numba.set_num_threads(limit)
+        try:
+            yield
+        finally:
+            numba.set_num_threads(previous)
 
     def _check_cell_peclet(self, speed: float) -> None:
         """Warn when centred advection at ``speed`` (m/s) may oscillate on the nodes (cell Peclet number > 2)."""

@@ -143,6 +143,13 @@ class LithosphereColumns(Component):
         ``thermal_timestep``; erosion and deposition that cancel within one
         interval leave no sediment layer. The exhumation bookkeeping stays
         exact at every call.
+    threads : int or None, optional
+        Numba threads the column kernels may use during :meth:`run_one_step`
+        (default 1, like the Landlab eroders it runs beside; None: numba's
+        setting). More threads pay only on an otherwise idle machine:
+        waking the worker threads at every call costs more than the
+        parallel kernels save when the cores are busy (``litholab bench
+        coupled`` reports both).
 
     References
     ----------
@@ -260,6 +267,7 @@ class LithosphereColumns(Component):
         apply_uplift: bool = True,
         temperature_depth: float = 1000.0,
         thermal_timestep: float | None = None,
+        threads: int | None = 1,
     ):
         number_of_cells = getattr(grid, "number_of_cells", 0)
         if not number_of_cells:
@@ -319,6 +327,7 @@ class LithosphereColumns(Component):
             sediment=sediment,
             substep=True,
             initial_temperature=initial_temperature,
+            threads=threads,
         )
         self._erodibility = self._materials.values("erodibility")
         level = temperature_depth / self._column.dz
