@@ -48,10 +48,12 @@ def test_subgrid_diffusion_keeps_marker_temperature_closer_to_the_analytic_solut
 
 
 @pytest.mark.slow
-def test_blankenbach_full_run_reaches_half_a_percent():
-    for case in (vt.blankenbach_1a,):
-        records = case(quick=False)
-        finest = max(r.resolution[0] for r in records)
-        for r in records:
+def test_blankenbach_1a_full_run_reaches_half_a_percent_with_both_methods():
+    """Observed: grid 128 x 128 Nu 0.04 %, vrms 0.01 %; markers 64 x 64 Nu 0.22 %, vrms 0.18 %."""
+    records = vt.blankenbach_1a(quick=False)
+    for method in ("grid/implicit-centred", "markers/subgrid-d1"):
+        mine = [r for r in records if r.method == method]
+        finest = max(r.resolution[0] for r in mine)
+        for r in mine:
             if r.resolution[0] == finest:
                 assert r.extra["relative_error"] < 0.005, r
