@@ -9,6 +9,7 @@ with ``--quick``). Each benchmark takes a warm-up step (JIT compilation), then
 
 from __future__ import annotations
 
+import numba
 import numpy as np
 
 from litholab.bench import BenchRecord
@@ -41,7 +42,8 @@ def _phase_records(name: str, model: Model, repeats: int, dt: float | None) -> l
     reports = [model.step(dt) for _ in range(repeats)]
     size = [model.grid.nx, model.grid.ny]
     extra = {"repeats": repeats, "statistic": "median", "markers": len(model.markers),
-             "markers_per_cell": 40}
+             "markers_per_cell": 40, "numba_threads": numba.get_num_threads(),
+             "heat_solver": model.thermal.solver}
     totals = [sum(r.timings.values()) for r in reports]
     out = [BenchRecord(GROUP, f"{name}/total", 1e3 * float(np.median(totals)), "ms", size, dict(extra))]
     for phase in PHASES:
