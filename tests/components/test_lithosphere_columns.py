@@ -228,6 +228,7 @@ def test_fastscape_reads_the_surface_erodibility_by_field_name():
     ({"layers": []}, r"layers must be a non-empty sequence"),
     ({"layers": [("basement", None)], "material_overrides": {"basement": {"thermal_conductivity": -2.0}}},
      r"thermal_conductivity must be > 0"),
+    ({"threads": 0}, r"threads must be None or an integer in \[1, \d+\] \(numba's thread pool\), got 0"),
 ])
 def test_bad_parameters_raise_value_errors_that_name_them(kwargs, match):
     with pytest.raises(ValueError, match=match):
