@@ -479,6 +479,13 @@ class Column:
             dt, self.theta, self.advection == "upwind", np.ascontiguousarray(self.top_temperature, dtype=float),
             self.base == "heat_flux", np.ascontiguousarray(self.base_value, dtype=float), self._work,
         )
+        # a non-finite value anywhere in a column reaches its surface row through the back substitution
+        if not np.isfinite(self._temperature[0]).all():
+            bad = np.nonzero(~np.isfinite(self._temperature[0]))[0]
+            raise ValueError(
+                f"thermal step of dt = {dt:.6g} s turned the temperature non-finite in column(s) {bad[:5].tolist()}; "
+                f"check top_temperature, base_value and the exhumation rate of those columns (all must be finite)"
+            )
         if self.transport is None:
             return
         displacement = v_rock * dt

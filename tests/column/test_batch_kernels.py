@@ -139,3 +139,11 @@ def test_surface_material_exact_with_interface_tracking():
 def test_bad_thread_count_refused(threads):
     with pytest.raises(ValueError, match=r"threads must be None or an integer in \[1, "):
         Column(MATS, thickness=10e3, nodes=11, layers=["basement"], threads=threads)
+
+
+@pytest.mark.parametrize("attribute", ["top_temperature", "base_value"])
+def test_boundary_value_turned_nan_between_steps_raises_instead_of_propagating(attribute):
+    col = Column(MATS, thickness=10e3, nodes=11, layers=["basement"], ncol=4)
+    getattr(col, attribute)[2] = np.nan   # the caller may change these (ncol,) arrays between steps
+    with pytest.raises(ValueError, match=r"turned the temperature non-finite in column\(s\) \[2\]"):
+        col.step(3.15e12)
