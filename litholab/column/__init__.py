@@ -45,8 +45,9 @@ Large batches (the Landlab component's 10^4 columns): one step is
     from ``thermal_work``), and interface tracking updates only the node
     properties an interface swept through
     (:meth:`InterfaceTracker.step_and_mix`), with no (ncol, nmat, nlev)
-    fractions. ``threads`` caps numba's threads; batches below
-    ``PARALLEL_MIN_NODES`` nodes always run on one.
+    fractions. Batches below ``PARALLEL_MIN_NODES`` nodes, and ``threads=1``,
+    run serial twins of the parallel kernels (:mod:`litholab.column.kernels`:
+    no worker threads to wake at every step); ``threads=k`` caps numba's pool.
 ``TRANSPORTS = ("markers", "upwind", "interface")``; ``None`` for one layer.
 Thermal kernels (:mod:`litholab.column.thermal`):
     ``THERMAL_SCHEMES`` (explicit / implicit / crank-nicolson -> theta),
@@ -84,10 +85,10 @@ from .analytic import interface_width, steady_geotherm, transient_exhumation
 from .exhumation import INTEGRATORS, MM_PER_YR, ExhumationRate, stage_velocity
 from .interface import InterfaceTracker
 from .markers import ColumnMarkers
-from .model import PARALLEL_MIN_NODES, TRANSPORTS, Column
+from .model import TRANSPORTS, Column
 from .thermal import (
-    ADVECTION_SCHEMES, BASE_CONDITIONS, THERMAL_SCHEMES, check_cell_peclet, explicit_dt_limit,
-    solve_tridiagonal, stability_numbers, theta_step, theta_update, thermal_step, thermal_work,
+    ADVECTION_SCHEMES, BASE_CONDITIONS, PARALLEL_MIN_NODES, THERMAL_SCHEMES, check_cell_peclet,
+    explicit_dt_limit, solve_tridiagonal, stability_numbers, theta_step, theta_update, thermal_step, thermal_work,
 )
 from .transport import PropertyMixer, dominant_material, upwind_fractions
 

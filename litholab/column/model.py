@@ -24,17 +24,13 @@ from .interface import InterfaceTracker
 from .markers import ColumnMarkers
 from .thermal import (
     ADVECTION_SCHEMES, BASE_CONDITIONS, THERMAL_SCHEMES, explicit_dt_limit, explicit_limit_scalar,
-    refuse_explicit_step, stability_numbers, substeps_needed, theta_run, theta_update, thermal_work,
-    warn_cell_peclet,
+    PARALLEL_MIN_NODES, refuse_explicit_step, stability_numbers, substeps_needed, theta_run, theta_update,
+    theta_update_serial, thermal_work, warn_cell_peclet,
 )
 from .transport import PropertyMixer, dominant_material, upwind_fractions
 
 #: Transport methods of the rock-type field (None: a single rock type, nothing to transport).
 TRANSPORTS = ("markers", "upwind", "interface")
-#: Smallest batch (columns x levels) whose steps run the kernels on more than one thread: below it, waking the
-#: worker threads at every step costs more than they save (a 251-node column: 0.06 ms per step on one thread,
-#: over 2 ms with two on a busy machine).
-PARALLEL_MIN_NODES = 100_000
 
 
 class Column:
@@ -93,8 +89,9 @@ class Column:
         ``numba.config.NUMBA_NUM_THREADS``); default: numba's current setting.
         One thread avoids waking worker threads at every step, which costs
         more than it saves on a busy machine or next to single-threaded
-        Landlab eroders (``litholab bench coupled`` measures both). Batches
-        below :data:`PARALLEL_MIN_NODES` nodes always step on one thread.
+        Landlab eroders (``litholab bench coupled`` measures both). ``1``, and
+        any batch below :data:`~litholab.column.thermal.PARALLEL_MIN_NODES`
+        nodes, run the serial twins of the kernels (no thread launch at all).
 
     Notes
     -----
@@ -158,6 +155,8 @@ class Column:
         if int(nodes) != nodes or nodes < 3:
             raise ValueError(f"nodes must be an integer >= 3, got {nodes!r}")
         self.ncol, self.nlev = int(ncol), int(nodes)
+        # parallel kernels only for large batches and more than one thread; else their serial twins
+        self._parallel = self.ncol * self.nlev >= PARALLEL_MIN_NODES and self.threads != 1
         self.thickness = float(check_positive("thickness", thickness, "m"))
         self.dz = self.thickness / (self.nlev - 1)
         self.depth = np.linspace(0.0, self.thickness, self.nlev)
@@ -210,9 +209,9 @@ class Column:
         self._fractions = self._build_transport(interfaces, markers_per_cell, min_markers_per_cell)
         with self._thread_limit():
             if self.interfaces is not None:
-                self.interfaces.mix(self.dz, self.mixer.values, self._properties)
+                self.interfaces.mix(self.dz, self.mixer.values, self._properties, parallel=self._parallel)
             else:
-                self.mixer.mix_into(self._fractions, self._properties)
+                self.mixer.mix_into(self._fractions, self._properties, parallel=self._parallel)
         self._kappa_extremes = None
         self._temperature = np.ascontiguousarray(self._initial_temperature(initial_temperature).T)
         self._work = thermal_work(self.nlev)
@@ -444,17 +443,17 @@ class Column:
 
     @contextmanager
     def _thread_limit(self):
-        """Run the block with numba limited to :attr:`threads`, or to one below :data:`PARALLEL_MIN_NODES`."""
-        limit = self.threads if self.ncol * self.nlev >= PARALLEL_MIN_NODES else 1
-        previous = numba.get_num_threads()
-        if limit is None or limit == previous:
-            yield
-            return
-        numba.set_num_threads(limit)
+        """Run the block with numba limited to :attr:`threads` (parallel kernels with an explicit count only)."""
+        previous = numba.get_num_threads() if self._parallel and self.threads is not None else None
+        if previous == self.threads:
+            previous = None
+        if previous is not None:
+            numba.set_num_threads(self.threads)
         try:
             yield
         finally:
-            numba.set_num_threads(previous)
+            if previous is not None:
+                numba.set_num_threads(previous)
 
     def _check_cell_peclet(self, speed: float) -> None:
         """Warn when centred advection at ``speed`` (m/s) may oscillate on the nodes (cell Peclet number > 2)."""
@@ -474,7 +473,7 @@ class Column:
         else:
             v_heat = self.exhumation(t + self.theta * dt)
             v_rock = stage_velocity(self.exhumation, t, dt, self.integrator)
-        theta_update(
+        (theta_update if self._parallel else theta_update_serial)(
             self._temperature, self._k, self._rho_c, self._h, np.ascontiguousarray(v_heat, dtype=float), self.dz,
             dt, self.theta, self.advection == "upwind", np.ascontiguousarray(self.top_temperature, dtype=float),
             self.base == "heat_flux", np.ascontiguousarray(self.base_value, dtype=float), self._work,
@@ -496,14 +495,15 @@ class Column:
                 f"(rate {float(v_rock[bad[0]]):.3g} m/s) but the column has no sediment material; pass sediment=..."
             )
         if self.transport == "interface":   # only the nodes an interface swept through change
-            self.interfaces.step_and_mix(displacement, self.dz, self.mixer.values, self._properties)
+            self.interfaces.step_and_mix(displacement, self.dz, self.mixer.values, self._properties,
+                                         parallel=self._parallel)
         else:
             if self.transport == "markers":
                 self._fractions = self.markers.step(displacement)
             else:
                 upwind_fractions(self._fractions, np.ascontiguousarray(v_rock, dtype=float), self.dz, dt,
                                  self._base_ids, self._top_ids)
-            self.mixer.mix_into(self._fractions, self._properties)
+            self.mixer.mix_into(self._fractions, self._properties, parallel=self._parallel)
         self._kappa_extremes = None
 
     def run(self, dt: float, nsteps: int, *, progress: bool = False, callback: Callable | None = None,

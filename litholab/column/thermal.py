@@ -54,6 +54,8 @@ from numba import njit, prange
 
 from litholab.validation import check_choice, check_finite, check_positive, check_shape
 
+from .kernels import serial_twin
+
 #: Thermal time schemes and their theta (0 explicit, 1 backward Euler, 1/2 Crank-Nicolson).
 THERMAL_SCHEMES: dict[str, float] = {"explicit": 0.0, "implicit": 1.0, "crank-nicolson": 0.5}
 #: Discretisations of the advection term ``v dT/dz``.
@@ -327,6 +329,11 @@ def _column_bands(j, conductivity, rho_c, heat_production, velocity, dz, upwind,
             source[i] += heat_production[j, i] / rho_c[j, i]
 
 
+#: Smallest batch (columns x levels) worth the parallel kernels: below it, waking numba's worker threads at every
+#: step costs more than they save (a 251-node column: 0.06 ms per step on one thread, over 2 ms with two on a busy
+#: machine), so callers use the serial twins.
+PARALLEL_MIN_NODES = 100_000
+
 #: Columns per block of :func:`theta_update` (its scratch, 2 x nlev x BLOCK doubles per thread, stays in L2).
 BLOCK = 256
 
@@ -448,6 +455,9 @@ def theta_update(temperature, conductivity, rho_c, heat_production, velocity, dz
                 temperature[i, j0 + b] = x
 
 
+#: :func:`theta_update` on one thread (no worker launch: small batches, ``threads=1``).
+theta_update_serial = serial_twin(theta_update)
+
 def theta_step(temperature, conductivity, rho_c, heat_production, velocity, dz, dt, theta, upwind,
                top_temperature, base_is_flux, base_value):
     """Advance every column by one theta-scheme step and return the new temperature.
@@ -462,7 +472,8 @@ def theta_step(temperature, conductivity, rho_c, heat_production, velocity, dz, 
     level_major = [np.ascontiguousarray(np.asarray(a, dtype=float).T) for a in (temperature, conductivity, rho_c)]
     heat = np.ascontiguousarray(heat_production.T) if heat_production.size else np.zeros((0, 0))
     t, k, rc = level_major
-    theta_update(t, k, rc, heat, np.ascontiguousarray(velocity, dtype=float), float(dz), float(dt), float(theta),
+    kernel = theta_update if t.size >= PARALLEL_MIN_NODES else theta_update_serial
+    kernel(t, k, rc, heat, np.ascontiguousarray(velocity, dtype=float), float(dz), float(dt), float(theta),
                  bool(upwind), np.ascontiguousarray(top_temperature, dtype=float), bool(base_is_flux),
                  np.ascontiguousarray(base_value, dtype=float), thermal_work(t.shape[0]))
     return np.ascontiguousarray(t.T)
