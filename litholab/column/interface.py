@@ -21,8 +21,6 @@ import math
 import numpy as np
 from numba import njit, prange
 
-from .kernels import serial_twin
-
 
 @njit(cache=True, inline="always")
 def _move_column(j, depth, count, layer_material, d, top_material):
@@ -140,10 +138,6 @@ def move_and_mix(depth, count, layer_material, displacement, top_material, dz, v
                         values, out)
 
 
-mix_layers_serial = serial_twin(mix_layers)
-move_and_mix_serial = serial_twin(move_and_mix)
-
-
 @njit(cache=True)
 def _material_at(depth, count, layer_material, query):
     out = np.empty(depth.shape[0], dtype=np.int64)
@@ -232,23 +226,19 @@ class InterfaceTracker:
         _move(self.depth, self.count, self.layer_material, np.ascontiguousarray(displacement, dtype=float),
               self.top_material)
 
-    def step_and_mix(self, displacement: np.ndarray, dz: float, values: np.ndarray, out: np.ndarray, *,
-                     parallel: bool = True) -> None:
+    def step_and_mix(self, displacement: np.ndarray, dz: float, values: np.ndarray, out: np.ndarray) -> None:
         """:meth:`step`, updating the level-major node properties ``out`` (nprop, nlev, ncol) where they change.
 
         ``out`` must hold :meth:`mix` of the state before the step; ``values``
-        is (nprop, nmat) in SI units (see :func:`move_and_mix`); ``parallel``
-        False runs the serial twin.
+        is (nprop, nmat) in SI units (see :func:`move_and_mix`).
         """
         self._reserve()
-        kernel = move_and_mix if parallel else move_and_mix_serial
-        kernel(self.depth, self.count, self.layer_material, np.ascontiguousarray(displacement, dtype=float),
+        move_and_mix(self.depth, self.count, self.layer_material, np.ascontiguousarray(displacement, dtype=float),
                      self.top_material, float(dz), values, out)
 
-    def mix(self, dz: float, values: np.ndarray, out: np.ndarray, *, parallel: bool = True) -> np.ndarray:
+    def mix(self, dz: float, values: np.ndarray, out: np.ndarray) -> np.ndarray:
         """Node properties (control-volume averages of ``values`` (nprop, nmat)) into ``out`` (nprop, nlev, ncol)."""
-        kernel = mix_layers if parallel else mix_layers_serial
-        kernel(self.depth, self.count, self.layer_material, float(dz), values, out)
+        mix_layers(self.depth, self.count, self.layer_material, float(dz), values, out)
         return out
 
     def material_at(self, depth) -> np.ndarray:

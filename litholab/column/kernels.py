@@ -2,10 +2,12 @@
 
 A ``parallel=True`` kernel launches numba's worker threads at every call;
 for a small batch, or a caller that wants one thread, waking them (or
-switching numba's thread count per call) costs more than the kernel. Each
-parallel kernel therefore has a serial twin compiled from the same source
-(its ``prange`` runs as ``range``), cached under its own name, and callers
-pick one with ``parallel=``.
+switching numba's thread count per call) costs more than the kernel. The
+thermal step therefore has a serial twin compiled from the same source (its
+``prange`` runs as ``range``), cached under its own name. (Not every kernel
+gains: the interface-mixing kernel's twin measured 3x slower than the
+parallel build on one thread, so it is run under ``numba.set_num_threads(1)``
+instead; measure before adding a twin.)
 """
 
 from __future__ import annotations

@@ -91,7 +91,7 @@ class Column:
         more than it saves on a busy machine or next to single-threaded
         Landlab eroders (``litholab bench coupled`` measures both). ``1``, and
         any batch below :data:`~litholab.column.thermal.PARALLEL_MIN_NODES`
-        nodes, run the serial twins of the kernels (no thread launch at all).
+        nodes, run on one thread (the thermal step as its serial twin).
 
     Notes
     -----
@@ -209,9 +209,9 @@ class Column:
         self._fractions = self._build_transport(interfaces, markers_per_cell, min_markers_per_cell)
         with self._thread_limit():
             if self.interfaces is not None:
-                self.interfaces.mix(self.dz, self.mixer.values, self._properties, parallel=self._parallel)
+                self.interfaces.mix(self.dz, self.mixer.values, self._properties)
             else:
-                self.mixer.mix_into(self._fractions, self._properties, parallel=self._parallel)
+                self.mixer.mix_into(self._fractions, self._properties)
         self._kappa_extremes = None
         self._temperature = np.ascontiguousarray(self._initial_temperature(initial_temperature).T)
         self._work = thermal_work(self.nlev)
@@ -443,12 +443,18 @@ class Column:
 
     @contextmanager
     def _thread_limit(self):
-        """Run the block with numba limited to :attr:`threads` (parallel kernels with an explicit count only)."""
-        previous = numba.get_num_threads() if self._parallel and self.threads is not None else None
-        if previous == self.threads:
+        """Run the block with numba limited to :attr:`threads`, or to one thread when the batch runs serially.
+
+        The thermal step then runs its serial twin; the rock-type kernels stay
+        parallel-compiled (their serial twins measured 3x slower), so they are
+        run on one thread -- unless the column has no rock-type transport.
+        """
+        limit = self.threads if self._parallel else (1 if self.transport is not None else None)
+        previous = None if limit is None else numba.get_num_threads()
+        if previous == limit:
             previous = None
         if previous is not None:
-            numba.set_num_threads(self.threads)
+            numba.set_num_threads(limit)
         try:
             yield
         finally:
@@ -495,15 +501,14 @@ class Column:
                 f"(rate {float(v_rock[bad[0]]):.3g} m/s) but the column has no sediment material; pass sediment=..."
             )
         if self.transport == "interface":   # only the nodes an interface swept through change
-            self.interfaces.step_and_mix(displacement, self.dz, self.mixer.values, self._properties,
-                                         parallel=self._parallel)
+            self.interfaces.step_and_mix(displacement, self.dz, self.mixer.values, self._properties)
         else:
             if self.transport == "markers":
                 self._fractions = self.markers.step(displacement)
             else:
                 upwind_fractions(self._fractions, np.ascontiguousarray(v_rock, dtype=float), self.dz, dt,
                                  self._base_ids, self._top_ids)
-            self.mixer.mix_into(self._fractions, self._properties, parallel=self._parallel)
+            self.mixer.mix_into(self._fractions, self._properties)
         self._kappa_extremes = None
 
     def run(self, dt: float, nsteps: int, *, progress: bool = False, callback: Callable | None = None,

@@ -22,8 +22,6 @@ from numba import njit, prange
 
 from litholab.materials import MaterialTable
 
-from .kernels import serial_twin
-
 
 @njit(cache=True)
 def upwind_fractions(fractions, velocity, dz, dt, base_material, top_material):
@@ -90,9 +88,6 @@ def mix_fractions(fractions, values, out):
                 out[p, i, j] = total
 
 
-mix_fractions_serial = serial_twin(mix_fractions)
-
-
 class PropertyMixer:
     """Turns material fractions into node properties (arithmetic volume averages).
 
@@ -151,12 +146,9 @@ class PropertyMixer:
         """An uninitialised level-major property array, shape (nprop, nlev, ncol)."""
         return np.empty((len(self.names), nlev, ncol))
 
-    def mix_into(self, fractions: np.ndarray, out: np.ndarray, *, parallel: bool = True) -> np.ndarray:
-        """Mix ``fractions`` (ncol, nmat, nlev) into the level-major ``out`` (nprop, nlev, ncol); return ``out``.
-
-        ``parallel`` False runs the serial twin of :func:`mix_fractions`.
-        """
-        (mix_fractions if parallel else mix_fractions_serial)(fractions, self.values, out)
+    def mix_into(self, fractions: np.ndarray, out: np.ndarray) -> np.ndarray:
+        """Mix ``fractions`` (ncol, nmat, nlev) into the level-major ``out`` (nprop, nlev, ncol); return ``out``."""
+        mix_fractions(fractions, self.values, out)
         return out
 
     def as_dict(self, properties: np.ndarray) -> dict[str, np.ndarray]:
