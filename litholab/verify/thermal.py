@@ -311,7 +311,14 @@ def blankenbach_1a(quick: bool) -> list[Record]:
 
 
 def blankenbach_2a(quick: bool) -> list[Record]:
-    """Blankenbach case 2a (Ra = 1e4, eta = exp(-ln(1000) T)): Nu and vrms at steady state."""
+    """Blankenbach case 2a (Ra = 1e4, eta = exp(-ln(1000) T)): Nu and vrms at steady state.
+
+    The Eulerian method converges at order 2 (Nu 0.5 %, vrms 0.6 % at 128 x 128).
+    The marker-in-cell runs (full mode only) are kept as measured: at 32 and
+    48 cells they settle about 28 % below the reference vrms, and even started
+    from the Eulerian steady state of their own grid they drift there within
+    t ~ 0.01 (an open question, not a tuned result).
+    """
     records = _blankenbach_grid("blankenbach_2a", (32, 48) if quick else (32, 64, 128), 5e-3)
     if not quick:
         records += _blankenbach_markers("blankenbach_2a", (32, 48), 0.05)
