@@ -17,11 +17,11 @@ import types
 from numba import njit
 
 
-def serial_twin(kernel):
+def serial_twin(kernel, *, cache: bool = True):
     """Compile the Python function behind the numba dispatcher ``kernel`` again without ``parallel``.
 
-    The twin has the same options otherwise (``cache``, ``error_model``, ...)
-    and the name ``<name>_serial`` (so that its on-disk cache is its own).
+    The twin has the same target options otherwise (``error_model``, ...),
+    the name ``<name>_serial`` and, with ``cache``, its own on-disk cache.
 
     Examples
     --------
@@ -33,7 +33,8 @@ def serial_twin(kernel):
     ...     for i in prange(x.size):
     ...         s += x[i]
     ...     return s
-    >>> serial_twin(total)(np.arange(4.0)), serial_twin(total).__name__
+    >>> twin = serial_twin(total, cache=False)
+    >>> twin(np.arange(4.0)), twin.__name__
     (6.0, 'total_serial')
     """
     fn = kernel.py_func
@@ -41,4 +42,4 @@ def serial_twin(kernel):
     twin.__qualname__ = f"{fn.__qualname__}_serial"
     twin.__doc__ = f"Serial twin of :func:`{fn.__name__}` (same arguments and results, one thread)."
     options = {k: v for k, v in kernel.targetoptions.items() if k not in ("parallel", "nopython")}
-    return njit(**options)(twin)
+    return njit(cache=cache, **options)(twin)   # ``cache`` is a dispatcher setting, not among the target options

@@ -436,20 +436,22 @@ class Column:
         self._check_cell_peclet(speed)
         sub = dt / nsub
         t0 = self.time
-        with self._thread_limit():
+        with self._thread_limit(mixing=self.transport is not None):
             for q in range(nsub):
                 self._advance(t0 + q * sub, sub, exhumation_rate)
         self.time = t0 + dt
 
     @contextmanager
-    def _thread_limit(self):
+    def _thread_limit(self, mixing: bool = True):
         """Run the block with numba limited to :attr:`threads`, or to one thread when the batch runs serially.
 
-        The thermal step then runs its serial twin; the rock-type kernels stay
-        parallel-compiled (their serial twins measured 3x slower), so they are
-        run on one thread -- unless the column has no rock-type transport.
+        The thermal step then runs its serial twin; the property-mixing kernels
+        stay parallel-compiled (their serial twins measured 3x slower), so they
+        run on one thread. ``mixing=False``: the block calls none of them (no
+        switch needed when serial). A parallel region on a small batch would
+        also leave numba's workers spinning, stealing the caller's core.
         """
-        limit = self.threads if self._parallel else (1 if self.transport is not None else None)
+        limit = self.threads if self._parallel else (1 if mixing else None)
         previous = None if limit is None else numba.get_num_threads()
         if previous == limit:
             previous = None
