@@ -26,8 +26,9 @@ Without sub-grid diffusion ``T0`` is the plain marker average, and the grid
 change at a fixed node (imposed value minus that average) pulls the markers
 beside it towards the imposed temperature; but that one-sided average is
 biased (it sees markers on one side only), so the pull repeats every step and
-those markers drift (measured: markers started on the exact steady linear
-profile of a 6 x 8 cell box drift by 100 K within 30 steps). Sub-grid diffusion does not have this bias,
+those markers drift (measured on a 6 x 8 cell box between fixed 1600 and
+273 K: the markers hold the exact linear profile after the first steady step,
+then drift by 100 K within 30 more). Sub-grid diffusion does not have this bias,
 one more reason it is on by default.
 """
 
