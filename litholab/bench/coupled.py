@@ -6,12 +6,13 @@ of the eroders it serves (``FlowAccumulator`` D8 + ``FastscapeEroder`` +
 ``LinearDiffuser``), and their ratio (lithosphere / eroders; target <= 1):
 once with the columns advanced at every step (the default) and once
 multi-rate (``thermal_timestep`` = 20 landscape steps, cost amortised over
-all steps). Both run on the same evolving landscape (eroders, then columns,
-per step), so the columns see realistic, spatially varying exhumation; each
-is timed separately after a warm-up step that absorbs numba compilation.
-The component runs on one numba thread (its default, like the eroders); a
-third run gives it numba's whole pool (``threads=None``) to show whether
-parallel kernels pay beside single-threaded eroders on this machine.
+all steps). Each run couples both on the same evolving landscape (eroders,
+then columns, per step), so the columns see realistic, spatially varying
+exhumation; each is timed separately after a warm-up step that absorbs numba
+compilation. The component runs on one numba thread (its default, like the
+eroders); a third run, last, gives it numba's whole pool (``threads=None``)
+to show whether parallel kernels pay beside single-threaded eroders on this
+machine. Each ratio uses the eroders' time of its own run.
 """
 
 from __future__ import annotations
@@ -84,46 +85,39 @@ MULTIRATE_TIMESTEP = 20.0e3
 def step(quick: bool) -> list[BenchRecord]:
     """Per-step time of the component and of the eroders on a 100 x 100 grid, 100 levels, and their ratio.
 
-    Three configurations of the component: the columns advanced at every call
-    on one thread (the default), the same on numba's whole thread pool, and
-    multi-rate (``thermal_timestep`` = 20 kyr, i.e. every 20th call, amortised
-    over all calls). The eroders' time is the mean over the runs.
+    Three configurations of the component, each in its own coupled run: the
+    columns advanced at every call on one thread (the default), multi-rate
+    (``thermal_timestep`` = 20 kyr, i.e. every 20th call, amortised over all
+    calls), and every call on numba's whole thread pool. Each ratio divides by the
+    eroders' time of its own run (``extra["eroders_ms"]``): numba's workers,
+    spinning after a parallel step, slow the eroders beside them. The
+    eroders' record is that of the default run.
     """
     import numba
 
     shape, levels, dt = (100, 100), 100, 1000.0
     n_every, n_multi = (10, 40) if quick else (40, 100)
-    every = step_times(shape, levels, steps=n_every, dt=dt)
     pool = numba.config.NUMBA_NUM_THREADS
-    threaded = step_times(shape, levels, steps=n_every, dt=dt, threads=None) if pool > 1 else None
-    multi = step_times(shape, levels, steps=n_multi, dt=dt, thermal_timestep=MULTIRATE_TIMESTEP)
-    runs = [r for r in (every, threaded, multi) if r is not None]
-    eroders = float(np.mean([r["eroders"] for r in runs]))
-    base = {"statistic": "mean", "warmup": 1, "dt_yr": dt, "levels": levels, "columns": every["ncolumns"],
-            "thermal_scheme": "crank-nicolson", "rock_transport": "interface", "threads": 1}
-    size = list(shape)
+    base = {"statistic": "mean", "warmup": 1, "dt_yr": dt, "levels": levels, "thermal_scheme": "crank-nicolson",
+            "rock_transport": "interface", "threads": 1}
     tag = f"thermal_timestep={MULTIRATE_TIMESTEP / 1e3:g}kyr"
-    records = [
-        BenchRecord(GROUP, "step/lithosphere_columns", 1e3 * every["columns"], "ms", size,
-                    {**base, "repeats": n_every, "min_ms": 1e3 * every["columns_min"]}),
-        BenchRecord(GROUP, f"step/lithosphere_columns/{tag}", 1e3 * multi["columns"], "ms", size,
-                    {**base, "repeats": n_multi, "thermal_timestep_yr": MULTIRATE_TIMESTEP}),
-        BenchRecord(GROUP, "step/flow+fastscape+diffuser", 1e3 * eroders, "ms", size,
-                    {**base, "repeats": n_every * (len(runs) - 1) + n_multi,
-                     "min_ms": 1e3 * min(r["eroders_min"] for r in runs), "threads": "OMP_NUM_THREADS=1"}),
-        BenchRecord(GROUP, "step/lithosphere_over_eroders", every["columns"] / eroders, "ratio", size,
-                    {**base, "target": "<= 1"}),
-        BenchRecord(GROUP, f"step/lithosphere_over_eroders/{tag}", multi["columns"] / eroders, "ratio", size,
-                    {**base, "target": "<= 1", "thermal_timestep_yr": MULTIRATE_TIMESTEP}),
-    ]
-    if threaded is not None:
-        extra = {**base, "threads": pool}
-        records[1:1] = [BenchRecord(GROUP, f"step/lithosphere_columns/threads={pool}", 1e3 * threaded["columns"], "ms",
-                                    size, {**extra, "repeats": n_every,
-                                           "min_ms": 1e3 * threaded["columns_min"]})]
-        records.append(BenchRecord(GROUP, f"step/lithosphere_over_eroders/threads={pool}",
-                                   threaded["columns"] / eroders, "ratio", size, {**extra, "target": "<= 1"}))
-    return records
+    runs = [("", n_every, {}, {}),
+            (f"/{tag}", n_multi, {"thermal_timestep": MULTIRATE_TIMESTEP}, {"thermal_timestep_yr": MULTIRATE_TIMESTEP})]
+    if pool > 1:   # last: its spinning workers would slow whatever runs after it
+        runs.append((f"/threads={pool}", n_every, {"threads": None}, {"threads": pool}))
+    size = list(shape)
+    timed, ratios = [], []
+    for suffix, steps, options, extra in runs:
+        t = step_times(shape, levels, steps=steps, dt=dt, **options)
+        info = {**base, **extra, "columns": t["ncolumns"], "repeats": steps, "eroders_ms": 1e3 * t["eroders"]}
+        timed.append(BenchRecord(GROUP, f"step/lithosphere_columns{suffix}", 1e3 * t["columns"], "ms", size,
+                                 {**info, "min_ms": 1e3 * t["columns_min"]}))
+        ratios.append(BenchRecord(GROUP, f"step/lithosphere_over_eroders{suffix}", t["columns"] / t["eroders"], "ratio",
+                                  size, {**info, "target": "<= 1"}))
+        if not suffix:
+            eroders = BenchRecord(GROUP, "step/flow+fastscape+diffuser", 1e3 * t["eroders"], "ms", size,
+                                  {**info, "min_ms": 1e3 * t["eroders_min"], "threads": "OMP_NUM_THREADS=1"})
+    return timed + [eroders] + ratios
 
 
 BENCHES = {"step": step}
