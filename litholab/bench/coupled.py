@@ -89,8 +89,8 @@ def step(quick: bool) -> list[BenchRecord]:
     columns advanced at every call on one thread (the default), multi-rate
     (``thermal_timestep`` = 20 kyr, i.e. every 20th call, amortised over all
     calls), and every call on numba's whole thread pool. Each ratio divides by the
-    eroders' time of its own run (``extra["eroders_ms"]``): numba's workers,
-    spinning after a parallel step, slow the eroders beside them. The
+    eroders' time of its own run (``extra["eroders_ms"]``): beside the parallel
+    component the eroders were measured slower (busy worker threads). The
     eroders' record is that of the default run.
     """
     import numba
@@ -103,7 +103,7 @@ def step(quick: bool) -> list[BenchRecord]:
     tag = f"thermal_timestep={MULTIRATE_TIMESTEP / 1e3:g}kyr"
     runs = [("", n_every, {}, {}),
             (f"/{tag}", n_multi, {"thermal_timestep": MULTIRATE_TIMESTEP}, {"thermal_timestep_yr": MULTIRATE_TIMESTEP})]
-    if pool > 1:   # last: its spinning workers would slow whatever runs after it
+    if pool > 1:   # last: its worker threads (kept busy after each parallel step) may slow what runs after it
         runs.append((f"/threads={pool}", n_every, {"threads": None}, {"threads": pool}))
     size = list(shape)
     timed, ratios = [], []
