@@ -317,7 +317,11 @@ def blankenbach_2a(quick: bool) -> list[Record]:
     The marker-in-cell runs (full mode only) are kept as measured: at 32 and
     48 cells they settle about 28 % below the reference vrms, and even started
     from the Eulerian steady state of their own grid they drift there within
-    t ~ 0.01 (an open question, not a tuned result).
+    t ~ 0.01 (an open question, not a tuned result). On 64 x 64 cells, started
+    from the Eulerian steady state there (vrms 468), the marker-in-cell run
+    stays at vrms 459-468 up to t = 0.009: consistent with the marker -> grid
+    averaging (one cell either side) under-resolving 2a's thin boundary layers
+    on coarse grids, though not established.
     """
     records = _blankenbach_grid("blankenbach_2a", (32, 48) if quick else (32, 64, 128), 5e-3)
     if not quick:
