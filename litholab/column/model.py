@@ -155,7 +155,7 @@ class Column:
         if int(nodes) != nodes or nodes < 3:
             raise ValueError(f"nodes must be an integer >= 3, got {nodes!r}")
         self.ncol, self.nlev = int(ncol), int(nodes)
-        # parallel kernels only for large batches and more than one thread; else their serial twins
+        # parallel kernels only for large batches and more than one thread; else one thread (see _thread_limit)
         self._parallel = self.ncol * self.nlev >= PARALLEL_MIN_NODES and self.threads != 1
         self.thickness = float(check_positive("thickness", thickness, "m"))
         self.dz = self.thickness / (self.nlev - 1)
@@ -284,8 +284,7 @@ class Column:
     @temperature.setter
     def temperature(self, value) -> None:
         value = check_finite("temperature", value, "degC")
-        self._temperature[...] = np.broadcast_to(check_shape("temperature", value, (self.ncol, self.nlev)).T,
-                                                 self._temperature.shape)
+        self._temperature[...] = check_shape("temperature", value, (self.ncol, self.nlev)).T
 
     @property
     def fractions(self) -> np.ndarray:
