@@ -9,7 +9,6 @@ which). Tests never assert wall-clock times; benchmarks print them.
 
 from __future__ import annotations
 
-import importlib
 import json
 import time
 from collections.abc import Callable, Iterable
@@ -17,6 +16,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import numpy as np
+
+from litholab.registry import import_groups
 
 #: Benchmark groups and the module that holds each one's benchmarks.
 GROUPS: dict[str, str] = {
@@ -76,16 +77,7 @@ def time_call(fn: Callable, *, repeats: int = 5, warmup: int = 1, statistic: str
 
 def available() -> dict[str, dict]:
     """Return ``{group: {name: function}}`` for every group that imports."""
-    out = {}
-    for group, module in GROUPS.items():
-        try:
-            mod = importlib.import_module(module)
-        except ModuleNotFoundError as err:
-            if err.name == module:
-                continue
-            raise
-        out[group] = dict(mod.BENCHES)
-    return out
+    return import_groups(GROUPS, "BENCHES")
 
 
 def format_table(records: Iterable[BenchRecord]) -> str:

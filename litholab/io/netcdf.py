@@ -84,7 +84,39 @@ def _nc_dtype(arr: np.ndarray):
     return arr.dtype
 
 
-class SnapshotWriter:
+class _AppendingFile:
+    """A NetCDF4 file with an unlimited ``time`` coordinate, flushed per snapshot."""
+
+    def __init__(self, path, attrs: Mapping | None, title: str, time_units: str):
+        self.path = Path(path)
+        self.attrs = _global_attrs(attrs, title)
+        self.time_units = time_units
+        self._nc: netCDF4.Dataset | None = None
+        self.count = 0
+
+    def _open(self) -> netCDF4.Dataset:
+        """Create the file with its ``time`` dimension and coordinate."""
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        nc = netCDF4.Dataset(self.path, "w", format="NETCDF4")
+        nc.createDimension("time", None)
+        t = nc.createVariable("time", "f8", ("time",))
+        t.setncatts({"units": self.time_units, "long_name": "model time", "standard_name": "time", "axis": "T"})
+        return nc
+
+    def close(self):
+        """Close the file (snapshots are already on disk)."""
+        if self._nc is not None:
+            self._nc.close()
+            self._nc = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+class SnapshotWriter(_AppendingFile):
     """Append gridded snapshots to a CF-style NetCDF file along ``time``.
 
     Parameters
@@ -113,22 +145,11 @@ class SnapshotWriter:
     """
 
     def __init__(self, path, attrs: Mapping | None = None, *, title: str = "litholab output", time_units: str = "yr"):
-        self.path = Path(path)
-        self.attrs = _global_attrs(attrs, title)
-        self.time_units = time_units
-        self._nc: netCDF4.Dataset | None = None
+        super().__init__(path, attrs, title, time_units)
         self._names: list[str] = []
-        self.count = 0
 
     def _create(self, snapshot: xr.Dataset):
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        nc = netCDF4.Dataset(self.path, "w", format="NETCDF4")
-        nc.createDimension("time", None)
-        t = nc.createVariable("time", "f8", ("time",))
-        t.units = self.time_units
-        t.long_name = "model time"
-        t.standard_name = "time"
-        t.axis = "T"
+        nc = self._open()
         for dim, size in snapshot.sizes.items():
             nc.createDimension(dim, size)
         for name, coord in snapshot.coords.items():
@@ -166,20 +187,8 @@ class SnapshotWriter:
         self._nc.sync()
         self.count += 1
 
-    def close(self):
-        """Close the file (snapshots are already on disk)."""
-        if self._nc is not None:
-            self._nc.close()
-            self._nc = None
 
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
-
-
-class MarkerWriter:
+class MarkerWriter(_AppendingFile):
     """Append marker snapshots as a CF contiguous ragged array.
 
     Each snapshot is a mapping ``{name: 1D array}`` of equal length (one entry
@@ -201,24 +210,16 @@ class MarkerWriter:
 
     def __init__(self, path, variables: Mapping[str, Mapping], attrs: Mapping | None = None, *,
                  title: str = "litholab markers", time_units: str = "yr"):
-        self.path = Path(path)
+        super().__init__(path, attrs, title, time_units)
         self.variables = {k: dict(v) for k, v in variables.items()}
         for name, meta in self.variables.items():
             _check_cf(name, xr.DataArray(0, attrs=meta))
-        self.attrs = _global_attrs(attrs, title)
         self.attrs.setdefault("featureType", "point")
-        self.time_units = time_units
-        self._nc = None
-        self.count = 0
         self._nobs = 0
 
     def _create(self, snapshot: Mapping[str, np.ndarray]):
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        nc = netCDF4.Dataset(self.path, "w", format="NETCDF4")
-        nc.createDimension("time", None)
+        nc = self._open()
         nc.createDimension("obs", None)
-        t = nc.createVariable("time", "f8", ("time",))
-        t.setncatts({"units": self.time_units, "long_name": "model time", "standard_name": "time", "axis": "T"})
         rs = nc.createVariable("row_size", "i8", ("time",))
         rs.setncatts({"long_name": "number of markers in each snapshot", "units": "1", "sample_dimension": "obs"})
         for name, meta in self.variables.items():
@@ -247,18 +248,6 @@ class MarkerWriter:
         self._nc.sync()
         self._nobs += n
         self.count += 1
-
-    def close(self):
-        """Close the file."""
-        if self._nc is not None:
-            self._nc.close()
-            self._nc = None
-
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        self.close()
 
 
 def read_marker_snapshot(path, index: int = -1) -> xr.Dataset:

@@ -8,8 +8,9 @@ on 2 cores for all groups together).
 
 from __future__ import annotations
 
-import importlib
 from collections.abc import Iterable
+
+from litholab.registry import import_groups
 
 from .report import Record, fill_orders, format_table, plot_error_vs_time, timed, write_json
 
@@ -25,16 +26,7 @@ GROUPS: dict[str, str] = {
 
 def available_cases() -> dict[str, dict]:
     """Return ``{group: {case: function}}`` for every group that imports."""
-    out = {}
-    for group, module in GROUPS.items():
-        try:
-            mod = importlib.import_module(module)
-        except ModuleNotFoundError as err:
-            if err.name == module:
-                continue  # group not built yet
-            raise
-        out[group] = dict(mod.CASES)
-    return out
+    return import_groups(GROUPS, "CASES")
 
 
 def select(names: Iterable[str] = ()) -> list[tuple[str, str, object]]:
