@@ -93,11 +93,13 @@ def format_table(records: Iterable[BenchRecord]) -> str:
 
 def run(groups: Iterable[str] = (), *, quick: bool = False, echo=print) -> list[BenchRecord]:
     """Run the benchmarks of ``groups`` (all when empty) and return their records."""
-    benches = available()
-    groups = list(groups) or list(benches)
+    groups = list(groups)
+    known = [g for g in groups if g in GROUPS]
+    benches = import_groups({g: GROUPS[g] for g in known}, "BENCHES") if groups else available()
+    groups = groups or list(benches)
     unknown = [g for g in groups if g not in benches]
     if unknown:
-        raise ValueError(f"unknown benchmark group(s) {unknown}; known: {', '.join(benches)}")
+        raise ValueError(f"unknown benchmark group(s) {unknown}; known: {', '.join(GROUPS)}")
     records = []
     for group in groups:
         for name, fn in benches[group].items():

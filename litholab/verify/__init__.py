@@ -34,8 +34,11 @@ def select(names: Iterable[str] = ()) -> list[tuple[str, str, object]]:
 
     An empty selection means every case of every group.
     """
-    cases = available_cases()
     names = list(names)
+    if names and all(n in GROUPS for n in names):  # import only the groups asked for
+        cases = import_groups({n: GROUPS[n] for n in dict.fromkeys(names)}, "CASES")
+    else:
+        cases = available_cases()
     if not names:
         return [(g, c, f) for g, group in cases.items() for c, f in group.items()]
     chosen = []
