@@ -46,9 +46,9 @@ Large batches (the Landlab component's 10^4 columns): one step is
     properties an interface swept through
     (:meth:`InterfaceTracker.step_and_mix`), with no (ncol, nmat, nlev)
     fractions. Batches below ``PARALLEL_MIN_NODES`` nodes, and ``threads=1``,
-    run on one thread (the thermal step as its serial twin,
-    :mod:`litholab.column.kernels`): no worker threads to wake at every
-    step; ``threads=k`` caps numba's pool.
+    run on one thread (``theta_update_serial`` and the serial mixing
+    kernels): no worker threads to wake at every step; ``threads=k`` caps
+    numba's pool.
 ``TRANSPORTS = ("markers", "upwind", "interface")``; ``None`` for one layer.
 Thermal kernels (:mod:`litholab.column.thermal`):
     ``THERMAL_SCHEMES`` (explicit / implicit / crank-nicolson -> theta),

@@ -126,16 +126,39 @@ def move_and_mix(depth, count, layer_material, displacement, top_material, dz, v
     """
     thickness = dz * (out.shape[1] - 1)
     for j in prange(depth.shape[0]):
-        d = displacement[j]
-        if d == 0.0:
-            continue
-        _move_column(j, depth, count, layer_material, d, top_material)
-        swept = abs(d)
-        _remix_span(j, 0.0, swept, depth, count, layer_material, dz, thickness, values, out)
-        for q in range(count[j]):
-            z = depth[j, q]
-            _remix_span(j, z + min(d, 0.0), z + max(d, 0.0), depth, count, layer_material, dz, thickness,
-                        values, out)
+        _move_and_remix_column(j, depth, count, layer_material, displacement[j], top_material, dz, thickness,
+                               values, out)
+
+
+@njit(cache=True, inline="always")
+def _move_and_remix_column(j, depth, count, layer_material, d, top_material, dz, thickness, values, out):
+    """Column ``j`` of :func:`move_and_mix`."""
+    if d == 0.0:
+        return
+    _move_column(j, depth, count, layer_material, d, top_material)
+    _remix_span(j, 0.0, abs(d), depth, count, layer_material, dz, thickness, values, out)
+    for q in range(count[j]):
+        z = depth[j, q]
+        _remix_span(j, z + min(d, 0.0), z + max(d, 0.0), depth, count, layer_material, dz, thickness, values, out)
+
+
+@njit(cache=True)
+def move_and_mix_serial(depth, count, layer_material, displacement, top_material, dz, values, out):
+    """:func:`move_and_mix` on the calling thread only (small batches: no worker launch)."""
+    thickness = dz * (out.shape[1] - 1)
+    for j in range(depth.shape[0]):
+        _move_and_remix_column(j, depth, count, layer_material, displacement[j], top_material, dz, thickness,
+                               values, out)
+
+
+@njit(cache=True)
+def mix_layers_serial(depth, count, layer_material, dz, values, out):
+    """:func:`mix_layers` on the calling thread only (small batches: no worker launch)."""
+    nlev, ncol = out.shape[1], out.shape[2]
+    thickness = dz * (nlev - 1)
+    for j in range(ncol):
+        for i in range(nlev):
+            _mix_node(j, i, depth, count, layer_material, dz, thickness, values, out)
 
 
 @njit(cache=True)
@@ -226,19 +249,21 @@ class InterfaceTracker:
         _move(self.depth, self.count, self.layer_material, np.ascontiguousarray(displacement, dtype=float),
               self.top_material)
 
-    def step_and_mix(self, displacement: np.ndarray, dz: float, values: np.ndarray, out: np.ndarray) -> None:
+    def step_and_mix(self, displacement: np.ndarray, dz: float, values: np.ndarray, out: np.ndarray, *,
+                     parallel: bool = True) -> None:
         """:meth:`step`, updating the level-major node properties ``out`` (nprop, nlev, ncol) where they change.
 
         ``out`` must hold :meth:`mix` of the state before the step; ``values``
-        is (nprop, nmat) in SI units (see :func:`move_and_mix`).
+        is (nprop, nmat) in SI units (see :func:`move_and_mix`); ``parallel``
+        False runs its serial version (for small batches: no thread launch).
         """
         self._reserve()
-        move_and_mix(self.depth, self.count, self.layer_material, np.ascontiguousarray(displacement, dtype=float),
+        (move_and_mix if parallel else move_and_mix_serial)(self.depth, self.count, self.layer_material, np.ascontiguousarray(displacement, dtype=float),
                      self.top_material, float(dz), values, out)
 
-    def mix(self, dz: float, values: np.ndarray, out: np.ndarray) -> np.ndarray:
+    def mix(self, dz: float, values: np.ndarray, out: np.ndarray, *, parallel: bool = True) -> np.ndarray:
         """Node properties (control-volume averages of ``values`` (nprop, nmat)) into ``out`` (nprop, nlev, ncol)."""
-        mix_layers(self.depth, self.count, self.layer_material, float(dz), values, out)
+        (mix_layers if parallel else mix_layers_serial)(self.depth, self.count, self.layer_material, float(dz), values, out)
         return out
 
     def material_at(self, depth) -> np.ndarray:

@@ -91,7 +91,7 @@ class Column:
         more than it saves on a busy machine or next to single-threaded
         Landlab eroders (``litholab bench coupled`` measures both). ``1``, and
         any batch below :data:`~litholab.column.thermal.PARALLEL_MIN_NODES`
-        nodes, run on one thread (the thermal step as its serial twin).
+        nodes, run on one thread (serial kernels where they are as fast).
 
     Notes
     -----
@@ -155,8 +155,10 @@ class Column:
         if int(nodes) != nodes or nodes < 3:
             raise ValueError(f"nodes must be an integer >= 3, got {nodes!r}")
         self.ncol, self.nlev = int(ncol), int(nodes)
-        # parallel kernels only for large batches and more than one thread; else one thread (see _thread_limit)
-        self._parallel = self.ncol * self.nlev >= PARALLEL_MIN_NODES and self.threads != 1
+        # small batches: the serial kernels, numba's thread count untouched; large ones: the parallel builds (the
+        # mixing kernels' are faster even on one thread), on ``threads`` threads (see _thread_limit)
+        self._small = self.ncol * self.nlev < PARALLEL_MIN_NODES
+        self._parallel_thermal = not self._small and self.threads != 1
         self.thickness = float(check_positive("thickness", thickness, "m"))
         self.dz = self.thickness / (self.nlev - 1)
         self.depth = np.linspace(0.0, self.thickness, self.nlev)
@@ -209,9 +211,9 @@ class Column:
         self._fractions = self._build_transport(interfaces, markers_per_cell, min_markers_per_cell)
         with self._thread_limit():
             if self.interfaces is not None:
-                self.interfaces.mix(self.dz, self.mixer.values, self._properties)
+                self.interfaces.mix(self.dz, self.mixer.values, self._properties, parallel=not self._small)
             else:
-                self.mixer.mix_into(self._fractions, self._properties)
+                self.mixer.mix_into(self._fractions, self._properties, parallel=not self._small)
         self._kappa_extremes = None
         self._temperature = np.ascontiguousarray(self._initial_temperature(initial_temperature).T)
         self._work = thermal_work(self.nlev)
@@ -435,22 +437,20 @@ class Column:
         self._check_cell_peclet(speed)
         sub = dt / nsub
         t0 = self.time
-        with self._thread_limit(mixing=self.transport is not None):
+        with self._thread_limit():
             for q in range(nsub):
                 self._advance(t0 + q * sub, sub, exhumation_rate)
         self.time = t0 + dt
 
     @contextmanager
-    def _thread_limit(self, mixing: bool = True):
-        """Run the block with numba limited to :attr:`threads`, or to one thread when the batch runs serially.
+    def _thread_limit(self):
+        """Run the block with numba limited to :attr:`threads` (large batches; small ones run serial kernels).
 
-        The thermal step then runs its serial twin; the property-mixing kernels
-        stay parallel-compiled (their serial twins measured 3x slower), so they
-        run on one thread. ``mixing=False``: the block calls none of them (no
-        switch needed when serial). A parallel region on a small batch would
-        also leave numba's workers spinning, stealing the caller's core.
+        With ``threads=1`` the thermal step runs its serial version, but the
+        property-mixing kernels keep their parallel builds, on one thread:
+        their serial versions measured 3x slower on 10^4 columns.
         """
-        limit = self.threads if self._parallel else (1 if mixing else None)
+        limit = None if self._small else self.threads
         previous = None if limit is None else numba.get_num_threads()
         if previous == limit:
             previous = None
@@ -480,7 +480,7 @@ class Column:
         else:
             v_heat = self.exhumation(t + self.theta * dt)
             v_rock = stage_velocity(self.exhumation, t, dt, self.integrator)
-        (theta_update if self._parallel else theta_update_serial)(
+        (theta_update if self._parallel_thermal else theta_update_serial)(
             self._temperature, self._k, self._rho_c, self._h, np.ascontiguousarray(v_heat, dtype=float), self.dz,
             dt, self.theta, self.advection == "upwind", np.ascontiguousarray(self.top_temperature, dtype=float),
             self.base == "heat_flux", np.ascontiguousarray(self.base_value, dtype=float), self._work,
@@ -502,14 +502,15 @@ class Column:
                 f"(rate {float(v_rock[bad[0]]):.3g} m/s) but the column has no sediment material; pass sediment=..."
             )
         if self.transport == "interface":   # only the nodes an interface swept through change
-            self.interfaces.step_and_mix(displacement, self.dz, self.mixer.values, self._properties)
+            self.interfaces.step_and_mix(displacement, self.dz, self.mixer.values, self._properties,
+                                         parallel=not self._small)
         else:
             if self.transport == "markers":
                 self._fractions = self.markers.step(displacement)
             else:
                 upwind_fractions(self._fractions, np.ascontiguousarray(v_rock, dtype=float), self.dz, dt,
                                  self._base_ids, self._top_ids)
-            self.mixer.mix_into(self._fractions, self._properties)
+            self.mixer.mix_into(self._fractions, self._properties, parallel=not self._small)
         self._kappa_extremes = None
 
     def run(self, dt: float, nsteps: int, *, progress: bool = False, callback: Callable | None = None,

@@ -54,8 +54,6 @@ from numba import njit, prange
 
 from litholab.validation import check_choice, check_finite, check_positive, check_shape
 
-from .kernels import serial_twin
-
 #: Thermal time schemes and their theta (0 explicit, 1 backward Euler, 1/2 Crank-Nicolson).
 THERMAL_SCHEMES: dict[str, float] = {"explicit": 0.0, "implicit": 1.0, "crank-nicolson": 0.5}
 #: Discretisations of the advection term ``v dT/dz``.
@@ -331,7 +329,7 @@ def _column_bands(j, conductivity, rho_c, heat_production, velocity, dz, upwind,
 
 #: Smallest batch (columns x levels) worth the parallel kernels: below it, waking numba's worker threads at every
 #: step costs more than they save (a 251-node column: 0.06 ms per step on one thread, over 2 ms with two on a busy
-#: machine), so callers use the serial twins.
+#: machine), so callers use the serial versions.
 PARALLEL_MIN_NODES = 100_000
 
 #: Columns per block of :func:`theta_update` (its scratch, 2 x nlev x BLOCK doubles per thread, stays in L2).
@@ -349,6 +347,76 @@ def thermal_work(nlev: int) -> tuple[np.ndarray, ...]:
     nthreads = numba.config.NUMBA_NUM_THREADS
     return (np.empty((nthreads, nlev, BLOCK)), np.empty((nthreads, nlev, BLOCK)),
             np.empty((nthreads, BLOCK)), np.empty((nthreads, BLOCK)))
+
+
+@njit(cache=True, inline="always", error_model="numpy")
+def _theta_block(q, temperature, conductivity, rho_c, heat_production, velocity, dz, dt, theta, upwind,
+                 top_temperature, base_is_flux, base_value, cp, dd, cprev, dprev):
+    """One theta step of block ``q`` (columns ``q BLOCK ..``) of :func:`theta_update`, in place.
+
+    Column indices are unsigned so that numba emits no negative-index
+    wraparound, which would keep the compiler from vectorising the sweeps
+    across columns.
+    """
+    n, ncol = temperature.shape
+    j0 = np.uint64(q * BLOCK)
+    nb = np.uint64(min(BLOCK, ncol - q * BLOCK))
+    has_h = heat_production.shape[0] > 0
+    tdt = theta * dt
+    e = (1.0 - theta) * dt
+    for b in range(nb):   # surface row: identity, value top_temperature
+        cprev[b] = -0.0
+        dprev[b] = top_temperature[j0 + b]
+        cp[0, b] = -0.0
+        dd[0, b] = dprev[b]
+    for i in range(1, n - 1):
+        for b in range(nb):
+            j = j0 + b
+            r = 1.0 / (rho_c[i, j] * dz * dz)
+            km = 0.5 * (conductivity[i - 1, j] + conductivity[i, j])
+            kp = 0.5 * (conductivity[i, j] + conductivity[i + 1, j])
+            lower, diag, upper = _interior_bands(km, kp, r, velocity[j], dz, upwind)
+            old = temperature[i, j]
+            lt = diag * old + lower * temperature[i - 1, j] + upper * temperature[i + 1, j]
+            s = 0.0
+            if has_h:
+                s += heat_production[i, j] / rho_c[i, j]
+            rhs = old + e * lt + dt * s
+            a = -tdt * lower
+            inv = 1.0 / (1.0 - tdt * diag - a * cprev[b])
+            c = -tdt * upper * inv
+            x = (rhs - a * dprev[b]) * inv
+            cprev[b] = c
+            dprev[b] = x
+            cp[i, b] = c
+            dd[i, b] = x
+    i = n - 1
+    for b in range(nb):   # base row: fixed temperature (identity) or fixed flux (half control volume)
+        j = j0 + b
+        if base_is_flux:
+            r = 1.0 / (rho_c[i, j] * dz * dz)
+            km = 0.5 * (conductivity[i - 1, j] + conductivity[i, j])
+            lower = 2.0 * km * r
+            diag = -2.0 * km * r
+            s = 2.0 * base_value[j] / (rho_c[i, j] * dz) + velocity[j] * base_value[j] / conductivity[i, j]
+            if has_h:
+                s += heat_production[i, j] / rho_c[i, j]
+            old = temperature[i, j]
+            rhs = old + e * (diag * old + lower * temperature[i - 1, j]) + dt * s
+        else:
+            lower = 0.0
+            diag = 0.0
+            rhs = base_value[j]
+        a = -tdt * lower
+        inv = 1.0 / (1.0 - tdt * diag - a * cprev[b])
+        x = (rhs - a * dprev[b]) * inv
+        dprev[b] = x
+        temperature[i, j] = x
+    for i in range(n - 2, -1, -1):
+        for b in range(nb):
+            x = dd[i, b] - cp[i, b] * dprev[b]
+            dprev[b] = x
+            temperature[i, j0 + b] = x
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
@@ -388,75 +456,23 @@ def theta_update(temperature, conductivity, rho_c, heat_production, velocity, dz
     work : tuple of ndarray
         Scratch from :func:`thermal_work` (``nlev`` must match).
     """
-    n, ncol = temperature.shape
+    ncol = temperature.shape[1]
     cps, dds, cprevs, dprevs = work
-    # one block of BLOCK columns per iteration; column indices are unsigned so that numba emits no negative-index
-    # wraparound, which would keep the compiler from vectorising the sweeps across columns
     for q in prange((ncol + BLOCK - 1) // BLOCK):
         tid = numba.get_thread_id()
-        cp, dd, cprev, dprev = cps[tid], dds[tid], cprevs[tid], dprevs[tid]
-        j0 = np.uint64(q * BLOCK)
-        nb = np.uint64(min(BLOCK, ncol - q * BLOCK))
-        has_h = heat_production.shape[0] > 0
-        tdt = theta * dt
-        e = (1.0 - theta) * dt
-        for b in range(nb):   # surface row: identity, value top_temperature
-            cprev[b] = -0.0
-            dprev[b] = top_temperature[j0 + b]
-            cp[0, b] = -0.0
-            dd[0, b] = dprev[b]
-        for i in range(1, n - 1):
-            for b in range(nb):
-                j = j0 + b
-                r = 1.0 / (rho_c[i, j] * dz * dz)
-                km = 0.5 * (conductivity[i - 1, j] + conductivity[i, j])
-                kp = 0.5 * (conductivity[i, j] + conductivity[i + 1, j])
-                lower, diag, upper = _interior_bands(km, kp, r, velocity[j], dz, upwind)
-                old = temperature[i, j]
-                lt = diag * old + lower * temperature[i - 1, j] + upper * temperature[i + 1, j]
-                s = 0.0
-                if has_h:
-                    s += heat_production[i, j] / rho_c[i, j]
-                rhs = old + e * lt + dt * s
-                a = -tdt * lower
-                inv = 1.0 / (1.0 - tdt * diag - a * cprev[b])
-                c = -tdt * upper * inv
-                x = (rhs - a * dprev[b]) * inv
-                cprev[b] = c
-                dprev[b] = x
-                cp[i, b] = c
-                dd[i, b] = x
-        i = n - 1
-        for b in range(nb):   # base row: fixed temperature (identity) or fixed flux (half control volume)
-            j = j0 + b
-            if base_is_flux:
-                r = 1.0 / (rho_c[i, j] * dz * dz)
-                km = 0.5 * (conductivity[i - 1, j] + conductivity[i, j])
-                lower = 2.0 * km * r
-                diag = -2.0 * km * r
-                s = 2.0 * base_value[j] / (rho_c[i, j] * dz) + velocity[j] * base_value[j] / conductivity[i, j]
-                if has_h:
-                    s += heat_production[i, j] / rho_c[i, j]
-                old = temperature[i, j]
-                rhs = old + e * (diag * old + lower * temperature[i - 1, j]) + dt * s
-            else:
-                lower = 0.0
-                diag = 0.0
-                rhs = base_value[j]
-            a = -tdt * lower
-            inv = 1.0 / (1.0 - tdt * diag - a * cprev[b])
-            x = (rhs - a * dprev[b]) * inv
-            dprev[b] = x
-            temperature[i, j] = x
-        for i in range(n - 2, -1, -1):
-            for b in range(nb):
-                x = dd[i, b] - cp[i, b] * dprev[b]
-                dprev[b] = x
-                temperature[i, j0 + b] = x
+        _theta_block(q, temperature, conductivity, rho_c, heat_production, velocity, dz, dt, theta, upwind,
+                     top_temperature, base_is_flux, base_value, cps[tid], dds[tid], cprevs[tid], dprevs[tid])
 
 
-#: :func:`theta_update` on one thread (no worker launch: small batches, ``threads=1``).
-theta_update_serial = serial_twin(theta_update)
+@njit(cache=True, error_model="numpy")
+def theta_update_serial(temperature, conductivity, rho_c, heat_production, velocity, dz, dt, theta, upwind,
+                        top_temperature, base_is_flux, base_value, work):
+    """:func:`theta_update` on the calling thread only (no worker launch: small batches, ``threads=1``)."""
+    ncol = temperature.shape[1]
+    cps, dds, cprevs, dprevs = work
+    for q in range((ncol + BLOCK - 1) // BLOCK):
+        _theta_block(q, temperature, conductivity, rho_c, heat_production, velocity, dz, dt, theta, upwind,
+                     top_temperature, base_is_flux, base_value, cps[0], dds[0], cprevs[0], dprevs[0])
 
 def theta_step(temperature, conductivity, rho_c, heat_production, velocity, dz, dt, theta, upwind,
                top_temperature, base_is_flux, base_value):

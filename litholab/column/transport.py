@@ -78,14 +78,27 @@ def mix_fractions(fractions, values, out):
     out : ndarray, shape (nprop, nlev, ncol)
         Level-major node properties, overwritten.
     """
-    ncol, nmat, n = fractions.shape
-    for j in prange(ncol):
-        for p in range(values.shape[0]):
-            for i in range(n):
-                total = 0.0
-                for m in range(nmat):
-                    total += fractions[j, m, i] * values[p, m]
-                out[p, i, j] = total
+    for j in prange(fractions.shape[0]):
+        _mix_fractions_column(j, fractions, values, out)
+
+
+@njit(cache=True)
+def mix_fractions_serial(fractions, values, out):
+    """:func:`mix_fractions` on the calling thread only (small batches: no worker launch)."""
+    for j in range(fractions.shape[0]):
+        _mix_fractions_column(j, fractions, values, out)
+
+
+@njit(cache=True, inline="always")
+def _mix_fractions_column(j, fractions, values, out):
+    """Column ``j`` of :func:`mix_fractions`."""
+    _, nmat, n = fractions.shape
+    for p in range(values.shape[0]):
+        for i in range(n):
+            total = 0.0
+            for m in range(nmat):
+                total += fractions[j, m, i] * values[p, m]
+            out[p, i, j] = total
 
 
 class PropertyMixer:
@@ -146,9 +159,12 @@ class PropertyMixer:
         """An uninitialised level-major property array, shape (nprop, nlev, ncol)."""
         return np.empty((len(self.names), nlev, ncol))
 
-    def mix_into(self, fractions: np.ndarray, out: np.ndarray) -> np.ndarray:
-        """Mix ``fractions`` (ncol, nmat, nlev) into the level-major ``out`` (nprop, nlev, ncol); return ``out``."""
-        mix_fractions(fractions, self.values, out)
+    def mix_into(self, fractions: np.ndarray, out: np.ndarray, *, parallel: bool = True) -> np.ndarray:
+        """Mix ``fractions`` (ncol, nmat, nlev) into the level-major ``out`` (nprop, nlev, ncol); return ``out``.
+
+        ``parallel`` False runs :func:`mix_fractions_serial`.
+        """
+        (mix_fractions if parallel else mix_fractions_serial)(fractions, self.values, out)
         return out
 
     def as_dict(self, properties: np.ndarray) -> dict[str, np.ndarray]:
