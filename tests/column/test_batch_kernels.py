@@ -147,3 +147,38 @@ def test_boundary_value_turned_nan_between_steps_raises_instead_of_propagating(a
     getattr(col, attribute)[2] = np.nan   # the caller may change these (ncol,) arrays between steps
     with pytest.raises(ValueError, match=r"turned the temperature non-finite in column\(s\) \[2\]"):
         col.step(3.15e12)
+
+
+def test_serial_kernels_equal_their_parallel_builds():
+    # small batches run the serial versions: same results, bit for bit
+    from litholab.column.interface import mix_layers_serial, move_and_mix, move_and_mix_serial
+    from litholab.column.thermal import theta_update_serial
+    from litholab.column.transport import mix_fractions, mix_fractions_serial
+
+    ncol, nlev, dz = 2 * BLOCK + 3, 17, 100.0
+    rng, temperature, conductivity, rho_c, heat, velocity = random_batch(ncol, nlev, seed=5)
+    level_major = [np.ascontiguousarray(a.T) for a in (temperature, conductivity, rho_c, heat)]
+    args = (velocity, dz, 3.15e12, 0.5, False, np.zeros(ncol), False, np.full(ncol, 600.0), thermal_work(nlev))
+    results = []
+    for kernel in (theta_update, theta_update_serial):
+        t = level_major[0].copy()
+        kernel(t, *level_major[1:], *args)
+        results.append(t)
+    np.testing.assert_array_equal(results[0], results[1])
+
+    mixer = PropertyMixer(MATS, heat_production=True)
+    interfaces = np.sort(rng.uniform(50.0, 1500.0, (ncol, 2)), axis=1)
+    trackers = [InterfaceTracker(interfaces, [COVER, BASEMENT, COVER], np.full(ncol, SEDIMENT)) for _ in range(2)]
+    props = [mixer.empty(nlev, ncol) for _ in range(2)]
+    mix_layers(trackers[0].depth, trackers[0].count, trackers[0].layer_material, dz, mixer.values, props[0])
+    mix_layers_serial(trackers[1].depth, trackers[1].count, trackers[1].layer_material, dz, mixer.values, props[1])
+    displacement = rng.normal(0.0, 80.0, ncol)
+    for tracker, out, kernel in zip(trackers, props, (move_and_mix, move_and_mix_serial)):
+        kernel(tracker.depth, tracker.count, tracker.layer_material, displacement, tracker.top_material, dz,
+               mixer.values, out)
+    np.testing.assert_array_equal(props[0], props[1])
+    fractions = trackers[0].fractions(dz, nlev, len(MATS))
+    mixed = [mixer.empty(nlev, ncol) for _ in range(2)]
+    mix_fractions(fractions, mixer.values, mixed[0])
+    mix_fractions_serial(fractions, mixer.values, mixed[1])
+    np.testing.assert_array_equal(mixed[0], mixed[1])
