@@ -6,7 +6,8 @@ that SuperLU is faster on this class of problems -- else SciPy's SuperLU):
 
 * ``"superlu"``: :func:`scipy.sparse.linalg.splu` (COLAMD ordering);
 * ``"pardiso"``: Intel MKL PARDISO through ``pypardiso`` (optional dependency
-  ``litholab[fast]``).
+  ``litholab[fast]``), on one solver instance per process
+  (:func:`shared_pardiso`), whose factorisation is released after each solve.
 
 :func:`solve_linear` follows SciPy's shape (keyword-only tolerances, the
 residual reported): it equilibrates the rows (each divided by its largest
@@ -19,6 +20,7 @@ raises :class:`SolverError`.
 from __future__ import annotations
 
 import importlib.util
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -76,38 +78,87 @@ class _SuperLU:
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         return self._lu.solve(rhs)
 
+    def free(self) -> None:
+        self._lu = None
+
 
 #: PARDISO parameters (1-based iparm index: value) used by the ``"pardiso"`` back end.
 PARDISO_IPARM = {1: 1, 2: 2, 10: 6, 11: 1, 13: 1}
 
+_pardiso_solver = None
+_pardiso_lock = threading.Lock()
+
+
+def shared_pardiso():
+    """The process's one ``pypardiso.PyPardisoSolver`` (created on first use, then reused).
+
+    Creating a solver searches the file system for MKL (~0.3 s on this
+    machine), which a solver per solve paid every time. The instance holds at
+    most one factorisation, while a :class:`_Pardiso` owns it; between solves
+    it holds none (``pt`` all zero: MKL's handle released).
+
+    Examples
+    --------
+    >>> import scipy.sparse as sp
+    >>> if pardiso_available():
+    ...     A = sp.csr_matrix(np.array([[4.0, 1.0], [1.0, 3.0]]))
+    ...     x, info = solve_linear(A, np.array([1.0, 2.0]), solver="pardiso")
+    ...     held = bool(shared_pardiso().pt.any())
+    ...     same = shared_pardiso() is shared_pardiso()
+    ... else:
+    ...     held, same = False, True
+    >>> held, same
+    (False, True)
+    """
+    global _pardiso_solver
+    if _pardiso_solver is None:
+        import pypardiso
+
+        solver = pypardiso.PyPardisoSolver(mtype=11)
+        solver.set_statistical_info_off()
+        _pardiso_solver = solver
+    return _pardiso_solver
+
 
 class _Pardiso:
+    """A factorisation on :func:`shared_pardiso`'s solver, owned until :meth:`free` (one at a time)."""
+
     name = "pardiso"
 
     def __init__(self, matrix: sp.csr_matrix):
-        import pypardiso
-
+        self._held = False
+        self._solver = shared_pardiso()
         self._matrix = matrix
-        self._solver = pypardiso.PyPardisoSolver(mtype=11)
-        self._solver.set_statistical_info_off()
+        _pardiso_lock.acquire()  # one factorisation per solver: concurrent solves wait here
+        self._held = True
         # own parameters: nested dissection, scaling and weighted matching, and pivots
         # perturbed at 1e-6 rather than MKL's 1e-13 (the saddle point has a zero pressure
-        # block; tiny perturbations gave factors that refinement could not repair)
+        # block; tiny perturbations gave factors that refinement could not repair);
+        # set again per factorisation because MKL writes its outputs into the same array
         for key, value in PARDISO_IPARM.items():
             self._solver.set_iparm(key, value)
         try:
             self._solver.factorize(matrix)
         except Exception as err:  # pypardiso raises PyPardisoError
+            self.free()
             raise SolverError(f"PARDISO factorisation failed: {err}") from err
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         return self._solver.solve(self._matrix, rhs)
 
-    def __del__(self):
+    def free(self) -> None:
+        """Release MKL's memory of the factorisation (phase -1) and the solver for the next one."""
+        if not self._held:
+            return
+        self._held = False
         try:
             self._solver.free_memory(everything=True)
-        except Exception:
-            pass
+        finally:
+            self._solver.pt[:] = 0  # a fresh handle even if MKL failed to release
+            _pardiso_lock.release()
+
+    def __del__(self):
+        self.free()
 
 
 _FACTORISERS = {"superlu": _SuperLU, "pardiso": _Pardiso}
@@ -217,20 +268,23 @@ def _solve(matrix, rhs, backend, rtol, max_refinements):
         return np.zeros(b.size), LinearSolveInfo(backend, 0.0, 0, 0.0, 0.0, [0.0])
     t0 = time.perf_counter()
     fact = _FACTORISERS[backend](a)
-    t1 = time.perf_counter()
-    x = fact.solve(b)
-    r = b - a @ x
-    history = [float(np.linalg.norm(r) / bnorm)]
-    steps = 0
-    while history[-1] > rtol and steps < max_refinements and np.all(np.isfinite(x)):
-        x_new = x + fact.solve(r)
-        r_new = b - a @ x_new
-        res = float(np.linalg.norm(r_new) / bnorm)
-        steps += 1
-        if not res < history[-1]:
-            break  # refinement stagnates: keep the best iterate
-        x, r = x_new, r_new
-        history.append(res)
+    try:
+        t1 = time.perf_counter()
+        x = fact.solve(b)
+        r = b - a @ x
+        history = [float(np.linalg.norm(r) / bnorm)]
+        steps = 0
+        while history[-1] > rtol and steps < max_refinements and np.all(np.isfinite(x)):
+            x_new = x + fact.solve(r)
+            r_new = b - a @ x_new
+            res = float(np.linalg.norm(r_new) / bnorm)
+            steps += 1
+            if not res < history[-1]:
+                break  # refinement stagnates: keep the best iterate
+            x, r = x_new, r_new
+            history.append(res)
+    finally:
+        fact.free()
     t2 = time.perf_counter()
     info = LinearSolveInfo(backend, history[-1], steps, t1 - t0, t2 - t1, history)
     if not np.all(np.isfinite(x)):
