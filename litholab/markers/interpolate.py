@@ -30,7 +30,8 @@ from numba import njit, prange
 
 from ..grid import StaggeredGrid
 from ..validation import check_choice, check_finite, check_positive
-from .locate import cell_coordinate, check_field, check_positions, dynamic_chunks, family_geometry
+from .locate import (as_positions, cell_coordinate, check_field, dynamic_chunks, family_geometry, outside,
+                     parallel_pays, raise_outside, run_kernel)
 
 #: Names of the marker -> grid means.
 MEANS = ("arithmetic", "geometric", "harmonic")
@@ -49,12 +50,26 @@ def bilinear_at(field, x0, dx, nc, y0, dy, nr, x, y):
             + fy * ((1.0 - fx) * field[i + 1, j] + fx * field[i + 1, j + 1]))
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
-def _gather(field, x0, dx, nc, y0, dy, nr, x, y):
-    out = np.empty(x.size)
-    for k in prange(x.size):
+@njit(cache=True, error_model="numpy")
+def _gather_range(field, x0, dx, nc, y0, dy, nr, x, y, bx0, bx1, by0, by1, out, start, stop):
+    # the position check is fused: points outside the box ``b*`` (or NaN) are counted, and
+    # their (clamped, hence in-bounds) values discarded by the caller, which raises
+    bad = 0
+    for k in range(np.uint64(start), np.uint64(stop)):
+        if outside(x[k], y[k], bx0, bx1, by0, by1):
+            bad += 1
         out[k] = bilinear_at(field, x0, dx, nc, y0, dy, nr, x[k], y[k])
-    return out
+    return bad
+
+
+@njit(cache=True, parallel=True)
+def _gather_chunks(field, x0, dx, nc, y0, dy, nr, x, y, bx0, bx1, by0, by1, out, nchunk):
+    m = x.size
+    bad = 0
+    for c in prange(nchunk):
+        bad += _gather_range(field, x0, dx, nc, y0, dy, nr, x, y, bx0, bx1, by0, by1, out,
+                             c * m // nchunk, (c + 1) * m // nchunk)
+    return bad
 
 
 def grid_to_markers(grid: StaggeredGrid, family: str, field: np.ndarray, x, y) -> np.ndarray:
@@ -84,9 +99,13 @@ def grid_to_markers(grid: StaggeredGrid, family: str, field: np.ndarray, x, y) -
     array([0.9, 2.1])
     """
     field = check_field(grid, family, field)
-    x, y = check_positions(grid, x, y)
-    with dynamic_chunks():
-        return _gather(field, *family_geometry(grid, family), x, y)
+    x, y = as_positions(x, y)
+    out = np.empty(x.size)
+    bad = run_kernel(_gather_range, _gather_chunks, x.size, field, *family_geometry(grid, family), x, y,
+                     grid.x0, grid.x1, grid.y0, grid.y1, out)
+    if bad:
+        raise_outside(grid, x, y, bad)
+    return out
 
 
 @njit(cache=True, inline="always")
@@ -100,45 +119,59 @@ def _marker_value(v, k, mean):
 
 
 @njit(cache=True, error_model="numpy")
-def _scatter_chunk(x, y, v, w, use_w, mean, local, runs, start, stop, x0, dx, nc, y0, dy, nr, acc):
-    # acc[i, j, 0] sums w * value, acc[i, j, 1] sums w: interleaved so a node's pair shares a cache line
-    if local:
-        for k in range(start, stop):
-            wk = w[k] if use_w else 1.0
-            t = (x[k] - x0) / dx
-            s = (y[k] - y0) / dy
-            j = min(max(int(np.floor(t + 0.5)), 0), nc - 1)
-            i = min(max(int(np.floor(s + 0.5)), 0), nr - 1)
-            wt = max(0.0, 1.0 - abs(t - j)) * max(0.0, 1.0 - abs(s - i)) * wk
-            acc[i, j, 0] += wt * _marker_value(v, k, mean)
-            acc[i, j, 1] += wt
-        return
-    if not runs:
-        for k in range(start, stop):
-            wk = w[k] if use_w else 1.0
-            val = _marker_value(v, k, mean)
-            j, fx = cell_coordinate(x[k], x0, dx, nc)
-            i, fy = cell_coordinate(y[k], y0, dy, nr)
-            fx = min(max(fx, 0.0), 1.0)
-            fy = min(max(fy, 0.0), 1.0)
-            _flush(acc, i, j, (1.0 - fx) * (1.0 - fy) * wk * val, fx * (1.0 - fy) * wk * val,
-                   (1.0 - fx) * fy * wk * val, fx * fy * wk * val, (1.0 - fx) * (1.0 - fy) * wk,
-                   fx * (1.0 - fy) * wk, (1.0 - fx) * fy * wk, fx * fy * wk)
-        return
-    # basic nodes: the interpolation cell is the grid cell, so runs of markers in
-    # one cell (a swarm sorted by cell, as the generators and population control
-    # leave it) are summed in registers and added to the nodes once per run
-    ci, cj = -1, -1
+def _scatter_range(x, y, v, w, use_w, mean, local, start, stop, x0, dx, nc, y0, dy, nr, bx0, bx1, by0, by1,
+                   acc, row0):
+    """Weighted sums of markers ``start .. stop - 1`` into ``acc``, which holds family rows ``row0 ..``.
+
+    Runs of consecutive markers with the same interpolation cell (four-cell
+    averaging) or the same nearest node (``local``) are summed in registers
+    and added to the nodes once per run: a swarm sorted by cell and quadrant
+    (:meth:`~litholab.markers.swarm.MarkerSwarm.sort_by_cell`) has runs of
+    about ten markers for every family. Returns ``(bad, stray)``: markers
+    outside the box ``b*`` or NaN, and markers whose nodes lie outside
+    ``acc``'s rows; both are skipped (the callers raise, or redo the range
+    with a full-grid ``acc``).
+    """
+    rows = acc.shape[0]
+    ci = -1
+    cj = -1
     s00 = s01 = s10 = s11 = 0.0
     d00 = d01 = d10 = d11 = 0.0
-    for k in range(start, stop):
+    bad = 0
+    stray = 0
+    for k in range(np.uint64(start), np.uint64(stop)):
+        if outside(x[k], y[k], bx0, bx1, by0, by1):
+            bad += 1
+            continue
         wk = w[k] if use_w else 1.0
         val = _marker_value(v, k, mean)
+        if local:
+            # the nearest node (t + 1/2 >= 0 for every family inside the domain: int() is floor)
+            t = (x[k] - x0) / dx
+            r = (y[k] - y0) / dy
+            j = min(int(t + 0.5), nc - 1)
+            i = min(int(r + 0.5), nr - 1)
+            if i < row0 or i >= row0 + rows:
+                stray += 1
+                continue
+            if i != ci or j != cj:
+                if ci >= 0:
+                    acc[ci - row0, cj, 0] += s00
+                    acc[ci - row0, cj, 1] += d00
+                ci, cj = i, j
+                s00 = d00 = 0.0
+            wt = max(0.0, 1.0 - abs(t - j)) * max(0.0, 1.0 - abs(r - i)) * wk
+            s00 += wt * val
+            d00 += wt
+            continue
         j, fx = cell_coordinate(x[k], x0, dx, nc)
         i, fy = cell_coordinate(y[k], y0, dy, nr)
+        if i < row0 or i + 1 >= row0 + rows:
+            stray += 1
+            continue
         if i != ci or j != cj:
             if ci >= 0:
-                _flush(acc, ci, cj, s00, s01, s10, s11, d00, d01, d10, d11)
+                _flush(acc, ci - row0, cj, s00, s01, s10, s11, d00, d01, d10, d11)
             ci, cj = i, j
             s00 = s01 = s10 = s11 = 0.0
             d00 = d01 = d10 = d11 = 0.0
@@ -157,7 +190,12 @@ def _scatter_chunk(x, y, v, w, use_w, mean, local, runs, start, stop, x0, dx, nc
         d10 += w10
         d11 += w11
     if ci >= 0:
-        _flush(acc, ci, cj, s00, s01, s10, s11, d00, d01, d10, d11)
+        if local:
+            acc[ci - row0, cj, 0] += s00
+            acc[ci - row0, cj, 1] += d00
+        else:
+            _flush(acc, ci - row0, cj, s00, s01, s10, s11, d00, d01, d10, d11)
+    return bad, stray
 
 
 @njit(cache=True, inline="always")
@@ -172,48 +210,120 @@ def _flush(acc, i, j, s00, s01, s10, s11, d00, d01, d10, d11):
     acc[i + 1, j + 1, 1] += d11
 
 
-@njit(cache=True, parallel=True)
-def _scatter(x, y, v, w, use_w, mean, local, runs, x0, dx, nc, y0, dy, nr, acc):
-    nchunk = acc.shape[0]
-    m = x.size
-    for c in prange(nchunk):
-        _scatter_chunk(x, y, v, w, use_w, mean, local, runs, c * m // nchunk, (c + 1) * m // nchunk,
-                       x0, dx, nc, y0, dy, nr, acc[c])
+@njit(cache=True)
+def _bands(y, y0, dy, nr, nc, nchunk):
+    """First family row and buffer offsets of each chunk's band of rows (a swarm sorted by cell).
 
-
-def _scatter_add(x, y, v, w, use_w, mean, local, runs, geom) -> tuple[np.ndarray, np.ndarray]:
-    """Weighted sums ``(sum w v, sum w)`` on the family's nodes.
-
-    The markers are split into ``SCATTER_CHUNKS_PER_THREAD`` chunks per thread,
-    each accumulating into its own buffer, handed out dynamically (one chunk at
-    a time) so that a thread slowed by other work does not hold up the rest.
+    A chunk's band spans the interpolation rows of its first and last marker,
+    one row more on each side (round-off at a cell edge), and the row above.
     """
+    m = y.size
+    row0 = np.zeros(nchunk, dtype=np.int64)
+    offset = np.zeros(nchunk + 1, dtype=np.int64)
+    for c in range(nchunk):
+        k0 = c * m // nchunk
+        k1 = (c + 1) * m // nchunk
+        if k1 > k0:
+            r0 = min(max(int(np.floor((y[k0] - y0) / dy)), 0), nr - 2) if np.isfinite(y[k0]) else 0
+            r1 = min(max(int(np.floor((y[k1 - 1] - y0) / dy)), 0), nr - 2) if np.isfinite(y[k1 - 1]) else 0
+            row0[c] = max(min(r0, r1) - 1, 0)
+            offset[c + 1] = (min(max(r0, r1) + 2, nr - 1) - row0[c] + 1) * nc * 2
+        offset[c + 1] += offset[c]
+    return row0, offset
+
+
+@njit(cache=True)
+def _add_bands(buf, row0, offset, nr, nc):
+    out = np.zeros((nr, nc, 2))
+    for c in range(row0.size):
+        rows = (offset[c + 1] - offset[c]) // (nc * 2)
+        out[row0[c]:row0[c] + rows] += buf[offset[c]:offset[c + 1]].reshape((rows, nc, 2))
+    return out
+
+
+@njit(cache=True, parallel=True)
+def _scatter_bands(x, y, v, w, use_w, mean, local, x0, dx, nc, y0, dy, nr, bx0, bx1, by0, by1,
+                   buf, row0, offset, counts):
+    """Parallel scatter of a swarm sorted by cell: chunk ``c`` sums into its own band of rows of ``buf``.
+
+    ``counts[c]`` receives ``(bad, stray)`` of the chunk; ``stray > 0``
+    (markers outside their chunk's band: the swarm is not sorted) makes the
+    caller use :func:`_scatter_buffers` instead.
+    """
+    m = x.size
+    nchunk = row0.size
+    for c in prange(nchunk):
+        rows = (offset[c + 1] - offset[c]) // (nc * 2)
+        band = buf[offset[c]:offset[c + 1]].reshape((rows, nc, 2))
+        counts[c, 0], counts[c, 1] = _scatter_range(x, y, v, w, use_w, mean, local, c * m // nchunk,
+                                                    (c + 1) * m // nchunk, x0, dx, nc, y0, dy, nr,
+                                                    bx0, bx1, by0, by1, band, row0[c])
+
+
+@njit(cache=True, parallel=True)
+def _scatter_buffers(x, y, v, w, use_w, mean, local, x0, dx, nc, y0, dy, nr, bx0, bx1, by0, by1, acc, counts):
+    """Parallel scatter of any swarm: chunk ``c`` sums into its own full-grid buffer ``acc[c]``."""
+    m = x.size
+    nchunk = acc.shape[0]
+    for c in prange(nchunk):
+        counts[c, 0], counts[c, 1] = _scatter_range(x, y, v, w, use_w, mean, local, c * m // nchunk,
+                                                    (c + 1) * m // nchunk, x0, dx, nc, y0, dy, nr,
+                                                    bx0, bx1, by0, by1, acc[c], 0)
+
+
+def _scatter_add(grid, family, x, y, v, w, use_w, mean, local) -> tuple[np.ndarray, np.ndarray, int]:
+    """Weighted sums ``(sum w v, sum w)`` on the family's nodes and the number of markers outside.
+
+    One thread (small swarms, or numba on one thread): one pass straight into
+    the field. In parallel, the markers are split into
+    ``SCATTER_CHUNKS_PER_THREAD`` chunks per thread, handed out dynamically (a
+    thread slowed by other work does not hold up the rest); each sums into a
+    band of rows (:func:`_scatter_bands`) or, when the swarm is not sorted by
+    cell, its own full-grid buffer (:func:`_scatter_buffers`).
+    """
+    x0, dx, nc, y0, dy, nr = family_geometry(grid, family)
+    args = (x, y, v, w, use_w, mean, local, x0, dx, nc, y0, dy, nr, grid.x0, grid.x1, grid.y0, grid.y1)
+    if not parallel_pays(x.size):
+        acc = np.zeros((nr, nc, 2))
+        bad, _ = _scatter_range(*args[:7], 0, x.size, *args[7:], acc, 0)
+        return acc[:, :, 0].copy(), acc[:, :, 1].copy(), int(bad)
     nchunk = SCATTER_CHUNKS_PER_THREAD * numba.get_num_threads()
-    acc = np.zeros((nchunk, geom[5], geom[2], 2))
+    counts = np.zeros((nchunk, 2), dtype=np.int64)
+    row0, offset = _bands(y, y0, dy, nr, nc, nchunk)
+    buf = np.zeros(offset[-1])
     with dynamic_chunks(1):
-        _scatter(x, y, v, w, use_w, mean, local, runs, *geom, acc)
-    total = acc.sum(axis=0)
-    return np.ascontiguousarray(total[:, :, 0]), np.ascontiguousarray(total[:, :, 1])
+        _scatter_bands(*args, buf, row0, offset, counts)
+    if counts[:, 1].any():
+        acc = np.zeros((nchunk, nr, nc, 2))
+        with dynamic_chunks(1):
+            _scatter_buffers(*args, acc, counts)
+        acc = acc.sum(axis=0)
+    else:
+        acc = _add_bands(buf, row0, offset, nr, nc)
+    bad = int(counts[:, 0].sum())
+    return acc[:, :, 0].copy(), acc[:, :, 1].copy(), bad
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
-def _finish(num, den, mean, fill):
-    out = np.empty_like(num)
-    flat_n = num.ravel()
-    flat_d = den.ravel()
-    flat_o = out.ravel()
-    for k in prange(flat_n.size):
-        d = flat_d[k]
+@njit(cache=True, error_model="numpy")
+def _finish_range(num, den, mean, fill, out, start, stop):
+    for k in range(np.uint64(start), np.uint64(stop)):
+        d = den[k]
         if d > 0.0:
-            q = flat_n[k] / d
+            q = num[k] / d
             if mean == 1:
                 q = np.exp(q)
             elif mean == 2:
                 q = 1.0 / q
-            flat_o[k] = q
+            out[k] = q
         else:
-            flat_o[k] = fill
-    return out
+            out[k] = fill
+
+
+@njit(cache=True, parallel=True)
+def _finish_chunks(num, den, mean, fill, out, nchunk):
+    m = num.size
+    for c in prange(nchunk):
+        _finish_range(num, den, mean, fill, out, c * m // nchunk, (c + 1) * m // nchunk)
 
 
 def markers_to_grid(grid: StaggeredGrid, family: str, x, y, values, *, mean: str = "arithmetic",
@@ -262,7 +372,8 @@ def markers_to_grid(grid: StaggeredGrid, family: str, x, y, values, *, mean: str
     4.0
     """
     code = _MEAN_CODE[check_choice("mean", mean, MEANS)]
-    x, y = check_positions(grid, x, y)
+    grid.family(family)  # validates the name
+    x, y = as_positions(x, y)
     if np.shape(values) != x.shape:
         raise ValueError(f"values must have one entry per marker, shape {x.shape}, got shape {np.shape(values)}")
     values = np.ascontiguousarray(check_finite("values", values))
@@ -276,13 +387,16 @@ def markers_to_grid(grid: StaggeredGrid, family: str, x, y, values, *, mean: str
             raise ValueError(f"weights must have one entry per marker, shape {x.shape}, got shape {np.shape(weights)}")
         w = np.ascontiguousarray(check_positive("weights", weights, allow_zero=True))
         use_w = True
-    geom = family_geometry(grid, family)
-    num, den = _scatter_add(x, y, values, w, use_w, code, bool(local), family == "basic", geom)
+    num, den, bad = _scatter_add(grid, family, x, y, values, w, use_w, code, bool(local))
+    if bad:
+        raise_outside(grid, x, y, bad)
     empty = int(np.count_nonzero(den <= 0.0))
     if empty and fill is None:
         raise ValueError(
             f"markers_to_grid: {empty} of {den.size} {family} nodes have no marker within reach "
             f"(local={bool(local)}); add markers (population control) or pass fill=<value> (np.nan to mark them)"
         )
-    out = _finish(num, den, code, np.nan if fill is None else float(fill))
+    out = np.empty_like(num)
+    run_kernel(_finish_range, _finish_chunks, num.size, num.ravel(), den.ravel(), code,
+               np.nan if fill is None else float(fill), out.ravel())
     return out, den

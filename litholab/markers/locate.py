@@ -20,12 +20,56 @@ import numba
 import numpy as np
 from numba import njit, prange
 
+from ..column.thermal import PARALLEL_MIN_NODES
 from ..grid import StaggeredGrid
 from ..validation import check_finite
 
 #: Markers per dynamically scheduled chunk of a parallel marker loop; dynamic
 #: chunks keep both cores busy when one of them is shared with other work.
 PARALLEL_CHUNK = 4096
+
+#: Smallest marker loop that runs on numba's threads (the column's
+#: :data:`~litholab.column.thermal.PARALLEL_MIN_NODES`, which the marker kernels
+#: measured as well, see :func:`parallel_pays`); smaller ones run serial twins.
+PARALLEL_MIN_MARKERS = PARALLEL_MIN_NODES
+
+
+def parallel_pays(n: int) -> bool:
+    """True when a loop over ``n`` markers should run on numba's thread pool.
+
+    Waking the worker threads costs ~2 us on a quiet machine but several ms
+    when the other core is busy (a worker waits for a time slice), so loops
+    below :data:`PARALLEL_MIN_MARKERS` markers, and any loop when numba has one
+    thread, run on the calling thread only (:func:`run_kernel`).
+
+    Examples
+    --------
+    >>> parallel_pays(1000)
+    False
+    """
+    return n >= PARALLEL_MIN_MARKERS and numba.get_num_threads() > 1
+
+
+def run_kernel(range_kernel, chunk_kernel, n: int, *args):
+    """Run a marker loop of ``n`` iterations serially or over numba's threads.
+
+    Every marker kernel comes as a pair compiled from separate source (numba
+    caches each on disk under its own name): ``range_kernel(*args, start,
+    stop)``, a plain loop over ``start .. stop - 1``, and ``chunk_kernel(*args,
+    nchunk)``, a ``prange`` over ``nchunk`` chunks of about
+    :data:`PARALLEL_CHUNK` iterations that calls the range kernel for each,
+    handed out one at a time (a thread slowed by other work takes fewer).
+    Range kernels loop over unsigned indices (``range(np.uint64(start),
+    np.uint64(stop))``): numba then emits no negative-index wraparound, which
+    kept the loops from vectorising (a position check: 3.3 -> 0.8 ms for 1.6
+    million markers).
+    Below :func:`parallel_pays` the range kernel runs over everything on the
+    calling thread; no worker is woken. Returns what the kernel returns.
+    """
+    if not parallel_pays(n):
+        return range_kernel(*args, 0, n)
+    with dynamic_chunks(1):
+        return chunk_kernel(*args, max(1, n // PARALLEL_CHUNK))
 
 
 @contextmanager
@@ -76,15 +120,49 @@ def cell_index(x, x0, dx, n):
     return i
 
 
-@njit(cache=True, parallel=True)
-def _count_bad(x, y, x0, x1, y0, y1):
-    n = x.size
+@njit(cache=True, inline="always")
+def outside(x, y, x0, x1, y0, y1):
+    """True unless ``(x, y)`` lies in the closed box (NaN fails every comparison, so it is outside).
+
+    Bitwise ``&`` rather than ``and``: no branches, so that loops over markers vectorise.
+    """
+    return not ((x >= x0) & (x <= x1) & (y >= y0) & (y <= y1))
+
+
+@njit(cache=True)
+def _count_bad_range(x, y, x0, x1, y0, y1, start, stop):
     bad = 0
-    for k in prange(n):
-        # NaN fails every comparison, so it counts as outside
-        if not (x[k] >= x0 and x[k] <= x1 and y[k] >= y0 and y[k] <= y1):
+    for k in range(np.uint64(start), np.uint64(stop)):
+        if outside(x[k], y[k], x0, x1, y0, y1):
             bad += 1
     return bad
+
+
+@njit(cache=True, parallel=True)
+def _count_bad_chunks(x, y, x0, x1, y0, y1, nchunk):
+    m = x.size
+    bad = 0
+    for c in prange(nchunk):
+        bad += _count_bad_range(x, y, x0, x1, y0, y1, c * m // nchunk, (c + 1) * m // nchunk)
+    return bad
+
+
+def as_positions(x, y, *, name: str = "marker positions") -> tuple[np.ndarray, np.ndarray]:
+    """Return ``x, y`` as float64 C-contiguous 1D arrays of equal length (no domain check)."""
+    x = np.ascontiguousarray(x, dtype=np.float64)
+    y = np.ascontiguousarray(y, dtype=np.float64)
+    if x.ndim != 1 or x.shape != y.shape:
+        raise ValueError(f"{name}: x and y must be 1D arrays of equal length, got shapes {x.shape} and {y.shape}")
+    return x, y
+
+
+def raise_outside(grid: StaggeredGrid, x: np.ndarray, y: np.ndarray, bad: int, *, name: str = "marker positions"):
+    """Raise the ValueError of :func:`check_positions` for ``bad`` points outside the domain or NaN."""
+    k = int(np.flatnonzero(~grid.contains(x, y))[0])
+    raise ValueError(
+        f"{name} must be finite and inside the domain [{grid.x0:g}, {grid.x1:g}] x [{grid.y0:g}, {grid.y1:g}] m, "
+        f"got {bad} of {x.size} outside or NaN (first: x={x[k]:g}, y={y[k]:g})"
+    )
 
 
 def check_positions(grid: StaggeredGrid, x, y, *, name: str = "marker positions") -> tuple[np.ndarray, np.ndarray]:
@@ -112,17 +190,10 @@ def check_positions(grid: StaggeredGrid, x, y, *, name: str = "marker positions"
     ...
     ValueError: marker positions must be finite and inside the domain [0, 1] x [0, 1] m, got 1 of 2 outside or NaN (first: x=2, y=0.5)
     """
-    x = np.ascontiguousarray(x, dtype=np.float64)
-    y = np.ascontiguousarray(y, dtype=np.float64)
-    if x.ndim != 1 or x.shape != y.shape:
-        raise ValueError(f"{name}: x and y must be 1D arrays of equal length, got shapes {x.shape} and {y.shape}")
-    bad = _count_bad(x, y, grid.x0, grid.x1, grid.y0, grid.y1)
+    x, y = as_positions(x, y, name=name)
+    bad = run_kernel(_count_bad_range, _count_bad_chunks, x.size, x, y, grid.x0, grid.x1, grid.y0, grid.y1)
     if bad:
-        k = int(np.flatnonzero(~grid.contains(x, y))[0])
-        raise ValueError(
-            f"{name} must be finite and inside the domain [{grid.x0:g}, {grid.x1:g}] x [{grid.y0:g}, {grid.y1:g}] m, "
-            f"got {bad} of {x.size} outside or NaN (first: x={x[k]:g}, y={y[k]:g})"
-        )
+        raise_outside(grid, x, y, bad, name=name)
     return x, y
 
 
@@ -135,12 +206,17 @@ def check_field(grid: StaggeredGrid, family: str, field, name: str = "field") ->
     return np.ascontiguousarray(check_finite(name, arr))
 
 
-@njit(cache=True, parallel=True, error_model="numpy")
-def _cells(x, y, x0, dx, nx, y0, dy, ny):
-    out = np.empty(x.size, dtype=np.int64)
-    for k in prange(x.size):
+@njit(cache=True, error_model="numpy")
+def _cells_range(x, y, x0, dx, nx, y0, dy, ny, out, start, stop):
+    for k in range(np.uint64(start), np.uint64(stop)):
         out[k] = cell_index(y[k], y0, dy, ny) * nx + cell_index(x[k], x0, dx, nx)
-    return out
+
+
+@njit(cache=True, parallel=True)
+def _cells_chunks(x, y, x0, dx, nx, y0, dy, ny, out, nchunk):
+    m = x.size
+    for c in prange(nchunk):
+        _cells_range(x, y, x0, dx, nx, y0, dy, ny, out, c * m // nchunk, (c + 1) * m // nchunk)
 
 
 def cell_ids(grid: StaggeredGrid, x, y) -> np.ndarray:
@@ -152,15 +228,15 @@ def cell_ids(grid: StaggeredGrid, x, y) -> np.ndarray:
     >>> cell_ids(g, np.array([0.25, 0.75, 0.75]), np.array([0.25, 0.25, 0.9]))
     array([0, 1, 3])
     """
-    x = np.ascontiguousarray(x, dtype=np.float64)
-    y = np.ascontiguousarray(y, dtype=np.float64)
-    with dynamic_chunks():
-        return _cells(x, y, grid.x0, grid.dx, grid.nx, grid.y0, grid.dy, grid.ny)
+    x, y = as_positions(x, y, name="points")
+    out = np.empty(x.size, dtype=np.int64)
+    run_kernel(_cells_range, _cells_chunks, x.size, x, y, grid.x0, grid.dx, grid.nx, grid.y0, grid.dy, grid.ny, out)
+    return out
 
 
 @njit(cache=True)
 def _bincount_chunk(cells, start, stop, out):
-    for k in range(start, stop):
+    for k in range(np.uint64(start), np.uint64(stop)):
         out[cells[k]] += 1
 
 
@@ -175,6 +251,10 @@ def _bincount_chunks(cells, n, nchunk):
 
 def bincount(cells: np.ndarray, n: int) -> np.ndarray:
     """Count of each value ``0 .. n - 1`` in the int64 array ``cells`` (parallel ``np.bincount``)."""
+    if not parallel_pays(cells.size):
+        out = np.zeros(n, dtype=np.int64)
+        _bincount_chunk(cells, 0, cells.size, out)
+        return out
     return _bincount_chunks(cells, n, numba.get_num_threads())
 
 
@@ -215,23 +295,45 @@ def _cell_sort(cells, ncells):
     return order, start
 
 
+@njit(cache=True, error_model="numpy")
+def _quadrant_keys(x, y, x0, dx, nx, y0, dy, ny):
+    """``4 * cell + 2 * qy + qx`` of each point, ``qx, qy`` = 1 in the upper half of the cell along x, y."""
+    out = np.empty(x.size, dtype=np.int64)
+    for k in range(np.uint64(0), np.uint64(x.size)):
+        t = (x[k] - x0) / dx
+        r = (y[k] - y0) / dy
+        j = cell_index(x[k], x0, dx, nx)
+        i = cell_index(y[k], y0, dy, ny)
+        qx = 1 if t - j >= 0.5 else 0
+        qy = 1 if r - i >= 0.5 else 0
+        out[k] = 4 * (i * nx + j) + 2 * qy + qx
+    return out
+
+
 def cell_order(grid: StaggeredGrid, x, y) -> np.ndarray:
-    """Permutation that sorts points by cell (row-major), stable within a cell (counting sort).
+    """Permutation that sorts points by cell (row-major) and within a cell by quadrant (counting sort, stable).
+
+    Quadrants (lower left, lower right, upper left, upper right) follow one
+    another inside each cell, so that consecutive markers share the
+    interpolation cell of every node family, not only of the basic nodes:
+    :func:`~litholab.markers.interpolate.markers_to_grid` sums such runs in
+    registers.
 
     Examples
     --------
     >>> g = StaggeredGrid(2, 2, width=1.0, height=1.0)
-    >>> cell_order(g, np.array([0.9, 0.1, 0.6, 0.2]), np.array([0.9, 0.1, 0.1, 0.2]))
-    array([1, 3, 2, 0])
+    >>> cell_order(g, np.array([0.9, 0.1, 0.6, 0.2, 0.4]), np.array([0.9, 0.1, 0.1, 0.2, 0.1]))
+    array([1, 3, 4, 2, 0])
     """
-    return _cell_sort(cell_ids(grid, x, y), grid.n_cells)[0]
+    x, y = as_positions(x, y, name="points")
+    keys = _quadrant_keys(x, y, grid.x0, grid.dx, grid.nx, grid.y0, grid.dy, grid.ny)
+    return _cell_sort(keys, 4 * grid.n_cells)[0]
 
 
-@njit(cache=True, parallel=True)
-def _nearest(qx, qy, qcell, px, py, order, start, nx, ny, dx, dy):
-    out = np.empty(qx.size, dtype=np.int64)
+@njit(cache=True)
+def _nearest_range(qx, qy, qcell, px, py, order, start, nx, ny, dx, dy, out, q0, q1):
     nmax = max(nx, ny)
-    for q in prange(qx.size):
+    for q in range(np.uint64(q0), np.uint64(q1)):
         cx = qcell[q] % nx
         cy = qcell[q] // nx
         best = -1
@@ -262,7 +364,13 @@ def _nearest(qx, qy, qcell, px, py, order, start, nx, ny, dx, dy):
                     break
             r += 1
         out[q] = best
-    return out
+
+
+@njit(cache=True, parallel=True)
+def _nearest_chunks(qx, qy, qcell, px, py, order, start, nx, ny, dx, dy, out, nchunk):
+    m = qx.size
+    for c in prange(nchunk):
+        _nearest_range(qx, qy, qcell, px, py, order, start, nx, ny, dx, dy, out, c * m // nchunk, (c + 1) * m // nchunk)
 
 
 def nearest_marker(grid: StaggeredGrid, x, y, qx, qy) -> np.ndarray:
@@ -292,4 +400,7 @@ def nearest_marker(grid: StaggeredGrid, x, y, qx, qy) -> np.ndarray:
     if x.size == 0:
         raise ValueError("nearest_marker needs at least one marker, got 0")
     order, start = _cell_sort(cell_ids(grid, x, y), grid.n_cells)
-    return _nearest(qx, qy, cell_ids(grid, qx, qy), x, y, order, start, grid.nx, grid.ny, grid.dx, grid.dy)
+    out = np.empty(qx.size, dtype=np.int64)
+    run_kernel(_nearest_range, _nearest_chunks, qx.size, qx, qy, cell_ids(grid, qx, qy), x, y, order, start,
+               grid.nx, grid.ny, grid.dx, grid.dy, out)
+    return out

@@ -159,7 +159,7 @@ class MarkerSwarm:
 
     @classmethod
     def random(cls, grid: StaggeredGrid, per_cell: int = 40, *, seed: int = 0, material: int = 0) -> "MarkerSwarm":
-        """``per_cell`` uniformly random markers in every cell, sorted by cell.
+        """``per_cell`` uniformly random markers in every cell, sorted by cell (:meth:`sort_by_cell`).
 
         Examples
         --------
@@ -169,7 +169,9 @@ class MarkerSwarm:
         """
         per_cell = _check_per_cell(per_cell)
         x, y = random_in_cells(grid, np.repeat(np.arange(grid.n_cells), per_cell), np.random.default_rng(seed))
-        return cls(x, y, material)
+        swarm = cls(x, y, material)
+        swarm.sort_by_cell(grid)
+        return swarm
 
     # ------------------------------------------------------------------ properties
     def __len__(self) -> int:
@@ -234,9 +236,12 @@ class MarkerSwarm:
         self.properties = {k: v[mask] for k, v in self.properties.items()}
 
     def sort_by_cell(self, grid: StaggeredGrid) -> None:
-        """Reorder all arrays so that markers of one cell are contiguous (row-major cells).
+        """Reorder all arrays so that markers of one cell are contiguous (row-major cells, by quadrant inside).
 
-        Memory locality of the grid <-> marker kernels improves; marker indices change.
+        Memory locality of the grid <-> marker kernels improves, the marker ->
+        grid averaging sums runs of markers in registers, and it can work on
+        bands of rows in parallel (:func:`~litholab.markers.locate.cell_order`);
+        marker indices change.
 
         Examples
         --------
