@@ -1,17 +1,23 @@
 """Benchmark group ``markers``: throughput of the marker-in-cell kernels.
 
-On a 200 x 200 grid with 40 random markers per cell (1.6 million markers;
-100 x 100 with ``quick``), in millions of markers per second (``Mmarkers/s``),
-after a warm-up call that absorbs JIT compilation, the minimum of several
-repeats:
+On a 200 x 200 grid with 40 random markers per cell (1.6 million markers,
+sorted by cell as the generators leave them; 100 x 100 with ``quick``), in
+millions of markers per second (``Mmarkers/s``), after a warm-up call that
+absorbs JIT compilation, the minimum of several repeats. Each headline record
+is what a user gets by default: numba's default thread count, the kernels
+choosing serial or parallel by size (``extra.kernel``); ``.../1thread`` is the
+same call with numba on one thread (what a busy other core leaves):
 
-* ``grid_to_marker/<family>``: bilinear interpolation (numba, parallel), and
+* ``grid_to_marker/<family>``: bilinear interpolation, and
   ``grid_to_marker/numpy_reference``, the same gather in plain numpy;
-* ``marker_to_grid/<family>/<mean>``: weighted averaging (per-thread buffers);
+* ``marker_to_grid/<family>/<mean>``: weighted averaging (row bands per chunk);
 * ``rk4_step/<velocity scheme>``: one RK4 step through a staggered field;
 * ``population/pass``: one population-control pass that refills a hole of
   1 % of the cells (the timing includes copying the swarm, which the pass
-  edits in place).
+  edits in place);
+* ``parallel_crossover/<operation>/<path>``: serial against parallel kernels
+  from 10^4 to 1.6 x 10^6 markers (``size`` = markers), where the parallel
+  path starts to pay on this machine as loaded at the time.
 """
 
 from __future__ import annotations
@@ -24,6 +30,7 @@ import numpy as np
 from litholab.bench import BenchRecord, time_call
 from litholab.grid import StaggeredGrid
 from litholab.markers import MarkerSwarm, PopulationControl, advect_on_grid, courant_dt, grid_to_markers, markers_to_grid
+from litholab.markers.locate import parallel_pays, parallel_threshold
 from litholab.verify.advection import rotation_field
 
 GROUP = "markers"
@@ -40,7 +47,8 @@ def _setup(quick: bool):
 def _record(name, seconds, grid, n_markers, repeats, **extra):
     return BenchRecord(GROUP, name, n_markers / seconds / 1e6, UNIT, n_markers,
                        dict(statistic="min", repeats=repeats, seconds=seconds, grid=[grid.nx, grid.ny],
-                            threads=numba.get_num_threads(), load_average_1min=os.getloadavg()[0], **extra))
+                            threads=numba.get_num_threads(), load_average_1min=os.getloadavg()[0],
+                            kernel="parallel" if parallel_pays(n_markers) else "serial", **extra))
 
 
 def _timed_records(name, fn, grid, n_markers, repeats, **extra) -> list[BenchRecord]:
@@ -134,9 +142,29 @@ def bench_population(quick: bool) -> list[BenchRecord]:
     return [_record("population/pass", sec, grid, len(s), repeats, injected=counts["injected"])]
 
 
+def bench_parallel_crossover(quick: bool) -> list[BenchRecord]:
+    """Serial against parallel grid -> marker and marker -> grid (basic nodes) over swarm sizes."""
+    out = []
+    for n in ((16, 64) if quick else (16, 32, 64, 128, 200)):
+        grid = StaggeredGrid(n, n, width=1.0, height=1.0)
+        s = MarkerSwarm.random(grid, 40, seed=0)
+        X, Y = grid.family("basic").meshgrid()
+        field = np.sin(3 * X) * np.cos(2 * Y)
+        values = 1.0 + s.x * s.y
+        repeats = 5 if quick else 15
+        for path, threshold in (("serial", 2**62), ("parallel", 0)):
+            with parallel_threshold(threshold):
+                for op, fn in (("grid_to_marker", lambda: grid_to_markers(grid, "basic", field, s.x, s.y)),
+                               ("marker_to_grid", lambda: markers_to_grid(grid, "basic", s.x, s.y, values))):
+                    out.append(_record(f"parallel_crossover/{op}/{path}", time_call(fn, repeats=repeats), grid,
+                                       len(s), repeats, path=path))
+    return out
+
+
 BENCHES = {
     "grid_to_marker": bench_grid_to_marker,
     "marker_to_grid": bench_marker_to_grid,
     "rk4_step": bench_rk4_step,
     "population": bench_population,
+    "parallel_crossover": bench_parallel_crossover,
 }

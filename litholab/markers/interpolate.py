@@ -38,7 +38,7 @@ MEANS = ("arithmetic", "geometric", "harmonic")
 _MEAN_CODE = {name: i for i, name in enumerate(MEANS)}
 
 #: Scatter-add buffers per numba thread (see :func:`_scatter_add`).
-SCATTER_CHUNKS_PER_THREAD = 4
+SCATTER_CHUNKS_PER_THREAD = 16
 
 
 @njit(cache=True, inline="always", error_model="numpy")
@@ -108,18 +108,8 @@ def grid_to_markers(grid: StaggeredGrid, family: str, field: np.ndarray, x, y) -
     return out
 
 
-@njit(cache=True, inline="always")
-def _marker_value(v, k, mean):
-    val = v[k]
-    if mean == 1:
-        return np.log(val)
-    if mean == 2:
-        return 1.0 / val
-    return val
-
-
 @njit(cache=True, error_model="numpy")
-def _scatter_range(x, y, v, w, use_w, mean, local, start, stop, x0, dx, nc, y0, dy, nr, bx0, bx1, by0, by1,
+def _scatter_range(x, y, v, w, use_w, local, start, stop, x0, dx, nc, y0, dy, nr, bx0, bx1, by0, by1,
                    acc, row0):
     """Weighted sums of markers ``start .. stop - 1`` into ``acc``, which holds family rows ``row0 ..``.
 
@@ -133,6 +123,8 @@ def _scatter_range(x, y, v, w, use_w, mean, local, start, stop, x0, dx, nc, y0, 
     with a full-grid ``acc``).
     """
     rows = acc.shape[0]
+    idx = 1.0 / dx
+    idy = 1.0 / dy
     ci = -1
     cj = -1
     s00 = s01 = s10 = s11 = 0.0
@@ -144,11 +136,11 @@ def _scatter_range(x, y, v, w, use_w, mean, local, start, stop, x0, dx, nc, y0, 
             bad += 1
             continue
         wk = w[k] if use_w else 1.0
-        val = _marker_value(v, k, mean)
+        val = v[k]
         if local:
             # the nearest node (t + 1/2 >= 0 for every family inside the domain: int() is floor)
-            t = (x[k] - x0) / dx
-            r = (y[k] - y0) / dy
+            t = (x[k] - x0) * idx
+            r = (y[k] - y0) * idy
             j = min(int(t + 0.5), nc - 1)
             i = min(int(r + 0.5), nr - 1)
             if i < row0 or i >= row0 + rows:
@@ -242,7 +234,7 @@ def _add_bands(buf, row0, offset, nr, nc):
 
 
 @njit(cache=True, parallel=True)
-def _scatter_bands(x, y, v, w, use_w, mean, local, x0, dx, nc, y0, dy, nr, bx0, bx1, by0, by1,
+def _scatter_bands(x, y, v, w, use_w, local, x0, dx, nc, y0, dy, nr, bx0, bx1, by0, by1,
                    buf, row0, offset, counts):
     """Parallel scatter of a swarm sorted by cell: chunk ``c`` sums into its own band of rows of ``buf``.
 
@@ -255,23 +247,23 @@ def _scatter_bands(x, y, v, w, use_w, mean, local, x0, dx, nc, y0, dy, nr, bx0, 
     for c in prange(nchunk):
         rows = (offset[c + 1] - offset[c]) // (nc * 2)
         band = buf[offset[c]:offset[c + 1]].reshape((rows, nc, 2))
-        counts[c, 0], counts[c, 1] = _scatter_range(x, y, v, w, use_w, mean, local, c * m // nchunk,
+        counts[c, 0], counts[c, 1] = _scatter_range(x, y, v, w, use_w, local, c * m // nchunk,
                                                     (c + 1) * m // nchunk, x0, dx, nc, y0, dy, nr,
                                                     bx0, bx1, by0, by1, band, row0[c])
 
 
 @njit(cache=True, parallel=True)
-def _scatter_buffers(x, y, v, w, use_w, mean, local, x0, dx, nc, y0, dy, nr, bx0, bx1, by0, by1, acc, counts):
+def _scatter_buffers(x, y, v, w, use_w, local, x0, dx, nc, y0, dy, nr, bx0, bx1, by0, by1, acc, counts):
     """Parallel scatter of any swarm: chunk ``c`` sums into its own full-grid buffer ``acc[c]``."""
     m = x.size
     nchunk = acc.shape[0]
     for c in prange(nchunk):
-        counts[c, 0], counts[c, 1] = _scatter_range(x, y, v, w, use_w, mean, local, c * m // nchunk,
+        counts[c, 0], counts[c, 1] = _scatter_range(x, y, v, w, use_w, local, c * m // nchunk,
                                                     (c + 1) * m // nchunk, x0, dx, nc, y0, dy, nr,
                                                     bx0, bx1, by0, by1, acc[c], 0)
 
 
-def _scatter_add(grid, family, x, y, v, w, use_w, mean, local) -> tuple[np.ndarray, np.ndarray, int]:
+def _scatter_add(grid, family, x, y, v, w, use_w, local) -> tuple[np.ndarray, np.ndarray, int]:
     """Weighted sums ``(sum w v, sum w)`` on the family's nodes and the number of markers outside.
 
     One thread (small swarms, or numba on one thread): one pass straight into
@@ -282,10 +274,10 @@ def _scatter_add(grid, family, x, y, v, w, use_w, mean, local) -> tuple[np.ndarr
     cell, its own full-grid buffer (:func:`_scatter_buffers`).
     """
     x0, dx, nc, y0, dy, nr = family_geometry(grid, family)
-    args = (x, y, v, w, use_w, mean, local, x0, dx, nc, y0, dy, nr, grid.x0, grid.x1, grid.y0, grid.y1)
+    args = (x, y, v, w, use_w, local, x0, dx, nc, y0, dy, nr, grid.x0, grid.x1, grid.y0, grid.y1)
     if not parallel_pays(x.size):
         acc = np.zeros((nr, nc, 2))
-        bad, _ = _scatter_range(*args[:7], 0, x.size, *args[7:], acc, 0)
+        bad, _ = _scatter_range(*args[:6], 0, x.size, *args[6:], acc, 0)
         return acc[:, :, 0].copy(), acc[:, :, 1].copy(), int(bad)
     nchunk = SCATTER_CHUNKS_PER_THREAD * numba.get_num_threads()
     counts = np.zeros((nchunk, 2), dtype=np.int64)
@@ -387,7 +379,10 @@ def markers_to_grid(grid: StaggeredGrid, family: str, x, y, values, *, mean: str
             raise ValueError(f"weights must have one entry per marker, shape {x.shape}, got shape {np.shape(weights)}")
         w = np.ascontiguousarray(check_positive("weights", weights, allow_zero=True))
         use_w = True
-    num, den, bad = _scatter_add(grid, family, x, y, values, w, use_w, code, bool(local))
+    # the means are arithmetic means of log v or 1 / v: transformed once, vectorised (np.log is
+    # 4x faster than a log per marker inside the kernel)
+    transformed = values if code == 0 else (np.log(values) if code == 1 else 1.0 / values)
+    num, den, bad = _scatter_add(grid, family, x, y, transformed, w, use_w, bool(local))
     if bad:
         raise_outside(grid, x, y, bad)
     empty = int(np.count_nonzero(den <= 0.0))

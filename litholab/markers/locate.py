@@ -20,7 +20,6 @@ import numba
 import numpy as np
 from numba import njit, prange
 
-from ..column.thermal import PARALLEL_MIN_NODES
 from ..grid import StaggeredGrid
 from ..validation import check_finite
 
@@ -28,16 +27,20 @@ from ..validation import check_finite
 #: chunks keep both cores busy when one of them is shared with other work.
 PARALLEL_CHUNK = 4096
 
-#: Smallest marker loop that runs on numba's threads (the column's
-#: :data:`~litholab.column.thermal.PARALLEL_MIN_NODES`, which the marker kernels
-#: measured as well, see :func:`parallel_pays`); smaller ones run serial twins.
-PARALLEL_MIN_MARKERS = PARALLEL_MIN_NODES
+#: Smallest marker loop that runs on numba's threads; smaller ones run on the
+#: calling thread. Not the column's ``PARALLEL_MIN_NODES`` (100,000): measured
+#: on this shared 2-core machine with the other core busy, a parallel call
+#: stalls ~4-8 ms waiting for a worker's time slice, so at 164k markers the
+#: parallel scatter ran at 12 Mmarkers/s against 116 serial, and even at 1.6
+#: million at 95-128 against 111-153 (quiet, parallel reached ~200). Lower it
+#: with :func:`parallel_threshold` on a dedicated many-core machine.
+PARALLEL_MIN_MARKERS = 2_000_000
 
 
 def parallel_pays(n: int) -> bool:
     """True when a loop over ``n`` markers should run on numba's thread pool.
 
-    Waking the worker threads costs ~2 us on a quiet machine but several ms
+    Waking the worker threads costs ~2 us on a quiet machine but 4-8 ms
     when the other core is busy (a worker waits for a time slice), so loops
     below :data:`PARALLEL_MIN_MARKERS` markers, and any loop when numba has one
     thread, run on the calling thread only (:func:`run_kernel`).
@@ -48,6 +51,25 @@ def parallel_pays(n: int) -> bool:
     False
     """
     return n >= PARALLEL_MIN_MARKERS and numba.get_num_threads() > 1
+
+
+@contextmanager
+def parallel_threshold(markers: int):
+    """Temporarily set :data:`PARALLEL_MIN_MARKERS` (to force the serial or the parallel path: benchmarks, tests).
+
+    Examples
+    --------
+    >>> with parallel_threshold(10**12):
+    ...     parallel_pays(10**9)
+    False
+    """
+    global PARALLEL_MIN_MARKERS
+    previous = PARALLEL_MIN_MARKERS
+    PARALLEL_MIN_MARKERS = int(markers)
+    try:
+        yield
+    finally:
+        PARALLEL_MIN_MARKERS = previous
 
 
 def run_kernel(range_kernel, chunk_kernel, n: int, *args):
@@ -99,8 +121,12 @@ def family_geometry(grid: StaggeredGrid, family: str) -> tuple[float, float, int
 
 @njit(cache=True, inline="always", error_model="numpy")
 def cell_coordinate(x, x0, dx, n):
-    """Interpolation-cell index (clamped to ``[0, n - 2]``) and local coordinate of ``x``."""
-    t = (x - x0) / dx
+    """Interpolation-cell index (clamped to ``[0, n - 2]``) and local coordinate of ``x``.
+
+    Multiplies by ``1 / dx``, which the compiler hoists out of a marker loop
+    (a division per marker made the scatter ~20 % slower).
+    """
+    t = (x - x0) * (1.0 / dx)
     i = int(math.floor(t))
     if i < 0:
         i = 0
@@ -112,7 +138,7 @@ def cell_coordinate(x, x0, dx, n):
 @njit(cache=True, inline="always", error_model="numpy")
 def cell_index(x, x0, dx, n):
     """Index of the grid cell (``0 .. n - 1``) that holds ``x`` (clamped)."""
-    i = int(math.floor((x - x0) / dx))
+    i = int(math.floor((x - x0) * (1.0 / dx)))
     if i < 0:
         return 0
     if i > n - 1:

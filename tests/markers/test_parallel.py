@@ -27,10 +27,10 @@ def swarm(grid):
 
 def both(fn, monkeypatch):
     """``fn()`` on the serial path and on the parallel one (every loop size pays)."""
-    monkeypatch.setattr(locate, "PARALLEL_MIN_MARKERS", 10**12)
-    serial = fn()
-    monkeypatch.setattr(locate, "PARALLEL_MIN_MARKERS", 0)
-    parallel = fn()
+    with locate.parallel_threshold(10**12):
+        serial = fn()
+    with locate.parallel_threshold(0):
+        parallel = fn()
     return serial, parallel
 
 
@@ -125,6 +125,7 @@ def test_locate_serial_equals_parallel(grid, swarm, monkeypatch):
 @pytest.mark.parametrize("path", ["serial", "parallel"])
 def test_fused_position_checks_raise(grid, swarm, path, monkeypatch):
     monkeypatch.setattr(locate, "PARALLEL_MIN_MARKERS", 0 if path == "parallel" else 10**12)
+    assert locate.parallel_pays(10) == (path == "parallel" and numba.get_num_threads() > 1)
     x = swarm.x.copy()
     x[len(x) // 2] = np.nan
     y = swarm.y.copy()
