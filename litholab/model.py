@@ -4,23 +4,28 @@ A :class:`Model` is built from the processes a caller names; a process that is
 absent (``None``) is neither built, nor computed, nor written:
 
 ``stokes``
-    :class:`StokesFlow` (Stokes solve from marker density and viscosity, or the
-    non-dimensional Boussinesq mode with a Rayleigh number) or
-    :class:`PrescribedFlow` (a given staggered velocity field).
+    :class:`StokesFlow` (Stokes solve from marker density and viscosity,
+    optionally with the free-surface stabilisation, or the non-dimensional
+    Boussinesq mode with a Rayleigh number) or :class:`PrescribedFlow` (a
+    given staggered velocity field).
 ``thermal``
     :class:`Thermal`: temperature on the markers, conduction on the grid, the
     change back to the markers with sub-grid diffusion.
 ``population``
     :class:`litholab.markers.PopulationControl`.
+``interfaces``
+    :class:`litholab.surface.InterfaceChain` lines (e.g. the rock surface),
+    advected with the markers' velocity and integrator.
 
 One :meth:`Model.step` (DESIGN.md, "one time step of the 2D coupled model"):
 
 1. *transfers*: marker temperature and properties onto the nodes each equation needs;
 2. *stokes*: velocity and pressure;
 3. the time step: the smallest of the caller's step, the marker Courant limit
-   and the thermal limit (:func:`litholab.thermal.coupling.combined_dt`);
+   and the thermal limit (:func:`litholab.thermal.coupling.combined_dt`); with
+   ``courant=None`` the caller's step as given;
 4. *heat*: the grid solve, then (*transfers*) the temperature change back to the markers;
-5. *advection*: markers move with the chosen integrator;
+5. *advection*: markers and interfaces move with the chosen integrator;
 6. *population*: outflow removal, injection and deletion.
 
 Each phase's wall time is kept in :attr:`StepReport.timings` (s).
@@ -29,6 +34,7 @@ Each phase's wall time is kept in :attr:`StepReport.timings` (s).
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -41,6 +47,7 @@ from litholab.markers.interpolate import MEANS
 from litholab.markers.velocity import VELOCITY_SCHEMES
 from litholab.materials import MaterialTable
 from litholab.stokes import BoundaryConditions, solve_stokes
+from litholab.surface import InterfaceChain
 from litholab.thermal.boundary import ThermalBC
 from litholab.thermal.conduction import SCHEMES as THERMAL_SCHEMES
 from litholab.thermal.conduction import solve_heat, stable_dt
@@ -78,6 +85,12 @@ class StokesFlow:
         ``T0`` of thermal expansion ``rho0 (1 - alpha (T - T0))`` (K).
     solver : str, optional
         Stokes back end (``"auto"``, ``"superlu"``, ``"pardiso"``).
+    fssa : float, optional
+        Free-surface stabilisation ``theta`` in (0, 1] (Kaus et al. 2010),
+        ``theta dt v . grad(rho) g`` added to the system for the coming step
+        ``dt`` (:meth:`Model.step` passes the smaller of its caller's step and
+        the previous step taken; a longer ``theta dt`` only damps more). None
+        (default): off. Not in the Boussinesq mode.
     """
 
     bc: BoundaryConditions | None = None
@@ -87,15 +100,25 @@ class StokesFlow:
     rayleigh: float | None = None
     reference_temperature: float = 273.0
     solver: str = "auto"
+    fssa: float | None = None
 
     def __post_init__(self):
         check_choice("viscosity_mean", self.viscosity_mean, MEANS)
         check_positive("gravity", self.gravity, "m s-2", allow_zero=True)
         if self.rayleigh is not None:
             check_positive("rayleigh", self.rayleigh)
+        if self.fssa is not None:
+            if not 0.0 < float(check_finite("fssa", self.fssa)) <= 1.0:
+                raise ValueError(f"fssa (theta) must be in (0, 1], got {self.fssa!r}")
+            if self.rayleigh is not None:
+                raise ValueError("fssa stabilises a free surface of marker density; it has no meaning in the "
+                                 f"Boussinesq mode (rayleigh={self.rayleigh!r})")
 
-    def velocity(self, model: "Model") -> tuple[np.ndarray, np.ndarray, dict]:
-        """Solve Stokes for the model's current markers; return ``(vx, vy, info)``."""
+    def velocity(self, model: "Model", dt: float | None = None) -> tuple[np.ndarray, np.ndarray, dict]:
+        """Solve Stokes for the model's current markers; return ``(vx, vy, info)``.
+
+        ``dt`` (s) is the coming step, used only by the stabilisation (``fssa``).
+        """
         grid, swarm, mats = model.grid, model.markers, model.materials
         T_m = swarm["temperature"] if model.thermal is not None else None
         if self.viscosity is not None:
@@ -120,6 +143,11 @@ class StokesFlow:
                 rho_m = rho0
             rho_vy, _ = markers_to_grid(grid, "vy", swarm.x, swarm.y, rho_m)
             kwargs = dict(density_vy=rho_vy, gravity=self.gravity)
+            if self.fssa is not None:
+                if dt is None:
+                    raise ValueError("StokesFlow(fssa=...) needs the coming time step: give Model.step a dt "
+                                     "(at least on the first step)")
+                kwargs.update(fssa=self.fssa, dt=dt)
         model.tick("transfers")
         sol = solve_stokes(grid, eta_b, eta_p, bc=self.bc, solver=self.solver, **kwargs)
         model.fields["pressure"] = sol.pressure
@@ -142,8 +170,8 @@ class PrescribedFlow:
     vx: np.ndarray
     vy: np.ndarray
 
-    def velocity(self, model: "Model") -> tuple[np.ndarray, np.ndarray, dict]:
-        """Return the prescribed ``(vx, vy, {})``."""
+    def velocity(self, model: "Model", dt: float | None = None) -> tuple[np.ndarray, np.ndarray, dict]:
+        """Return the prescribed ``(vx, vy, {})`` (``dt`` is not used)."""
         check_finite("vx", check_shape("vx", self.vx, model.grid.shape("vx")), "m s-1")
         check_finite("vy", check_shape("vy", self.vy, model.grid.shape("vy")), "m s-1")
         return self.vx, self.vy, {}
@@ -259,7 +287,8 @@ class Thermal:
         p = model._thermal_markers
         dT_m = temperature_change_to_markers(
             grid, swarm.x, swarm.y, swarm["temperature"], p["rho_c"], p["conductivity"] / p["rho_c"],
-            grid_before=T0, grid_change=heat.change, dt=dt, subgrid=self.subgrid)
+            grid_before=T0, grid_change=heat.change, dt=dt, subgrid=self.subgrid,
+            fixed=self.bc.fixed_nodes(grid)[0])
         return heat.change, dT_m
 
 
@@ -307,8 +336,14 @@ class Model:
         Marker integrator (``"euler"``, ``"rk2"``, ``"rk4"``).
     velocity_scheme : str, optional
         Velocity interpolation at markers (``"bilinear"``, ``"conservative"``).
-    courant : float, optional
-        Marker Courant number: markers move at most this fraction of a cell per step.
+    courant : float or None, optional
+        Marker Courant number: markers move at most this fraction of a cell per
+        step. None: the caller's ``dt`` is taken as given, and a step that would
+        move a marker more than one cell raises a ValueError (the marker core's
+        check) rather than being shortened.
+    interfaces : sequence of InterfaceChain, optional
+        Lines advected with the markers' velocity and integrator (the
+        interpolation of the chain is bilinear).
 
     Examples
     --------
@@ -330,14 +365,20 @@ class Model:
     def __init__(self, grid: StaggeredGrid, markers: MarkerSwarm, materials: MaterialTable, *,
                  stokes: StokesFlow | PrescribedFlow | None = None, thermal: Thermal | None = None,
                  population: PopulationControl | None = None, advection: str = "rk4",
-                 velocity_scheme: str = "bilinear", courant: float = 0.5):
+                 velocity_scheme: str = "bilinear", courant: float | None = 0.5,
+                 interfaces: Sequence[InterfaceChain] = ()):
         if not isinstance(grid, StaggeredGrid):
             raise TypeError(f"grid must be a StaggeredGrid, got {type(grid).__name__}")
         check_choice("advection", advection, ADVECTION_SCHEMES)
         check_choice("velocity_scheme", velocity_scheme, VELOCITY_SCHEMES)
-        courant = float(check_positive("courant", courant))
-        if courant > 1.0:
-            raise ValueError(f"courant must be in (0, 1] cells per step, got {courant!r}")
+        if courant is not None:
+            courant = float(check_positive("courant", courant))
+            if courant > 1.0:
+                raise ValueError(f"courant must be in (0, 1] cells per step, got {courant!r}")
+        interfaces = list(interfaces)
+        for chain in interfaces:
+            if not isinstance(chain, InterfaceChain):
+                raise TypeError(f"interfaces must be InterfaceChain objects, got {type(chain).__name__}")
         markers.check_inside(grid)
         if markers.material.size and markers.material.max() >= len(materials):
             raise ValueError(f"marker material ids must be < {len(materials)} (the table {materials.names}), "
@@ -350,7 +391,9 @@ class Model:
         self.grid, self.markers, self.materials = grid, markers, materials
         self.stokes, self.thermal, self.population = stokes, thermal, population
         self.advection, self.velocity_scheme, self.courant = advection, velocity_scheme, courant
+        self.interfaces = interfaces
         self.time = 0.0
+        self.previous_dt: float | None = None
         self.fields: dict[str, np.ndarray] = {}
         self.timings = dict.fromkeys(PHASES, 0.0)
         self._clock = 0.0
@@ -365,9 +408,9 @@ class Model:
     def step(self, dt: float | None = None) -> StepReport:
         """Advance one step of at most ``dt`` (s); return what was done.
 
-        The step taken is the smallest of ``dt``, the marker Courant limit and
-        the thermal limit. Raises a ValueError if no limit applies (no flow,
-        no thermal limit and no ``dt``).
+        The step taken is the smallest of ``dt``, the marker Courant limit
+        (unless ``courant`` is None) and the thermal limit. Raises a ValueError
+        if no limit applies (no flow, no thermal limit and no ``dt``).
         """
         if dt is not None:
             dt = float(check_positive("dt", dt, "s"))
@@ -381,12 +424,14 @@ class Model:
         # 2. flow
         vx = vy = None
         if self.stokes is not None:
-            vx, vy, flow_info = self.stokes.velocity(self)
+            vx, vy, flow_info = self.stokes.velocity(self, self._coming_dt(dt))
             info.update(flow_info)
             self.fields["vx"], self.fields["vy"] = vx, vy
             self.tick("stokes")
         # 3. time step
-        advection_limit = courant_dt(self.grid, vx, vy, courant=self.courant) if vx is not None else np.inf
+        advection_limit = np.inf
+        if vx is not None and self.courant is not None:
+            advection_limit = courant_dt(self.grid, vx, vy, courant=self.courant)
         thermal_limit = self.thermal.limit(self) if self.thermal is not None else np.inf
         if dt is None and not np.isfinite(min(advection_limit, thermal_limit)):
             raise ValueError("dt must be given when neither a flow nor a thermal limit bounds the step")
@@ -403,6 +448,8 @@ class Model:
             sw = self.markers
             sw.x, sw.y = advect_on_grid(self.grid, vx, vy, sw.x, sw.y, dt, scheme=self.advection,
                                         velocity_scheme=self.velocity_scheme)
+            for chain in self.interfaces:
+                chain.advect(self.grid, vx, vy, dt, scheme=self.advection)
             self.tick("advection")
             # 6. population
             if self.population is not None:
@@ -417,7 +464,17 @@ class Model:
                 info["population"] = {"outflow": int(outside.sum())}
             self.tick("population")
         self.time += dt
+        self.previous_dt = dt
         return StepReport(dt, self.time, dict(self.timings), info)
+
+    def _coming_dt(self, requested: float | None) -> float | None:
+        """Best estimate of the step about to be taken, before the flow is known (s).
+
+        The smaller of the caller's step and the previous step taken (the
+        Courant limit of the new flow is not known yet); None if neither exists.
+        """
+        known = [d for d in (requested, self.previous_dt) if d is not None]
+        return min(known) if known else None
 
     def run(self, duration: float, *, max_steps: int = 100000, progress: bool = False) -> list[StepReport]:
         """Step until ``duration`` (s) has passed; the last step is shortened to land on it."""

@@ -21,7 +21,14 @@ diffuses on the basic nodes. One thermal step:
 Fixed-temperature boundaries: with sub-grid diffusion ``T0`` carries the
 imposed values (the grid state obeys its boundary conditions; the caller sets
 them, as :class:`litholab.model.Thermal` does), so markers beside a fixed side
-relax towards its temperature while the nodal change there stays the grid's.
+relax towards its temperature. At those nodes the grid change (zero: ``T0``
+is already the imposed value) must not be corrected by the markers' relaxation
+(pass them as ``fixed``): the side is a heat reservoir, and subtracting the
+relaxation there cancelled it, so markers beside a fixed side could not take
+up or give off heat. Measured on Blankenbach case 2a at 32 x 32 cells from
+the Eulerian steady state (vrms 424.6): with the correction at fixed nodes the
+mean temperature drifted by -0.016 and vrms fell to 332 by t = 0.008; without
+it the mean holds to 1e-3 and vrms stays at 445-472 (reference 480.4).
 Without sub-grid diffusion ``T0`` is the plain marker average, and the grid
 change at a fixed node (imposed value minus that average) pulls the markers
 beside it towards the imposed temperature; but that one-sided average is
@@ -75,7 +82,8 @@ def temperature_to_grid(grid: StaggeredGrid, x, y, temperature, rho_c) -> np.nda
 
 
 def temperature_change_to_markers(grid: StaggeredGrid, x, y, temperature, rho_c, diffusivity, *,
-                                  grid_before, grid_change, dt: float, subgrid: float = 1.0) -> np.ndarray:
+                                  grid_before, grid_change, dt: float, subgrid: float = 1.0,
+                                  fixed=None) -> np.ndarray:
     """Temperature change of each marker from a grid heat step (K).
 
     Parameters
@@ -98,6 +106,10 @@ def temperature_change_to_markers(grid: StaggeredGrid, x, y, temperature, rho_c,
     subgrid : float, optional
         Sub-grid diffusion relaxation coefficient ``d`` (dimensionless, >= 0);
         0 interpolates the grid change only.
+    fixed : ndarray of bool, optional
+        Basic nodes of imposed temperature (shape of the basic family); there
+        the relaxation is not subtracted from the grid change (see the module
+        docstring). None: no fixed nodes.
 
     Returns
     -------
@@ -127,4 +139,6 @@ def temperature_change_to_markers(grid: StaggeredGrid, x, y, temperature, rho_c,
     relax = 1.0 - np.exp(-d * dt * kappa * (2.0 / grid.dx**2 + 2.0 / grid.dy**2))
     dT_sub = (grid_to_markers(grid, "basic", T0, x, y) - T_m) * relax
     dT_sub_nodes, _ = markers_to_grid(grid, "basic", x, y, dT_sub, weights=rho_c)
+    if fixed is not None:
+        dT_sub_nodes[check_shape("fixed", fixed, shape).astype(bool)] = 0.0
     return dT_sub + grid_to_markers(grid, "basic", dT - dT_sub_nodes, x, y)

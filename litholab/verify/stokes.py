@@ -11,6 +11,8 @@ import numpy as np
 
 from ..grid import StaggeredGrid
 from ..markers import MEANS, MarkerSwarm, markers_to_grid
+from ..materials import Material, MaterialTable
+from ..model import Model, StokesFlow
 from ..stokes import BoundaryConditions, SolverError, pardiso_available, solve_stokes
 from ..stokes.analytic import SolCx, SolKz
 from ..surface import InterfaceChain, StickyAir, fraction_below
@@ -25,6 +27,28 @@ def _record(case, method, resolution, metric, value, reference, error, wall, **e
                   value=None if value is None else float(value),
                   reference=None if reference is None else float(reference),
                   error=None if error is None else float(error), wall_s=float(wall), extra=extra)
+
+
+#: Density (kg/m^3) standing in for a density of 0 (sticky air, the light fluid of a non-dimensional
+#: Rayleigh-Taylor set-up): a :class:`~litholab.materials.Material` needs density > 0. Its buoyancy is
+#: below 1e-12 of the other materials' in every case here.
+DENSITY_FLOOR = 1e-12
+
+
+def flow_materials(density, viscosity) -> MaterialTable:
+    """A table of purely mechanical materials, id ``i`` with ``density[i]`` (kg/m^3) and ``viscosity[i]`` (Pa s).
+
+    Densities of 0 become :data:`DENSITY_FLOOR`; the thermal properties are
+    placeholders (1 in SI units), unused without a thermal process.
+
+    Examples
+    --------
+    >>> flow_materials([0.0, 3300.0], [1e18, 1e21]).values("density")
+    array([1.0e-12, 3.3e+03])
+    """
+    return MaterialTable([Material(f"material_{i}", density=max(float(d), DENSITY_FLOOR), thermal_conductivity=1.0,
+                                   heat_capacity=1.0, viscosity=float(v))
+                          for i, (d, v) in enumerate(zip(density, viscosity, strict=True))])
 
 
 def _l1(a, b):
@@ -199,18 +223,18 @@ RT_VRMS_PEAK, RT_T_PEAK = 3.0916e-3, 208.99
 def _rt_evolution(ny, max_dt, courant):
     """Markers (rk4) through the first overturn; the first vrms peak by a parabola through the maximum."""
     from ..stokes.diagnostics import vrms
-    from ..stokes.marker_flow import MarkerStokes
 
     g = StaggeredGrid(int(round(ny * RT_WIDTH)), ny, width=RT_WIDTH, height=1.0)
     swarm = MarkerSwarm.regular(g, 16, seed=0)
     swarm.material = (swarm.y > 0.2 + 0.02 * np.cos(np.pi * swarm.x / RT_WIDTH)).astype(np.int32)
-    model = MarkerStokes(g, swarm, [0.0, 1.0], [1.0, 1.0], gravity=1.0, viscosity_mean="arithmetic",
-                         bc=BoundaryConditions("free_slip", "free_slip", "no_slip", "no_slip"))
+    flow = StokesFlow(bc=BoundaryConditions("free_slip", "free_slip", "no_slip", "no_slip"), gravity=1.0,
+                      viscosity_mean="arithmetic")
+    model = Model(g, swarm, flow_materials([0.0, 1.0], [1.0, 1.0]), stokes=flow, courant=courant)
     t, v = [], []
     while model.time < 400.0 and not (len(v) > 3 and v[-1] < v[-2] < v[-3] and max(v) > 0.5 * RT_VRMS_PEAK):
-        for r in model.advance(max_dt, courant=courant):
-            t.append(model.time - r.dt)  # the velocity is that of the step's start
-            v.append(vrms(g, r.solution.vx, r.solution.vy))
+        r = model.step(max_dt)
+        t.append(r.time - r.dt)  # the velocity is that of the step's start
+        v.append(vrms(g, model.fields["vx"], model.fields["vy"]))
     k = int(np.argmax(v))
     a, b, c = np.polyfit(t[k - 1:k + 2], v[k - 1:k + 2], 2)
     t_peak = -b / (2 * a)
@@ -256,8 +280,6 @@ def _relaxation_extra(**more):
 
 def _relaxation_markers(nx, ny, dt_yr, steps, mean):
     """Markers + tracked surface, FSSA steps; tau from a log-linear fit of the amplitude."""
-    from ..stokes.marker_flow import MarkerStokes
-
     g = _crameri_grid(nx, ny)
     swarm = MarkerSwarm.regular(g, 36, seed=0)
     lid_base = CRAMERI["depth"] - CRAMERI["lid"]
@@ -265,9 +287,10 @@ def _relaxation_markers(nx, ny, dt_yr, steps, mean):
         np.int32)
     xs = np.linspace(0.0, g.width, 4 * nx + 1)
     surface = InterfaceChain(xs, _crameri_surface(xs))
-    model = MarkerStokes(g, swarm, [RELAX_AIR.density, CRAMERI["density"], CRAMERI["density"]],
-                         [RELAX_AIR.viscosity, CRAMERI["eta_lid"], CRAMERI["eta_mantle"]], gravity=CRAMERI["gravity"],
-                         bc=RELAX_BC, viscosity_mean=mean, fssa=0.5, interfaces=[surface])
+    mats = flow_materials([RELAX_AIR.density, CRAMERI["density"], CRAMERI["density"]],
+                          [RELAX_AIR.viscosity, CRAMERI["eta_lid"], CRAMERI["eta_mantle"]])
+    flow = StokesFlow(bc=RELAX_BC, gravity=CRAMERI["gravity"], viscosity_mean=mean, fssa=0.5)
+    model = Model(g, swarm, mats, stokes=flow, courant=None, interfaces=[surface])
 
     def amplitude():
         return 0.5 * (surface.height_at(0.0) - surface.height_at(0.5 * g.width))
@@ -276,7 +299,7 @@ def _relaxation_markers(nx, ny, dt_yr, steps, mean):
     residual = 0.0
     for _ in range(steps):
         r = model.step(dt_yr * SECONDS_PER_YEAR)
-        residual = max(residual, r.solution.relative_residual)
+        residual = max(residual, r.info["stokes_relative_residual"])
         t.append(model.time / SECONDS_PER_YEAR / 1e3)
         amp.append(amplitude())
     slope = np.polyfit(np.array(t), np.log(np.array(amp)), 1)[0]
@@ -333,8 +356,6 @@ SAILOR_AIR = StickyAir(thickness=50e3, viscosity=1e18, density=0.0)
 
 
 def _drunken_sailor_run(n, dt_yr, fssa, t_end_yr):
-    from ..stokes.marker_flow import MarkerStokes
-
     L = 500e3
     g = StaggeredGrid(n, int(round(n * (L + SAILOR_AIR.thickness) / L)), width=L, height=L + SAILOR_AIR.thickness)
     swarm = MarkerSwarm.regular(g, 16, seed=0)
@@ -342,18 +363,20 @@ def _drunken_sailor_run(n, dt_yr, fssa, t_end_yr):
     swarm.material = np.where(swarm.y > L, 0, np.where(swarm.y > interface, 1, 2)).astype(np.int32)
     xs = np.linspace(0.0, L, 4 * n + 1)
     surface = InterfaceChain(xs, np.full(xs.size, L))
-    model = MarkerStokes(g, swarm, [SAILOR_AIR.density, 3300.0, 3200.0], [SAILOR_AIR.viscosity, 1e21, 1e20],
-                         gravity=9.81, bc=BoundaryConditions("free_slip", "free_slip", "no_slip", "free_slip"),
-                         fssa=fssa, interfaces=[surface])
+    flow = StokesFlow(bc=BoundaryConditions("free_slip", "free_slip", "no_slip", "free_slip"), gravity=9.81,
+                      fssa=fssa)
+    model = Model(g, swarm, flow_materials([SAILOR_AIR.density, 3300.0, 3200.0], [SAILOR_AIR.viscosity, 1e21, 1e20]),
+                  stokes=flow, courant=None, interfaces=[surface])
     vmax, topo, stopped = [], [], None
     dt = dt_yr * SECONDS_PER_YEAR
     while model.time < t_end_yr * SECONDS_PER_YEAR * (1 - 1e-9):
         try:
-            r = model.step(dt)
+            model.step(dt)
         except ValueError as err:  # the marker Courant check refuses a runaway velocity
             stopped = str(err)
             break
-        vmax.append(max(np.abs(r.solution.vx).max(), np.abs(r.solution.vy).max()) * SECONDS_PER_YEAR * 100)
+        vx, vy = model.fields["vx"], model.fields["vy"]
+        vmax.append(max(np.abs(vx).max(), np.abs(vy).max()) * SECONDS_PER_YEAR * 100)
         topo.append(float(np.ptp(surface.y)))
     stable = stopped is None and max(vmax) <= 2.0 * vmax[0]
     return g, dict(stable=bool(stable), dt_yr=dt_yr, steps=len(vmax), t_end_kyr=model.time / SECONDS_PER_YEAR / 1e3,

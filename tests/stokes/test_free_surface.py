@@ -4,10 +4,11 @@ import numpy as np
 import pytest
 
 from litholab.grid import StaggeredGrid
-from litholab.markers import MarkerSwarm
+from litholab.markers import MarkerSwarm, markers_to_grid
+from litholab.model import Model, StokesFlow
 from litholab.stokes import BoundaryConditions, solve_stokes
-from litholab.stokes.marker_flow import MarkerStokes
 from litholab.surface import InterfaceChain, StickyAir, fraction_below
+from litholab.verify.stokes import flow_materials
 
 YR = 365.25 * 24 * 3600.0
 L, D, A0, AIR = 2800e3, 700e3, 7e3, 50e3
@@ -100,16 +101,17 @@ def _sailor(dt_kyr, fssa, steps):
     sw = MarkerSwarm.regular(g, 16, seed=0)
     interface = 400e3 + 5e3 * np.cos(2 * np.pi * sw.x / 500e3)
     sw.material = np.where(sw.y > 500e3, 0, np.where(sw.y > interface, 1, 2)).astype(np.int32)
-    m = MarkerStokes(g, sw, [0.0, 3300.0, 3200.0], [1e18, 1e21, 1e20], gravity=9.81, fssa=fssa,
-                     bc=BoundaryConditions("free_slip", "free_slip", "no_slip", "free_slip"))
+    flow = StokesFlow(bc=BoundaryConditions("free_slip", "free_slip", "no_slip", "free_slip"), gravity=9.81,
+                      fssa=fssa)
+    m = Model(g, sw, flow_materials([0.0, 3300.0, 3200.0], [1e18, 1e21, 1e20]), stokes=flow, courant=None)
     v = []
     for _ in range(steps):
         try:
-            r = m.step(dt_kyr * 1e3 * YR)
+            m.step(dt_kyr * 1e3 * YR)
         except ValueError as err:
             assert "dt must be <=" in str(err)  # the marker Courant check refuses the runaway
             return None
-        v.append(np.abs(r.solution.vy).max())
+        v.append(np.abs(m.fields["vy"]).max())
     return np.array(v)
 
 
@@ -121,29 +123,73 @@ def test_drunken_sailor_needs_fssa_at_10_kyr():
         assert v is not None and v.max() <= 1.0001 * v[0] and v[-1] < 0.6 * v[0]
 
 
-def test_marker_stokes_rejects_bad_materials():
+def _heavy_over_light(n=10, per_cell=9):
+    g = StaggeredGrid(n, n, width=1.0, height=1.0)
+    sw = MarkerSwarm.regular(g, per_cell, seed=0)
+    sw.material = (sw.y > 0.5 + 0.1 * np.cos(np.pi * sw.x)).astype(np.int32)
+    return g, sw
+
+
+def test_model_fssa_solve_is_the_stabilised_solve_for_the_callers_step():
+    """Model + StokesFlow(fssa) solves exactly what solve_stokes(fssa, dt) solves for the coming step."""
+    g, sw = _heavy_over_light()
+    rho = markers_to_grid(g, "vy", sw.x, sw.y, np.array([1e-12, 1.0])[sw.material])[0]
+    eta = np.ones(len(sw))
+    eb, ep = (markers_to_grid(g, f, sw.x, sw.y, eta, mean="geometric")[0] for f in ("basic", "pressure"))
+    dt = 0.05
+    expected = solve_stokes(g, eb, ep, density_vy=rho, gravity=1.0, fssa=0.5, dt=dt)
+    plain = solve_stokes(g, eb, ep, density_vy=rho, gravity=1.0)
+    m = Model(g, sw, flow_materials([0.0, 1.0], [1.0, 1.0]), stokes=StokesFlow(gravity=1.0, fssa=0.5), courant=None)
+    m.step(dt)
+    np.testing.assert_allclose(m.fields["vy"], expected.vy, rtol=1e-9, atol=1e-12 * np.abs(expected.vy).max())
+    # the stabilisation term is applied (here the unstable stratification grows slightly faster with it,
+    # 0.1 % for dt = 0.05: FSSA forecasts the density advection; it damps only stable modes)
+    assert abs(np.abs(m.fields["vy"]).max() / np.abs(plain.vy).max() - 1.0) > 1e-4
+
+
+def test_model_fssa_needs_a_step_and_a_density():
+    g, sw = _heavy_over_light()
+    m = Model(g, sw, flow_materials([0.0, 1.0], [1.0, 1.0]), stokes=StokesFlow(gravity=1.0, fssa=0.5))
+    with pytest.raises(ValueError, match="fssa.*needs the coming time step"):
+        m.step()
+    with pytest.raises(ValueError, match=r"fssa \(theta\) must be in \(0, 1\], got 1.5"):
+        StokesFlow(fssa=1.5)
+    with pytest.raises(ValueError, match="Boussinesq mode"):
+        StokesFlow(fssa=0.5, rayleigh=1e4)
+
+
+def test_model_rejects_bad_materials_and_interfaces():
     g = StaggeredGrid(4, 4, width=1.0, height=1.0)
     sw = MarkerSwarm.regular(g, 4, material=2)
     with pytest.raises(ValueError, match="marker material ids must be < 2"):
-        MarkerStokes(g, sw, [1.0, 2.0], [1.0, 1.0])
-    with pytest.raises(ValueError, match="viscosity must be > 0 Pa s"):
-        MarkerStokes(g, sw, [1.0, 2.0, 3.0], [1.0, -1.0, 1.0])
-    with pytest.raises(ValueError, match="density and viscosity need one value per material"):
-        MarkerStokes(g, sw, [1.0, 2.0, 3.0], [1.0, 1.0])
+        Model(g, sw, flow_materials([1.0, 2.0], [1.0, 1.0]), stokes=StokesFlow())
+    with pytest.raises(ValueError, match="viscosity must be > 0 Pa s, got -1.0"):
+        flow_materials([1.0, 2.0, 3.0], [1.0, -1.0, 1.0])
+    with pytest.raises(TypeError, match="interfaces must be InterfaceChain objects"):
+        Model(g, sw, flow_materials([1.0, 2.0, 3.0], [1.0] * 3), interfaces=[np.zeros(3)])
 
 
-def test_advance_honours_duration_and_courant():
-    """Sub-steps never move markers more than the Courant fraction and add up to the duration."""
-    g = StaggeredGrid(10, 10, width=1.0, height=1.0)
-    sw = MarkerSwarm.regular(g, 9, seed=0)
-    sw.material = (sw.y > 0.5 + 0.1 * np.cos(np.pi * sw.x)).astype(np.int32)  # heavy above light
-    m = MarkerStokes(g, sw, [0.0, 1.0], [1.0, 1.0], gravity=1.0)
-    vmax = np.abs(m.solve().vy).max()
+def test_model_run_honours_duration_and_courant_and_carries_interfaces():
+    """Sub-steps never move markers more than the Courant fraction, add up to the duration, and the
+    interface moves with the markers' velocity (each step: InterfaceChain.advect of that step's flow)."""
+    g, sw = _heavy_over_light()
+    xs = np.linspace(0.0, 1.0, 21)
+    chain, twin = InterfaceChain(xs, 0.5 + 0.1 * np.cos(np.pi * xs)), InterfaceChain(xs, 0.5 + 0.1 * np.cos(np.pi * xs))
+    m = Model(g, sw, flow_materials([0.0, 1.0], [1.0, 1.0]), stokes=StokesFlow(gravity=1.0), courant=0.25,
+              interfaces=[chain])
+    m.step(1e-30)
+    twin.advect(g, m.fields["vx"], m.fields["vy"], 1e-30)
+    vmax = np.abs(m.fields["vy"]).max()
     duration = 3.0 * 0.25 * g.dy / vmax  # about three steps at courant 0.25
-    steps = m.advance(duration, courant=0.25)
-    assert len(steps) >= 3
-    assert sum(s.dt for s in steps) == pytest.approx(duration, rel=1e-12)
-    assert m.time == pytest.approx(duration, rel=1e-12)
-    for s in steps:
-        v = max(np.abs(s.solution.vx).max() / g.dx, np.abs(s.solution.vy).max() / g.dy)
-        assert s.dt * v <= 0.25 * (1 + 1e-12)
+    end = m.time + duration
+    steps = 0
+    while m.time < end * (1 - 1e-12):
+        r = m.step(end - m.time)
+        steps += 1
+        v = max(np.abs(m.fields["vx"]).max() / g.dx, np.abs(m.fields["vy"]).max() / g.dy)
+        assert r.dt * v <= 0.25 * (1 + 1e-12)
+        twin.advect(g, m.fields["vx"], m.fields["vy"], r.dt)
+    assert steps >= 3
+    assert m.time == pytest.approx(duration + 1e-30, rel=1e-12)
+    np.testing.assert_array_equal(chain.y, twin.y)
+    assert np.ptp(chain.y) > 0.2 * 1.001  # the heavy-over-light interface steepens

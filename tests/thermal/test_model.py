@@ -119,9 +119,10 @@ def test_conduction_through_markers_reaches_the_linear_steady_state():
         model.step(1e16 * YEAR)  # far beyond the diffusion time (~200 Myr): each grid solve is steady
         errors.append(np.abs(s["temperature"] - expected).max())
     np.testing.assert_allclose(model.fields["temperature"][:, 3], np.linspace(1600.0, 273.0, 9), rtol=1e-9)
-    # markers converge to the linear profile within 1 % of the 166 K step across a cell (observed 1.35 K
-    # after 20 steps: the markers beside the fixed sides follow the interior nodes' changes)
-    assert errors[-1] < 0.01 * 1327.0 / 8 and errors[-1] < 0.01 * errors[0]
+    # markers converge to the linear profile within 1 % of the 166 K step across a cell (observed 1.34 K
+    # after 25 steps, from 111 K after the first: the markers beside the fixed sides follow the interior
+    # nodes' changes)
+    assert errors[-1] < 0.01 * 1327.0 / 8 and errors[-1] < 0.02 * errors[0]
     assert abs(errors[-1] - errors[-2]) < 0.01  # converged, not drifting
 
 
@@ -199,3 +200,30 @@ def test_snapshot_is_cf_and_writes_only_what_was_computed(tmp_path):
     assert ds["temperature"].shape == (1, model.grid.ny + 1, model.grid.nx + 1)
     np.testing.assert_allclose(ds["temperature"][0], model.fields["temperature"])
     ds.close()
+
+
+def test_markers_beside_a_fixed_hot_side_take_up_the_heat_the_grid_conducts():
+    """Cold box over a hot fixed bottom: the heat the markers take up matches the grid conduction solve.
+
+    With the sub-grid relaxation subtracted at the fixed nodes as well (the
+    old defect) the model's heat content fell 13 % short of the grid solve's
+    after t = 0.02 (0.144 against 0.166); now it is within 1.1 %.
+    """
+    from litholab.thermal.conduction import solve_heat
+
+    g = StaggeredGrid(8, 8, 1.0, 1.0)
+    s = MarkerSwarm.regular(g, 16, seed=0)
+    s.add_property("temperature", 0.0, units="K", long_name="temperature")
+    mats = load_materials(["m"], {"m": dict(density=1.0, thermal_conductivity=1.0, heat_capacity=1.0)})
+    bc = ThermalBC(bottom=("temperature", 1.0), top=("temperature", 0.0))
+    model = Model(g, s, mats, thermal=Thermal(bc=bc, radiogenic=False))
+    T = np.zeros(g.shape("basic"))
+    T[0] = 1.0
+    for _ in range(10):
+        model.step(2e-3)
+        T = solve_heat(g, T, 2e-3, conductivity=1.0, rho_c=1.0, bc=bc).temperature
+
+    def heat(field):
+        return np.trapezoid(np.trapezoid(field, dx=g.dx, axis=1), dx=g.dy)
+
+    assert heat(model.fields["temperature"]) == pytest.approx(heat(T), rel=0.02)
