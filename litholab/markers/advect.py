@@ -18,7 +18,7 @@ from numba import njit, prange
 
 from ..grid import StaggeredGrid
 from ..validation import check_choice, check_finite, check_positive
-from .locate import PARALLEL_CHUNK, check_field, check_positions, dynamic_chunks, parallel_pays
+from .locate import check_field, check_positions, run_prange
 from .velocity import VELOCITY_SCHEMES, VelocityField, velocities, velocity_at
 
 #: Names of the integrators and their number of stages.
@@ -90,11 +90,14 @@ def _integrate(x, y, vel, dt, scheme, t):
     return x + s * (u1 + 2 * u2 + 2 * u3 + u4), y + s * (v1 + 2 * v2 + 2 * v3 + v4)
 
 
-# One range kernel per integrator: a run-time stage count inside the marker loop
-# made every scheme several times slower than its velocity evaluations (the
-# chunk kernel's branch on the scheme is once per chunk).
-@njit(cache=True, error_model="numpy")
-def _euler_range(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt, out_x, out_y, start, stop):
+# One kernel per integrator: a run-time stage count inside the parallel loop
+# made every scheme several times slower than its velocity evaluations. They
+# stay parallel builds (prange over markers) also for small swarms, run on one
+# numba thread there (:func:`~litholab.markers.locate.run_prange`): a serial
+# build of the RK4 loop measured 80-95 ms for 1.16 million markers, the
+# parallel build on one thread 33 ms.
+@njit(cache=True, parallel=True, error_model="numpy")
+def _euler_on_grid(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt):
     ax0, adx, anc, ay0, ady, anr = gx
     bx0, bdx, bnc, by0, bdy, bnr = gy
     cx0, cdx, cnc, cy0, cdy, cnr = gp
@@ -103,14 +106,17 @@ def _euler_range(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt, out_x, out_y, start,
         return velocity_at(vx, vy, vxp, vyp, a, ax0, adx, anc, ay0, ady, anr, bx0, bdx, bnc, by0, bdy, bnr,
                            cx0, cdx, cnc, cy0, cdy, cnr, px, py)
 
-    for k in range(np.uint64(start), np.uint64(stop)):
+    out_x = np.empty(x.size)
+    out_y = np.empty(x.size)
+    for k in prange(x.size):
         u1, v1 = vel(x[k], y[k])
         out_x[k] = x[k] + dt * u1
         out_y[k] = y[k] + dt * v1
+    return out_x, out_y
 
 
-@njit(cache=True, error_model="numpy")
-def _rk2_range(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt, out_x, out_y, start, stop):
+@njit(cache=True, parallel=True, error_model="numpy")
+def _rk2_on_grid(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt):
     ax0, adx, anc, ay0, ady, anr = gx
     bx0, bdx, bnc, by0, bdy, bnr = gy
     cx0, cdx, cnc, cy0, cdy, cnr = gp
@@ -120,15 +126,18 @@ def _rk2_range(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt, out_x, out_y, start, s
                            cx0, cdx, cnc, cy0, cdy, cnr, px, py)
 
     h = 0.5 * dt
-    for k in range(np.uint64(start), np.uint64(stop)):
+    out_x = np.empty(x.size)
+    out_y = np.empty(x.size)
+    for k in prange(x.size):
         u1, v1 = vel(x[k], y[k])
         u2, v2 = vel(x[k] + h * u1, y[k] + h * v1)
         out_x[k] = x[k] + dt * u2
         out_y[k] = y[k] + dt * v2
+    return out_x, out_y
 
 
-@njit(cache=True, error_model="numpy")
-def _rk4_range(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt, out_x, out_y, start, stop):
+@njit(cache=True, parallel=True, error_model="numpy")
+def _rk4_on_grid(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt):
     ax0, adx, anc, ay0, ady, anr = gx
     bx0, bdx, bnc, by0, bdy, bnr = gy
     cx0, cdx, cnc, cy0, cdy, cnr = gp
@@ -138,7 +147,9 @@ def _rk4_range(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt, out_x, out_y, start, s
                            cx0, cdx, cnc, cy0, cdy, cnr, px, py)
 
     h = 0.5 * dt
-    for k in range(np.uint64(start), np.uint64(stop)):
+    out_x = np.empty(x.size)
+    out_y = np.empty(x.size)
+    for k in prange(x.size):
         px = x[k]
         py = y[k]
         u1, v1 = vel(px, py)
@@ -147,35 +158,15 @@ def _rk4_range(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt, out_x, out_y, start, s
         u4, v4 = vel(px + dt * u3, py + dt * v3)
         out_x[k] = px + dt / 6.0 * (u1 + 2.0 * u2 + 2.0 * u3 + u4)
         out_y[k] = py + dt / 6.0 * (v1 + 2.0 * v2 + 2.0 * v3 + v4)
+    return out_x, out_y
 
 
-@njit(cache=True, parallel=True)
-def _step_chunks(stages, vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt, out_x, out_y, nchunk):
-    m = x.size
-    for c in prange(nchunk):
-        k0 = c * m // nchunk
-        k1 = (c + 1) * m // nchunk
-        if stages == 1:
-            _euler_range(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt, out_x, out_y, k0, k1)
-        elif stages == 2:
-            _rk2_range(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt, out_x, out_y, k0, k1)
-        else:
-            _rk4_range(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt, out_x, out_y, k0, k1)
-
-
-_RANGE_KERNELS = {"euler": _euler_range, "rk2": _rk2_range, "rk4": _rk4_range}
+_KERNELS = {"euler": _euler_on_grid, "rk2": _rk2_on_grid, "rk4": _rk4_on_grid}
 
 
 def _step_on_grid(field: VelocityField, x, y, dt, scheme):
-    """One ``scheme`` step of checked positions through a constant field (serial or parallel)."""
-    out_x = np.empty(x.size)
-    out_y = np.empty(x.size)
-    if parallel_pays(x.size):
-        with dynamic_chunks(1):
-            _step_chunks(SCHEMES[scheme], *field.args, x, y, dt, out_x, out_y, max(1, x.size // PARALLEL_CHUNK))
-    else:
-        _RANGE_KERNELS[scheme](*field.args, x, y, dt, out_x, out_y, 0, x.size)
-    return out_x, out_y
+    """One ``scheme`` step of checked positions through a constant field (one thread or all)."""
+    return run_prange(_KERNELS[scheme], x.size, *field.args, x, y, dt)
 
 
 def courant_dt(grid: StaggeredGrid, vx, vy, *, courant: float = 0.5) -> float:

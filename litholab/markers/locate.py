@@ -94,6 +94,27 @@ def run_kernel(range_kernel, chunk_kernel, n: int, *args):
         return chunk_kernel(*args, max(1, n // PARALLEL_CHUNK))
 
 
+def run_prange(kernel, n: int, *args):
+    """Call a ``prange``-over-markers ``kernel(*args)`` on numba's threads if :func:`parallel_pays` for ``n``, else on one.
+
+    For kernels whose parallel build runs faster on one thread than a serial
+    build would (numba vectorises the parfor body; the RK4 step: 33 against
+    80-95 ms for 1.16 million markers): below the threshold numba's thread
+    count is set to one around the call, so that no worker is woken.
+    """
+    if parallel_pays(n):
+        with dynamic_chunks():
+            return kernel(*args)
+    previous = numba.get_num_threads()
+    if previous == 1:
+        return kernel(*args)
+    numba.set_num_threads(1)
+    try:
+        return kernel(*args)
+    finally:
+        numba.set_num_threads(previous)
+
+
 @contextmanager
 def dynamic_chunks(size: int = PARALLEL_CHUNK):
     """Run the numba parallel loops called inside with dynamic chunks of ``size`` iterations."""

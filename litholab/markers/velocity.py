@@ -24,7 +24,7 @@ from numba import njit, prange
 from ..grid import StaggeredGrid
 from ..validation import check_choice
 from .interpolate import bilinear_at
-from .locate import check_field, check_positions, family_geometry, run_kernel
+from .locate import check_field, check_positions, family_geometry, run_prange
 
 #: Names of the velocity interpolation schemes.
 VELOCITY_SCHEMES = ("bilinear", "conservative")
@@ -103,29 +103,22 @@ def velocity_at(vx, vy, vxp, vyp, a, ax0, adx, anc, ay0, ady, anr, bx0, bdx, bnc
     return u, v
 
 
-@njit(cache=True, error_model="numpy")
-def _velocities_range(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, u, v, start, stop):
+@njit(cache=True, parallel=True, error_model="numpy")
+def _velocities(vx, vy, vxp, vyp, a, gx, gy, gp, x, y):
     ax0, adx, anc, ay0, ady, anr = gx
     bx0, bdx, bnc, by0, bdy, bnr = gy
     cx0, cdx, cnc, cy0, cdy, cnr = gp
-    for k in range(np.uint64(start), np.uint64(stop)):
+    u = np.empty(x.size)
+    v = np.empty(x.size)
+    for k in prange(x.size):
         u[k], v[k] = velocity_at(vx, vy, vxp, vyp, a, ax0, adx, anc, ay0, ady, anr, bx0, bdx, bnc, by0, bdy, bnr,
                                  cx0, cdx, cnc, cy0, cdy, cnr, x[k], y[k])
-
-
-@njit(cache=True, parallel=True)
-def _velocities_chunks(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, u, v, nchunk):
-    m = x.size
-    for c in prange(nchunk):
-        _velocities_range(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, u, v, c * m // nchunk, (c + 1) * m // nchunk)
+    return u, v
 
 
 def velocities(field: VelocityField, x: np.ndarray, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Velocity ``(u, v)`` (m/s) of ``field`` at checked float64 positions ``x, y`` (serial or parallel)."""
-    u = np.empty(x.size)
-    v = np.empty(x.size)
-    run_kernel(_velocities_range, _velocities_chunks, x.size, *field.args, x, y, u, v)
-    return u, v
+    """Velocity ``(u, v)`` (m/s) of ``field`` at checked float64 positions ``x, y`` (one thread or all)."""
+    return run_prange(_velocities, x.size, *field.args, x, y)
 
 
 def marker_velocity(grid: StaggeredGrid, vx, vy, x, y, *, scheme: str = "bilinear") -> tuple[np.ndarray, np.ndarray]:
