@@ -15,7 +15,10 @@ advect
 population
     :class:`PopulationControl` and :class:`Inflow`.
 
-All kernels are numba ``@njit(cache=True)``; the per-marker ones run in parallel.
+All kernels are numba ``@njit(cache=True)``; loops over more than
+:data:`~litholab.markers.locate.PARALLEL_MIN_MARKERS` markers run on numba's
+threads, smaller ones on the calling thread (no worker wake-ups, which stall
+for milliseconds when the other core is busy).
 """
 
 from .advect import SCHEMES, advect, advect_on_grid, courant_dt

@@ -14,12 +14,19 @@
   weights. ``local=True`` is the one-cell variant: a marker contributes only to
   its nearest node, with the same bilinear weight.
 
-The kernels are numba ``@njit(cache=True, parallel=True)``. The scatter-add of
-:func:`markers_to_grid` accumulates into a few buffers per thread, handed out
-dynamically; on basic nodes, runs of consecutive markers in one cell are
-summed in registers first, which pays for a swarm kept sorted by cell
+Both check the marker positions inside their one pass (NaN or outside the
+domain raises). Each kernel is a serial range kernel plus a parallel chunk
+driver (:func:`~litholab.markers.locate.run_kernel`); below
+:data:`~litholab.markers.locate.PARALLEL_MIN_MARKERS` markers they run on the
+calling thread. The scatter-add of :func:`markers_to_grid` sums runs of
+consecutive markers with the same interpolation cell (or nearest node) in
+registers, which pays for a swarm kept sorted by cell and quadrant
 (:meth:`~litholab.markers.swarm.MarkerSwarm.sort_by_cell`; the generators and
-population control leave it so).
+population control leave it so: runs of about ten markers for every family).
+In parallel, each of ``SCATTER_CHUNKS_PER_THREAD`` chunks per thread sums
+into its own band of rows; an unsorted swarm falls back to full-grid buffers
+per chunk. The geometric and harmonic means average ``log v`` and ``1 / v``,
+transformed once with numpy.
 """
 
 from __future__ import annotations
@@ -37,7 +44,7 @@ from .locate import (as_positions, cell_coordinate, check_field, dynamic_chunks,
 MEANS = ("arithmetic", "geometric", "harmonic")
 _MEAN_CODE = {name: i for i, name in enumerate(MEANS)}
 
-#: Scatter-add buffers per numba thread (see :func:`_scatter_add`).
+#: Chunks of markers per numba thread in the parallel scatter, each with its band of rows (see :func:`_scatter_add`).
 SCATTER_CHUNKS_PER_THREAD = 16
 
 

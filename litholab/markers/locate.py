@@ -95,7 +95,7 @@ def run_kernel(range_kernel, chunk_kernel, n: int, *args):
 
 
 def run_prange(kernel, n: int, *args):
-    """Call a ``prange``-over-markers ``kernel(*args)`` on numba's threads if :func:`parallel_pays` for ``n``, else on one.
+    """Call ``kernel(*args)``, a ``prange`` over markers, on numba's threads or, below the threshold, on one.
 
     For kernels whose parallel build runs faster on one thread than a serial
     build would (numba vectorises the parfor body; the RK4 step: 33 against
