@@ -25,10 +25,12 @@ relax towards its temperature. At those nodes the grid change (zero: ``T0``
 is already the imposed value) must not be corrected by the markers' relaxation
 (pass them as ``fixed``): the side is a heat reservoir, and subtracting the
 relaxation there cancelled it, so markers beside a fixed side could not take
-up or give off heat. Measured on Blankenbach case 2a at 32 x 32 cells from
-the Eulerian steady state (vrms 424.6): with the correction at fixed nodes the
-mean temperature drifted by -0.016 and vrms fell to 332 by t = 0.008; without
-it the mean holds to 1e-3 and vrms stays at 445-472 (reference 480.4).
+up or give off heat. Measured: a cold box over a hot fixed bottom took up
+13 % less heat than the grid conduction solve by t = 0.02 (now 1.1 %); on
+Blankenbach case 2a at 32 x 32 cells from the Eulerian steady state (vrms
+424.6) the mean temperature drifted by -0.016 and vrms fell to 332 by
+t = 0.008; now the mean holds to 1e-3 and vrms stays at 445-472 (reference
+480.4) up to t = 0.02.
 Without sub-grid diffusion ``T0`` is the plain marker average, and the grid
 change at a fixed node (imposed value minus that average) pulls the markers
 beside it towards the imposed temperature; but that one-sided average is

@@ -314,14 +314,20 @@ def blankenbach_2a(quick: bool) -> list[Record]:
     """Blankenbach case 2a (Ra = 1e4, eta = exp(-ln(1000) T)): Nu and vrms at steady state.
 
     The Eulerian method converges at order 2 (Nu 0.5 %, vrms 0.6 % at 128 x 128).
-    The marker-in-cell runs (full mode only) are kept as measured: at 32 and
-    48 cells they settle about 28 % below the reference vrms, and even started
-    from the Eulerian steady state of their own grid they drift there within
-    t ~ 0.01 (an open question, not a tuned result). On 64 x 64 cells, started
-    from the Eulerian steady state there (vrms 468), the marker-in-cell run
-    stays at vrms 459-468 up to t = 0.009: consistent with the marker -> grid
-    averaging (one cell either side) under-resolving 2a's thin boundary layers
-    on coarse grids, though not established.
+    The marker-in-cell runs (full mode only) are kept as measured, and are
+    *not* a converged result: at 32 and 48 cells they settle at vrms 371 and
+    350 (-23 %, -27 %) with Nu 10.08 and 9.85 (+0.1 %, -2.2 %); the vrms error
+    does not fall from 32 to 48 cells, so it is not shown to be a resolution
+    limit. One cause was found and fixed (markers beside fixed-temperature
+    sides could not exchange heat, :mod:`litholab.thermal.transfer`: before,
+    the interior cooled by 0.016 within t = 0.008 and vrms fell to 346/340).
+    What remains is open; Nu near its reference with vrms low points at the
+    Stokes side. Controlled runs from the 32-cell Eulerian steady state
+    (vrms 424.6) to t = 0.02: vrms 447-472 with the markers' viscosity, and
+    460-486 with the cell-centre viscosity taken from the grid temperature
+    (law of the mean of the four corners, as the Eulerian solver does) instead
+    of the markers' geometric mean (the basic-node viscosity is the same both
+    ways): suggestive, not established.
     """
     records = _blankenbach_grid("blankenbach_2a", (32, 48) if quick else (32, 64, 128), 5e-3)
     if not quick:
