@@ -89,8 +89,9 @@ class StokesFlow:
         Free-surface stabilisation ``theta`` in (0, 1] (Kaus et al. 2010),
         ``theta dt v . grad(rho) g`` added to the system for the coming step
         ``dt`` (:meth:`Model.step` passes the smaller of its caller's step and
-        the previous step taken; a longer ``theta dt`` only damps more). None
-        (default): off. Not in the Boussinesq mode.
+        the previous step taken; on a stably stratified surface a longer
+        ``theta dt`` only damps more). None (default): off. Not in the
+        Boussinesq mode.
     """
 
     bc: BoundaryConditions | None = None
