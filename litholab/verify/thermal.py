@@ -251,7 +251,7 @@ def _blankenbach_grid(case: str, sizes, dt: float) -> list[Record]:
     return records
 
 
-def _blankenbach_markers_run(case: str, n: int, duration: float, subgrid: float):
+def _blankenbach_markers_run(case: str, n: int, duration: float, subgrid: float, start_cells: int = 16):
     from litholab.markers import MarkerSwarm, PopulationControl, grid_to_markers
     from litholab.materials import load_materials
     from litholab.model import Model, StokesFlow, Thermal
@@ -262,8 +262,8 @@ def _blankenbach_markers_run(case: str, n: int, duration: float, subgrid: float)
 
     ref = BLANKENBACH[case]
     law = ViscosityLaw("frank-kamenetskii", eta0=1.0, gamma=ref["gamma"])
-    # a good initial condition: the Eulerian steady state of a 16 x 16 grid
-    coarse = StaggeredGrid(16, 16, 1.0, 1.0)
+    # a good initial condition: the Eulerian steady state of a start_cells x start_cells grid
+    coarse = StaggeredGrid(start_cells, start_cells, 1.0, 1.0)
     start = steady_convection(coarse, ref["rayleigh"], law, tol=1e-4)
     g = StaggeredGrid(n, n, 1.0, 1.0)
     swarm = MarkerSwarm.regular(g, 36)
@@ -284,15 +284,16 @@ def _blankenbach_markers_run(case: str, n: int, duration: float, subgrid: float)
     return (float(np.mean(nu[tail])), float(np.mean(v[tail])),
             {"steps": len(nu), "duration": duration, "markers": len(swarm), "subgrid": subgrid,
              "Nu_std_last_quarter": float(np.std(nu[tail])), "vrms_std_last_quarter": float(np.std(v[tail])),
-             "initial_condition": "Eulerian steady state on 16x16", "temperature": "markers", "numba_threads": 1,
+             "initial_condition": f"Eulerian steady state on {start_cells}x{start_cells}", "temperature": "markers", "numba_threads": 1,
              "statistic": "mean over the last quarter of the steps"})
 
 
-def _blankenbach_markers(case: str, sizes, duration: float) -> list[Record]:
+def _blankenbach_markers(case: str, sizes, duration: float, *, start_on_own_grid: bool = False) -> list[Record]:
     records = []
     with serial_numba():
         for n in sizes:
-            (nu, v, extra), wall = timed(_blankenbach_markers_run, case, n, duration, 1.0)
+            (nu, v, extra), wall = timed(_blankenbach_markers_run, case, n, duration, 1.0,
+                                         n if start_on_own_grid else 16)
             records += _blankenbach_records(case, "markers/subgrid-d1", n, nu, v, wall, extra)
     return records
 
@@ -314,24 +315,24 @@ def blankenbach_2a(quick: bool) -> list[Record]:
     """Blankenbach case 2a (Ra = 1e4, eta = exp(-ln(1000) T)): Nu and vrms at steady state.
 
     The Eulerian method converges at order 2 (Nu 0.5 %, vrms 0.6 % at 128 x 128).
-    The marker-in-cell runs (full mode only) are kept as measured, and are
-    *not* a converged result: at 32 and 48 cells they settle at vrms 371 and
-    350 (-23 %, -27 %) with Nu 10.08 and 9.85 (+0.1 %, -2.2 %); the vrms error
-    does not fall from 32 to 48 cells, so it is not shown to be a resolution
-    limit. One cause was found and fixed (markers beside fixed-temperature
-    sides could not exchange heat, :mod:`litholab.thermal.transfer`: before,
-    the interior cooled by 0.016 within t = 0.008 and vrms fell to 346/340).
-    What remains is open; Nu near its reference with vrms low points at the
-    Stokes side. Controlled runs from the 32-cell Eulerian steady state
-    (vrms 424.6) to t = 0.02: vrms 447-472 with the markers' viscosity, and
-    460-486 with the cell-centre viscosity taken from the grid temperature
-    (law of the mean of the four corners, as the Eulerian solver does) instead
-    of the markers' geometric mean (the basic-node viscosity is the same both
-    ways): suggestive, not established.
+    The marker-in-cell runs (full mode only) start from the Eulerian steady
+    state of their own grid and run to t = 0.05: at 32 x 32 Nu 10.68 (+6.1 %),
+    vrms 458.9 (-4.5 %), closer than the Eulerian method on the same grid
+    (+10 %, -11.6 %). The earlier ~28 % vrms deficit had two causes, measured:
+
+    * a defect, fixed: markers beside fixed-temperature sides could not
+      exchange heat (:mod:`litholab.thermal.transfer`); from the 32-cell
+      Eulerian steady state (vrms 424.6) the interior cooled by 0.016 and vrms
+      fell to 332 by t = 0.008 (~310 later); now it holds 455-462 to t = 0.04;
+    * a transient taken for a steady state: the runs started from the 16 x 16
+      Eulerian state (vrms 307.6), and t = 0.05 is not enough for 2a's slow
+      lid to adjust (after the fix: vrms 371 at 32, 350 at 48, and 308 at 64
+      by t = 0.02, i.e. further from the reference the finer the grid -- the
+      signature of a transient, not of resolution).
     """
     records = _blankenbach_grid("blankenbach_2a", (32, 48) if quick else (32, 64, 128), 5e-3)
     if not quick:
-        records += _blankenbach_markers("blankenbach_2a", (32, 48), 0.05)
+        records += _blankenbach_markers("blankenbach_2a", (32, 48), 0.05, start_on_own_grid=True)
     return fill_orders(records)
 
 
