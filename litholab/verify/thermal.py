@@ -316,9 +316,12 @@ def blankenbach_2a(quick: bool) -> list[Record]:
 
     The Eulerian method converges at order 2 (Nu 0.5 %, vrms 0.6 % at 128 x 128).
     The marker-in-cell runs (full mode only) start from the Eulerian steady
-    state of their own grid and run to t = 0.05: at 32 x 32 Nu 10.68 (+6.1 %),
-    vrms 458.9 (-4.5 %), closer than the Eulerian method on the same grid
-    (+10 %, -11.6 %). The earlier ~28 % vrms deficit had two causes, measured:
+    state of their own grid and run to t = 0.05: vrms 458.9 (-4.5 %) at 32 and
+    463.0 (-3.6 %) at 48 cells (the Eulerian method: -11.6 %, -4.8 %), but Nu
+    10.68 (+6.1 %) and 11.19 (+11.2 %, std 0.23 over the last quarter): the
+    marker method's Nu does not converge at these resolutions, an open
+    question (Nu is read from the marker-averaged field beside the cold top).
+    The earlier ~28 % vrms deficit had two causes, measured:
 
     * a defect, fixed: markers beside fixed-temperature sides could not
       exchange heat (:mod:`litholab.thermal.transfer`); from the 32-cell
