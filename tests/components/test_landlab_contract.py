@@ -60,8 +60,9 @@ def test_component_info_unknown_attrs():
 
 
 def test_component_info_valid_dtype():
-    for meta in Comp._info.values():
-        np.dtype(meta["dtype"])
+    for name, meta in Comp._info.items():
+        dtype = np.dtype(meta["dtype"])  # raises TypeError for an invalid dtype, as Landlab's check does
+        assert dtype.kind in "biuf", f"{name}: dtype {dtype} is not a numeric or boolean field type"
 
 
 def test_component_info_valid_locations():
