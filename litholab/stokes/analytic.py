@@ -27,8 +27,19 @@ from ..grid import StaggeredGrid
 from ..validation import check_positive
 
 
+class _OnStaggeredGrid:
+    """Sampling of an analytic solution's ``evaluate(x, y) -> (vx, vy, p)`` on a grid."""
+
+    def on_grid(self, grid: StaggeredGrid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(vx, vy, pressure)`` on the staggered nodes of ``grid``."""
+        vx = self.evaluate(*grid.family("vx").meshgrid())[0]
+        vy = self.evaluate(*grid.family("vy").meshgrid())[1]
+        p = self.evaluate(*grid.family("pressure").meshgrid())[2]
+        return vx, vy, p
+
+
 @dataclass(frozen=True)
-class SolCx:
+class SolCx(_OnStaggeredGrid):
     """SolCx: viscosity jump at ``x = xc``, ``rho = -sin(pi y) cos(pi x)``.
 
     Parameters
@@ -141,16 +152,10 @@ class SolCx:
         p = self.viscosity(x) * Q * np.cos(np.pi * y)
         return vx, vy, p
 
-    def on_grid(self, grid: StaggeredGrid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(vx, vy, pressure)`` on the staggered nodes of ``grid``."""
-        vx = self.evaluate(*grid.family("vx").meshgrid())[0]
-        vy = self.evaluate(*grid.family("vy").meshgrid())[1]
-        p = self.evaluate(*grid.family("pressure").meshgrid())[2]
-        return vx, vy, p
 
 
 @dataclass(frozen=True)
-class SolKz:
+class SolKz(_OnStaggeredGrid):
     """SolKz: ``eta = exp(2 B y)``, ``rho = -sin(km y) cos(kn x)``, free slip.
 
     Defaults are the usual ones: ``B = ln(1e6) / 2`` (a 1e6 contrast from
@@ -213,9 +218,3 @@ class SolKz:
         p = (2 * self.viscosity(y) * (-k * U) - T) * np.cos(k * x)
         return vx, vy, p
 
-    def on_grid(self, grid: StaggeredGrid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(vx, vy, pressure)`` on the staggered nodes of ``grid``."""
-        vx = self.evaluate(*grid.family("vx").meshgrid())[0]
-        vy = self.evaluate(*grid.family("vy").meshgrid())[1]
-        p = self.evaluate(*grid.family("pressure").meshgrid())[2]
-        return vx, vy, p
