@@ -1,5 +1,9 @@
 """The large-batch step path: level-major theta kernel, incremental interface mixing, surface rock, threads."""
 
+import os
+import subprocess
+import sys
+
 import numba
 import numpy as np
 import pytest
@@ -58,18 +62,30 @@ def test_level_major_step_equals_the_spelled_out_theta_scheme(theta, upwind, bas
     np.testing.assert_allclose(level_major[0].T, expected, rtol=1e-12, atol=1e-9)
 
 
-@pytest.mark.skipif(numba.config.NUMBA_NUM_THREADS < 2, reason="needs a numba pool of two threads")
-def test_step_identical_on_one_and_on_all_threads():
-    results = []
-    for threads in (1, numba.config.NUMBA_NUM_THREADS):
-        col = Column(MATS, thickness=30e3, nodes=101, layers=["weak_cover", "basement"], interfaces=[300.0],
-                     ncol=1200, transport="interface", thermal="crank-nicolson", sediment="sediment",
-                     threads=threads)
-        rate = MM_PER_YR * np.sin(np.arange(1200))   # erosion and deposition side by side
-        for _ in range(3):
-            col.step(3.15e10, rate)
-        results.append(col.temperature.copy())
-    np.testing.assert_array_equal(results[0], results[1])
+_ONE_VS_TWO_THREADS = """
+import numpy as np
+from litholab.column import MM_PER_YR, Column
+from litholab.materials import load_materials
+mats = load_materials(["weak_cover", "basement", "sediment"])
+results = []
+for threads in (1, 2):
+    col = Column(mats, thickness=30e3, nodes=101, layers=["weak_cover", "basement"], interfaces=[300.0],
+                 ncol=1200, transport="interface", thermal="crank-nicolson", sediment="sediment",
+                 threads=threads)
+    rate = MM_PER_YR * np.sin(np.arange(1200))   # erosion and deposition side by side
+    for _ in range(3):
+        col.step(3.15e10, rate)
+    results.append(col.temperature.copy())
+print(float(np.max(np.abs(results[0] - results[1]))))
+"""
+
+
+def test_step_identical_on_one_and_on_two_threads():
+    # a fresh interpreter with a numba pool of two threads, whatever the machine's core count
+    env = dict(os.environ, NUMBA_NUM_THREADS="2")
+    out = subprocess.run([sys.executable, "-c", _ONE_VS_TWO_THREADS], env=env, capture_output=True, text=True,
+                         check=True)
+    assert float(out.stdout.strip().splitlines()[-1]) == 0.0
 
 
 def test_interface_properties_updated_where_swept_equal_a_full_mix():
