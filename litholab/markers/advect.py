@@ -95,7 +95,9 @@ def _integrate(x, y, vel, dt, scheme, t):
 # stay parallel builds (prange over markers) also for small swarms, run on one
 # numba thread there (:func:`~litholab.markers.locate.run_prange`): a serial
 # build of the RK4 loop measured 80-95 ms for 1.16 million markers, the
-# parallel build on one thread 33 ms.
+# parallel build on one thread 33 ms. Moving the geometry unpacking and the
+# velocity call into a shared @njit helper cost 6x (RK4 37 -> 5.9 Mmarkers/s),
+# so each kernel keeps its own closure.
 @njit(cache=True, parallel=True, error_model="numpy")
 def _euler_on_grid(vx, vy, vxp, vyp, a, gx, gy, gp, x, y, dt):
     ax0, adx, anc, ay0, ady, anr = gx
