@@ -19,6 +19,7 @@ from ..linalg import SolverWorkspace
 from ..markers import grid_to_markers, markers_to_grid
 from ..registry import check_name
 from ..stokes import BoundaryConditions, solve_stokes
+from ..stokes.friction import friction_drag, lithostatic_pressure, relaxed_drag
 from ..thermal.coupling import boussinesq_force, thermal_density
 from ..thermal.kinematics import strain_rates
 from ..validation import check_finite, check_positive, check_shape
@@ -162,6 +163,11 @@ class StokesFlow:
             check_positive("rayleigh", self.rayleigh)
         if self.nonlinear_tolerance is not None:
             check_positive("nonlinear_tolerance", self.nonlinear_tolerance)
+        if self.bc is not None and not isinstance(self.bc, BoundaryConditions):
+            raise TypeError(f"bc must be a BoundaryConditions, got {type(self.bc).__name__}")
+        if self.bc is not None and self.bc.friction_sides and self.nonlinear_tolerance is None:
+            raise ValueError(f"bc's friction side(s) {', '.join(map(repr, self.bc.friction_sides))} slide by a "
+                             "nonlinear law: give nonlinear_tolerance (and max_picard) for its Picard iterations")
         if isinstance(self.max_picard, bool) or not isinstance(self.max_picard, (int, np.integer)) \
                 or self.max_picard < 1:
             raise ValueError(f"max_picard must be an integer >= 1, got {self.max_picard!r}")
@@ -214,6 +220,8 @@ class StokesFlow:
             solver = self._workspace
         elif isinstance(solver, str) and self._iterates(needs):
             solver = SolverWorkspace(solver)  # shared by this step's iterations only
+        if self._friction:
+            kwargs["wall_drag"] = self._first_drag(state, kwargs)
         sol = solve_stokes(grid, eta_b, eta_p, bc=self.bc, solver=solver, **kwargs)
         picard = {}
         if self._iterates(needs):
@@ -221,6 +229,9 @@ class StokesFlow:
             while len(residuals) + 1 < self.max_picard:
                 t1 = time.perf_counter()
                 iterate = {"vx": sol.vx, "vy": sol.vy, "pressure": sol.pressure}
+                if self._friction:
+                    kwargs["wall_drag"] = relaxed_drag(
+                        kwargs["wall_drag"], friction_drag(grid, self.bc, sol.vx, sol.vy, sol.pressure, eta_p))
                 eta_b, eta_p = self._grid_viscosity(state, rheology_inputs(state, needs, temperature, iterate))
                 transfer_s += time.perf_counter() - t1
                 new = solve_stokes(grid, eta_b, eta_p, bc=self.bc, solver=solver, **kwargs)
@@ -246,9 +257,25 @@ class StokesFlow:
                   **picard},
             transfer_s=transfer_s)
 
+    @property
+    def _friction(self) -> bool:
+        """True when a side of ``bc`` has Coulomb friction."""
+        return self.bc is not None and bool(self.bc.friction_sides)
+
     def _iterates(self, needs) -> bool:
-        """True when Picard iterations are on and a law depends on the flow."""
-        return self.nonlinear_tolerance is not None and bool(set(needs) & NONLINEAR_INPUTS)
+        """True when Picard iterations are on and a law or a friction side depends on the flow."""
+        return self.nonlinear_tolerance is not None and (self._friction or bool(set(needs) & NONLINEAR_INPUTS))
+
+    def _first_drag(self, state: ModelState, kwargs) -> dict:
+        """Friction sides' drag of a step's first solve: from the previous step's flow, or lithostatic at rest."""
+        f, grid = state.fields, state.grid
+        if {"vx", "vy", "pressure", "viscosity_pressure"} <= set(f):
+            return friction_drag(grid, self.bc, f["vx"], f["vy"], f["pressure"], f["viscosity_pressure"])
+        rho = kwargs.get("density_vy")
+        pressure = (np.zeros(grid.shape("pressure")) if rho is None
+                    else lithostatic_pressure(grid, rho, kwargs["gravity"]))
+        return friction_drag(grid, self.bc, np.zeros(grid.shape("vx")), np.zeros(grid.shape("vy")), pressure,
+                             np.zeros(grid.shape("pressure")))
 
     def _grid_viscosity(self, state: ModelState, inputs) -> tuple[np.ndarray, np.ndarray]:
         """Marker viscosity from the laws, averaged to the basic and pressure nodes (Pa s)."""

@@ -87,10 +87,28 @@ def _field(name, value, shape, units, *, positive=False):
     return check_positive(name, arr, units) if positive else check_finite(name, arr, units)
 
 
+def _wall_drag(wall_drag, bc: BoundaryConditions, nx: int, ny: int) -> dict:
+    """Check ``wall_drag`` against ``bc``'s friction sides (see :func:`solve_stokes`)."""
+    wall_drag = {} if wall_drag is None else wall_drag
+    if not isinstance(wall_drag, dict):
+        raise TypeError(f"wall_drag must be a dict {{side: drag (Pa s/m)}}, got {type(wall_drag).__name__}")
+    sides = bc.friction_sides
+    extra, missing = sorted(set(wall_drag) - set(sides)), [s for s in sides if s not in wall_drag]
+    if extra:
+        raise ValueError(f"wall_drag has {', '.join(map(repr, extra))}, which bc does not make a friction side "
+                         f"(its friction sides: {', '.join(map(repr, sides)) or 'none'})")
+    if missing:
+        raise ValueError(f"bc's friction side(s) {', '.join(map(repr, missing))} need wall_drag (Pa s/m, from "
+                         "litholab.stokes.friction.friction_drag of an iterate); StokesFlow iterates it")
+    n = {"bottom": nx + 1, "top": nx + 1, "left": ny + 1, "right": ny + 1}
+    return {s: check_positive(f"wall_drag[{s!r}]", check_shape(f"wall_drag[{s!r}]", wall_drag[s], (n[s],)),
+                              "Pa s/m", allow_zero=True) for s in sides}
+
+
 def solve_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=None, gravity: float = 9.81,
                  body_force_x=None, body_force_y=None, bc: BoundaryConditions | None = None,
                  solver: str | SolverWorkspace = "auto", rtol: float = 1e-10, fssa: float | None = None,
-                 dt: float | None = None) -> StokesSolution:
+                 dt: float | None = None, wall_drag: dict | None = None) -> StokesSolution:
     """Solve incompressible Stokes flow with variable viscosity.
 
     ``div(2 eta D(v)) - grad P + f = 0``, ``div v = 0`` with
@@ -129,6 +147,13 @@ def solve_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=Non
         (0, 1]; needs ``density_vy`` and ``dt``. None (default) switches it off.
     dt : float, optional
         The coming advection time step (s), > 0; used only by ``fssa``.
+    wall_drag : dict, optional
+        ``{side: beta}`` for every friction side of ``bc`` (and no other):
+        the drag coefficient (Pa s/m, >= 0) on the side's tangential nodes
+        (``nx + 1`` on bottom/top, ``ny + 1`` on left/right), from
+        :func:`litholab.stokes.friction.friction_drag` of an iterate. The
+        solve is linear in the velocity for this drag; Picard iterations
+        (:class:`litholab.model.StokesFlow`) make the wall's friction hold.
 
     Returns
     -------
@@ -174,6 +199,7 @@ def solve_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=Non
         raise TypeError(f"bc must be a BoundaryConditions, got {type(bc).__name__}")
     resolve_backend(solver)
     bv = resolve(bc, grid)
+    drag = _wall_drag(wall_drag, bc, nx, ny)
     drho_dx = drho_dy = None
     if fssa is not None:
         theta = float(check_finite("fssa", fssa))
@@ -190,7 +216,8 @@ def solve_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=Non
 
     kcont = pressure_scale(grid, float(min(eta_b.min(), eta_p.min())))
     matrix, rhs, layout = assemble(grid, eta_b, eta_p, fx, fy, bv, kcont=kcont, pressure_cell=bc.pressure_cell,
-                                   pressure_value=bc.pressure_value, fssa_drho_dx=drho_dx, fssa_drho_dy=drho_dy)
+                                   pressure_value=bc.pressure_value, fssa_drho_dx=drho_dx, fssa_drho_dy=drho_dy,
+                                   wall_drag=drag)
     t1 = time.perf_counter()
     x, lin = solve_linear(matrix, rhs, solver=solver, rtol=rtol, structure=saddle_point(grid, layout))
     vx, vy, p = layout.split(x)

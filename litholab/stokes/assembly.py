@@ -19,7 +19,13 @@ Equations:
 Tangential velocities beyond a side are ghost values: free slip mirrors the
 inner value (``dv_t/dn = 0``); no slip uses the quadratic extrapolation
 ``v_ghost = 8/3 v_wall - 2 v_0 + 1/3 v_1`` through the wall value, second
-order at the wall (so that plane Poiseuille flow is exact).
+order at the wall (so that plane Poiseuille flow is exact). A friction side
+mirrors like free slip and adds the wall's shear stress on the nodes next to
+it: a drag ``beta`` (Pa s/m, :mod:`litholab.stokes.friction`) on the wall's
+slip, in series with the half cell of viscosity ``eta_w`` (the basic node on
+the wall) between the wall and the node, ``tau = t (v_0 - v_wall)`` with
+``t = beta / (1 + beta h / (2 eta_w))``: ``beta -> inf`` is no slip at the
+wall, ``beta = 0`` free slip.
 
 The free-surface stabilisation (Kaus et al. 2010) adds
 ``theta dt g (vx drho/dx + vy drho/dy)`` to the y-momentum rows: the body
@@ -157,7 +163,8 @@ def pressure_scale(grid: StaggeredGrid, eta_min: float) -> float:
 def assemble(grid: StaggeredGrid, eta_basic: np.ndarray, eta_pressure: np.ndarray, force_x: np.ndarray,
              force_y: np.ndarray, bv: BoundaryValues, *, kcont: float, pressure_cell: tuple[int, int],
              pressure_value: float = 0.0, fssa_drho_dx: np.ndarray | None = None,
-             fssa_drho_dy: np.ndarray | None = None) -> tuple[sp.csr_matrix, np.ndarray, Layout]:
+             fssa_drho_dy: np.ndarray | None = None,
+             wall_drag: dict | None = None) -> tuple[sp.csr_matrix, np.ndarray, Layout]:
     """Assemble the Stokes matrix and right-hand side.
 
     Inputs are validated by :func:`litholab.stokes.solve_stokes`; this kernel
@@ -186,6 +193,11 @@ def assemble(grid: StaggeredGrid, eta_basic: np.ndarray, eta_pressure: np.ndarra
     fssa_drho_dx, fssa_drho_dy : ndarray (ny + 1, nx), optional
         ``theta dt g drho/dx`` and ``theta dt g drho/dy`` on the vy nodes
         (N s m^-4): the stabilisation coefficients.
+    wall_drag : dict, optional
+        ``{side: beta}``, the drag coefficient (Pa s/m) of a friction side on
+        its tangential nodes (``nx + 1`` on bottom/top, ``ny + 1`` on
+        left/right); the wall's shear stress on the material is
+        ``beta (v_t - v_wall)``. Sides left out have none.
 
     Returns
     -------
@@ -200,6 +212,9 @@ def assemble(grid: StaggeredGrid, eta_basic: np.ndarray, eta_pressure: np.ndarra
     L = Layout(nx, ny)
     fssa = fssa_drho_dx is not None
     empty = np.zeros((1, 1))
+    drag = {side: np.zeros(n) for side, n in (("top", nx + 1), ("bottom", nx + 1), ("left", ny + 1), ("right", ny + 1))}
+    for side, beta in (wall_drag or {}).items():
+        drag[side] = np.asarray(beta, dtype=float)
     rows, cols, vals, rhs = _triplets(
         nx, ny, float(grid.dx), float(grid.dy), np.ascontiguousarray(eta_basic, dtype=float),
         np.ascontiguousarray(eta_pressure, dtype=float), np.ascontiguousarray(force_x, dtype=float),
@@ -211,7 +226,8 @@ def assemble(grid: StaggeredGrid, eta_basic: np.ndarray, eta_pressure: np.ndarra
         np.asarray(bv.vy_bottom, dtype=float), np.asarray(bv.vy_top, dtype=float),
         fssa, np.ascontiguousarray(fssa_drho_dx if fssa else empty, dtype=float),
         np.ascontiguousarray(fssa_drho_dy if fssa else empty, dtype=float),
-        int(pressure_cell[0]) % ny, int(pressure_cell[1]) % nx, float(pressure_value))
+        int(pressure_cell[0]) % ny, int(pressure_cell[1]) % nx, float(pressure_value),
+        drag["top"], drag["bottom"], drag["left"], drag["right"])
     # the triplets' rows and columns depend on the grid's shape, the wall kinds, the pressure cell and
     # whether the stabilisation is on, nothing else
     key = ("stokes", nx, ny, *(bool(bv.no_slip[side]) for side in ("top", "bottom", "left", "right")),
@@ -222,12 +238,15 @@ def assemble(grid: StaggeredGrid, eta_basic: np.ndarray, eta_pressure: np.ndarra
 @njit(cache=True)
 def _triplets(nx, ny, dx, dy, eta_b, eta_p, force_x, force_y, kcont, ns_top, ns_bottom, ns_left, ns_right,
               vx_wall_top, vx_wall_bottom, vy_wall_left, vy_wall_right, vx_left, vx_right, vy_bottom, vy_top,
-              fssa, fssa_dx, fssa_dy, pi, pj, pressure_value):
+              fssa, fssa_dx, fssa_dy, pi, pj, pressure_value, drag_top, drag_bottom, drag_left, drag_right):
     """COO triplets and right-hand side of the Stokes system (the equations of the module docstring).
 
     Tangential neighbours beyond a side are ghosts: free slip mirrors the
     node itself; no slip is ``8/3 v_wall - 2 v_0 + 1/3 v_1`` (the wall term
-    goes to the right-hand side).
+    goes to the right-hand side). A wall drag ``beta`` (zero but on friction
+    sides) adds ``-t (v_0 - v_wall) / h`` to the rows next to the side
+    (``h`` the spacing across it, ``t`` of the module docstring): it joins
+    the diagonal, so the pattern is that of free slip.
     """
     n_vx, n_vy = ny * (nx + 1), (ny + 1) * nx
     n = n_vx + n_vy + ny * nx
@@ -251,7 +270,16 @@ def _triplets(nx, ny, dx, dy, eta_b, eta_p, force_x, force_y, kcont, ns_top, ns_
             x_b = eta_b[i, j] / dxy
             m = _put(rows, cols, vals, m, r, r + 1, c_r)
             m = _put(rows, cols, vals, m, r, r - 1, c_l)
-            m = _put(rows, cols, vals, m, r, r, -(c_r + c_l + c_t + c_b))
+            diag = -(c_r + c_l + c_t + c_b)
+            if i == ny - 1 and drag_top[j] > 0.0:
+                t = _wall_traction(drag_top[j], eta_b[i + 1, j], dy) / dy
+                diag -= t
+                rhs[r] -= t * vx_wall_top[j]
+            if i == 0 and drag_bottom[j] > 0.0:
+                t = _wall_traction(drag_bottom[j], eta_b[i, j], dy) / dy
+                diag -= t
+                rhs[r] -= t * vx_wall_bottom[j]
+            m = _put(rows, cols, vals, m, r, r, diag)
             if i < ny - 1:
                 m = _put(rows, cols, vals, m, r, r + nx + 1, c_t)
             elif not ns_top:
@@ -289,6 +317,14 @@ def _triplets(nx, ny, dx, dy, eta_b, eta_p, force_x, force_y, kcont, ns_top, ns_
             x_r = eta_b[i, j + 1] / dxy
             x_l = eta_b[i, j] / dxy
             diag = -(c_r + c_l + c_t + c_b)
+            if j == nx - 1 and drag_right[i] > 0.0:
+                t = _wall_traction(drag_right[i], eta_b[i, j + 1], dx) / dx
+                diag -= t
+                rhs[r] -= t * vy_wall_right[i]
+            if j == 0 and drag_left[i] > 0.0:
+                t = _wall_traction(drag_left[i], eta_b[i, j], dx) / dx
+                diag -= t
+                rhs[r] -= t * vy_wall_left[i]
             vx_here, vx_below = i * (nx + 1) + j, (i - 1) * (nx + 1) + j
             if fssa:
                 diag += fssa_dy[i, j]
@@ -349,6 +385,12 @@ def _triplets(nx, ny, dx, dy, eta_b, eta_p, force_x, force_y, kcont, ns_top, ns_
             m = _put(rows, cols, vals, m, r, r, 1.0)
             rhs[r] = value
     return rows[:m], cols[:m], vals[:m], rhs
+
+
+@njit(cache=True, inline="always")
+def _wall_traction(beta, eta_wall, h):
+    """``beta / (1 + beta h / (2 eta_wall))`` (Pa s/m): the wall drag in series with half a cell of viscosity."""
+    return beta / (1.0 + beta * h / (2.0 * eta_wall))
 
 
 @njit(cache=True, inline="always")

@@ -2,9 +2,12 @@
 
 Each side of the box has a :class:`Side`: the velocity component normal to it
 is always prescribed (zero by default: an impermeable wall), and the
-tangential condition is either ``"free_slip"`` (zero tangential shear strain
-rate, ``d v_t / d n = 0``) or ``"no_slip"`` (tangential velocity prescribed,
-zero by default; a moving wall drives Couette flow).
+tangential condition is ``"free_slip"`` (zero tangential shear strain
+rate, ``d v_t / d n = 0``), ``"no_slip"`` (tangential velocity prescribed,
+zero by default; a moving wall drives Couette flow) or ``"friction"``
+(Coulomb friction on the wall: the material slides over it where its shear
+stress reaches ``cohesion + tan(friction_angle) sigma_n`` and sticks below;
+:mod:`litholab.stokes.friction`).
 
 Velocities are components along +x and +y (m/s), not inflow speeds: an inflow
 through the right side is a *negative* ``normal_velocity``. Because every side
@@ -19,10 +22,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..grid import StaggeredGrid
-from ..validation import check_choice, check_finite
+from ..validation import check_choice, check_finite, check_positive
 
 #: Tangential boundary-condition kinds.
-SIDE_KINDS = ("free_slip", "no_slip")
+SIDE_KINDS = ("free_slip", "no_slip", "friction")
 #: Names of the four sides.
 SIDES = ("left", "right", "bottom", "top")
 #: How the pressure constant is fixed.
@@ -35,30 +38,52 @@ class Side:
 
     Parameters
     ----------
-    kind : {"free_slip", "no_slip"}
+    kind : {"free_slip", "no_slip", "friction"}
         Tangential condition.
     normal_velocity : float or array_like, optional
         Velocity component normal to the side, along +x (left/right) or +y
         (bottom/top), in m/s: a scalar or one value per normal-velocity node on
         the side (``ny`` values on left/right, ``nx`` on bottom/top).
     tangential_velocity : float or array_like, optional
-        Wall velocity along the side for ``"no_slip"`` (m/s): a scalar or one
+        Wall velocity along the side for ``"no_slip"`` and ``"friction"`` (a
+        moving base such as a sandbox's conveyor belt; m/s): a scalar or one
         value per basic node on the side (``ny + 1`` on left/right, ``nx + 1``
         on bottom/top). Must be zero for ``"free_slip"``.
+    friction_angle : float, optional
+        ``"friction"`` only, required there: friction angle ``phi_w`` of the
+        wall (degrees, in [0, 90)); the wall's shear strength is
+        ``cohesion + tan(phi_w) sigma_n`` with ``sigma_n`` the compressive
+        normal stress on it (Pa), clipped at 0.
+    cohesion : float, optional
+        ``"friction"`` only: cohesion of the wall (Pa, >= 0; default 0).
+    min_slip_velocity : float, optional
+        ``"friction"`` only: the regularisation of the friction law (m/s,
+        > 0). Below this slip speed the wall acts as a stiff viscous drag
+        (strength / ``min_slip_velocity``) instead of a stress discontinuity.
+        Default ``1e-4`` times the largest velocity of the flow.
 
     Examples
     --------
     >>> Side("no_slip", tangential_velocity=1e-9).kind
     'no_slip'
+    >>> Side("friction", friction_angle=10.0).cohesion
+    0.0
     >>> Side("slip")
     Traceback (most recent call last):
     ...
-    ValueError: kind must be one of 'free_slip', 'no_slip', got 'slip'
+    ValueError: kind must be one of 'free_slip', 'no_slip', 'friction', got 'slip'
+    >>> Side("friction")
+    Traceback (most recent call last):
+    ...
+    ValueError: friction_angle must be given (degrees, in [0, 90)) on a friction side, got None
     """
 
     kind: str = "free_slip"
     normal_velocity: float | np.ndarray = 0.0
     tangential_velocity: float | np.ndarray = 0.0
+    friction_angle: float | None = None
+    cohesion: float | None = None
+    min_slip_velocity: float | None = None
 
     def __post_init__(self):
         check_choice("kind", self.kind, SIDE_KINDS)
@@ -69,6 +94,23 @@ class Side:
                 f"tangential_velocity must be 0 on a free_slip side, got {self.tangential_velocity!r}; "
                 "use kind='no_slip' for a moving wall"
             )
+        if self.kind != "friction":
+            for name in ("friction_angle", "cohesion", "min_slip_velocity"):
+                if getattr(self, name) is not None:
+                    raise ValueError(f"{name} applies to a friction side only, got {name}={getattr(self, name)!r} "
+                                     f"on a {self.kind} side")
+            return
+        phi = self.friction_angle
+        if isinstance(phi, bool) or not isinstance(phi, (int, float, np.integer, np.floating)) \
+                or not 0.0 <= float(phi) < 90.0:
+            raise ValueError(f"friction_angle must be given (degrees, in [0, 90)) on a friction side, got {phi!r}")
+        object.__setattr__(self, "friction_angle", float(phi))
+        cohesion = 0.0 if self.cohesion is None else self.cohesion
+        check_positive("cohesion", cohesion, "Pa", allow_zero=True)
+        object.__setattr__(self, "cohesion", float(cohesion))
+        if self.min_slip_velocity is not None:
+            object.__setattr__(self, "min_slip_velocity",
+                               float(check_positive("min_slip_velocity", self.min_slip_velocity, "m/s")))
 
 
 def _as_side(name: str, value) -> Side:
@@ -128,6 +170,11 @@ class BoundaryConditions:
         object.__setattr__(self, "pressure_cell", tuple(int(i) for i in pressure_cell))
         object.__setattr__(self, "mass_balance_rtol", float(mass_balance_rtol))
 
+    @property
+    def friction_sides(self) -> tuple[str, ...]:
+        """Names of the sides with Coulomb friction (``kind="friction"``), in :data:`SIDES` order."""
+        return tuple(s for s in SIDES if getattr(self, s).kind == "friction")
+
     @classmethod
     def free_slip(cls, **kwargs) -> "BoundaryConditions":
         """Free slip, impermeable on all four sides."""
@@ -155,6 +202,9 @@ class BoundaryValues:
         Tangential wall velocity on the bottom/top sides (no slip only).
     no_slip : dict
         ``{side: bool}``.
+    friction : dict
+        ``{side: bool}``: the sides with Coulomb friction (free slip plus a
+        wall drag in the system, :mod:`litholab.stokes.friction`).
     """
 
     vx_left: np.ndarray
@@ -166,6 +216,7 @@ class BoundaryValues:
     vx_wall_bottom: np.ndarray
     vx_wall_top: np.ndarray
     no_slip: dict
+    friction: dict
 
 
 def _broadcast(name: str, value, n: int) -> np.ndarray:
@@ -198,6 +249,7 @@ def resolve(bc: BoundaryConditions, grid: StaggeredGrid) -> BoundaryValues:
         vx_wall_bottom=_broadcast("bottom.tangential_velocity", bc.bottom.tangential_velocity, nx + 1),
         vx_wall_top=_broadcast("top.tangential_velocity", bc.top.tangential_velocity, nx + 1),
         no_slip={s: getattr(bc, s).kind == "no_slip" for s in SIDES},
+        friction={s: getattr(bc, s).kind == "friction" for s in SIDES},
     )
     fluxes = np.array([
         -vals.vx_left.sum() * grid.dy, vals.vx_right.sum() * grid.dy,
