@@ -1,41 +1,42 @@
 """Verification case ``critical_taper`` (group ``plasticity``): a frictional wedge against Dahlen's critical taper.
 
-A cohesionless (nearly: see ``cohesion_fraction``) Drucker-Prager sand layer
-(``phi = 30 deg``) on a thin weak basal layer (``phi_b``) over a flat, fixed,
-no-slip base is shortened by a rigid backstop moving in from the right, in a
-laboratory-scale sandbox (cm, Pa) after Buiter et al. (2006, 2016) and ASPECT's
-``benchmarks/buiter_et_al_2016_jsg``. A wedge grows against the backstop; its
-surface slope is compared with the critical taper of a dry cohesionless wedge on
-a flat base (Dahlen 1990, beta = 0), :func:`critical_taper_angle`.
+A cohesionless Drucker-Prager sand layer (``phi = 30 deg``) on a flat, fixed
+base with Coulomb friction ``phi_b`` is shortened by a rigid backstop moving in
+from the right, in a laboratory-scale sandbox (cm, Pa) after Buiter et al.
+(2006, 2016) and ASPECT's ``benchmarks/buiter_et_al_2016_jsg``. A wedge grows
+against the backstop; its surface slope is compared with the critical taper of
+a dry cohesionless wedge on a flat base (Dahlen 1990, beta = 0),
+:func:`critical_taper_angle`.
 
 Set-up (all in :data:`TAPER`, SI units):
 
+* **Base.** The bottom side is a friction side
+  (:mod:`litholab.stokes.friction`): the sand slides where its shear stress
+  reaches ``tan(phi_b) sigma_n`` and sticks below, which is Dahlen's basal
+  condition. (A finite weak layer over a no-slip base, as in ASPECT's set-up,
+  spreads its shear into the sand above at any affordable resolution and
+  carries ``P sin(phi_b)`` rather than ``tan(phi_b) sigma_n``, which makes the
+  effective base stronger than the reference's.)
 * **Backstop.** The grid is Eulerian, so the moving wall is a rigid block
-  (viscosity ``max_viscosity``, no yield) that flows in through the right side at
-  ``velocity`` above the weak layer, whose rows are at rest on that side: the
-  block slides over the weak layer. (ASPECT's set-up ramps the velocity from 0
-  at the base to the block's across the weak layer instead; that brings weak
-  material in beneath the block, which piles up under the rear of the wedge and
-  tilts its base.) New markers in the right column of cells take the inflow
-  stratigraphy (weak layer, block, air above the block) by height: the
-  library's :class:`~litholab.markers.Inflow` gives one material per side, and
-  the inflow here is layered.
-* **Base.** No slip at rest; the weak layer, ``basal_fraction`` of the sand
-  thickness, carries the detachment.
+  (viscosity ``max_viscosity``, no yield) that flows in through the right side
+  at ``velocity`` and slides over the frictional base. New markers in the
+  right column of cells take the inflow stratigraphy (block, air above it) by
+  height: the library's :class:`~litholab.markers.Inflow` gives one material
+  per side, and the inflow here is layered.
 * **Sticky air** above the sand (``air_density``, ``air_viscosity``), with the
   free-surface stabilisation ``fssa``. Every side prescribes its normal velocity,
   so the air the wedge displaces leaves through the top at the uniform speed that
   balances the inflow (the air's shear stress on the sand is negligible against
   ``rho g h``); the left side is a free-slip wall far ahead of the toe.
-* **Rheology.** Sand and basal layer are composite laws: a constant creep
-  viscosity ``max_viscosity`` capped by Drucker-Prager yield with cohesion
-  ``cohesion_fraction * rho g h`` (a small cohesion keeps the near-surface
-  viscosity above the floor ``min_viscosity``; it is 1 % of the lithostatic
-  pressure at the sand's base) and no dilation; Picard iterations to
+* **Rheology.** The sand is a composite law: a constant creep viscosity
+  ``max_viscosity`` capped by Drucker-Prager yield with cohesion
+  ``cohesion_fraction * rho g h`` (0: Dahlen's wedge is cohesionless; the
+  viscosity floor ``min_viscosity`` bounds the law at the surface, where the
+  pressure vanishes) and no dilation; Picard iterations to
   ``nonlinear_tolerance`` within ``max_picard`` solves per step.
 
-Measurement. The sand surface ``h(x)`` is the column integral of the sand and
-basal markers' fraction of each cell (sub-cell accurate, insensitive to single
+Measurement. The sand surface ``h(x)`` is the column integral of the sand
+markers' fraction of each cell (sub-cell accurate, insensitive to single
 markers). The wedge runs from the backstop's front (kinematic: initial front
 minus the shortening) to the toe, the first column towards the foreland whose
 surface is within ``toe_threshold`` sand thicknesses of the initial surface. The
@@ -43,16 +44,9 @@ slope is the least-squares line through ``h`` over the central part of the wedge
 ``fit_window`` (fractions of the wedge length from the toe), which leaves out the
 toe's curvature and the backstop's influence. The record's value is the slope
 after the full shortening; ``extra.slope_vs_shortening`` samples it as the wedge
-grows.
-
-Notes for the reader of the records. A plastic layer without dilation in simple
-shear carries ``tau = P sin(phi_b)``, so its effective basal friction coefficient
-is ``sin(phi_b)`` rather than Dahlen's ``tan(phi_b)``; ``extra.alpha_c_layer_deg``
-gives the critical taper for that friction (``atan(sin phi_b)``). The weak layer
-can thicken under the wedge; ``extra.basal_top_slope_deg`` is the slope of its
-top over the fit window (rising towards the backstop when positive: a base dipping
-by ``beta = -basal_top_slope_deg`` in Dahlen's convention, 0 in the reference), and
-``extra.alpha_c_measured_base_deg`` the critical taper over a base of that dip.
+grows: the wedge starts as a steep pile against the backstop and approaches the
+critical taper from above as it lengthens, so the shortening is several sand
+thicknesses.
 """
 
 from __future__ import annotations
@@ -74,16 +68,15 @@ GROUP = "plasticity"
 
 #: Physical and numerical set-up of ``critical_taper`` (SI units; lengths in m, stresses in Pa).
 TAPER = dict(
-    sand_thickness=0.02,          # m, initial sand layer above the weak layer
-    basal_fraction=1.0 / 3.0,     # weak-layer thickness / sand thickness (rounded to whole cells)
-    density=1560.0,               # kg m-3, sand, weak layer and block
+    sand_thickness=0.02,          # m, initial sand layer
+    density=1560.0,               # kg m-3, sand and block
     gravity=9.81,                 # m s-2
     friction_angle=30.0,          # degrees, sand
-    cohesion_fraction=0.01,       # cohesion / (rho g sand_thickness)
+    cohesion_fraction=0.0,        # cohesion / (rho g sand_thickness)
     velocity=2.5e-2 / 3600.0,     # m s-1, backstop (2.5 cm per hour)
     air_density=1.0,              # kg m-3
     air_viscosity=10.0,           # Pa s
-    max_viscosity=1.0e9,          # Pa s, creep viscosity of sand and weak layer, the block's viscosity
+    max_viscosity=1.0e9,          # Pa s, creep viscosity of the sand, the block's viscosity
     min_viscosity=10.0,           # Pa s, floor of the plastic viscosity
     markers_per_cell=16,
     courant=1.0,                  # cells per step (the fastest markers are air's, in front of the backstop)
@@ -92,18 +85,19 @@ TAPER = dict(
     fssa=0.5,                     # free-surface stabilisation theta
     nonlinear_tolerance=1e-3,     # Picard: relative velocity change
     max_picard=20,
+    solver="auto",                # Stokes back end (linear_solver family)
     fit_window=(0.2, 0.8),        # fraction of the wedge length from the toe
     toe_threshold=0.05,           # sand thicknesses above the initial surface
 )
 
 #: Resolution (cells per sand thickness) and shortening (sand thicknesses) of the quick and full runs.
-RUNS = {True: dict(cells_per_thickness=6, shortening=3.0, samples=(1.0, 2.0, 3.0)),
-        False: dict(cells_per_thickness=9, shortening=5.0, samples=(1.0, 2.0, 3.0, 4.0, 5.0))}
+RUNS = {True: dict(cells_per_thickness=6, shortening=10.0, samples=tuple(float(k) for k in range(1, 11))),
+        False: dict(cells_per_thickness=9, shortening=10.0, samples=tuple(float(k) for k in range(1, 11)))}
 
 #: Basal friction angles (degrees) of the two records.
 BASAL_FRICTION_ANGLES = (10.0, 20.0)
 
-AIR, SAND, BASAL, BLOCK = 0, 1, 2, 3
+AIR, SAND, BLOCK = 0, 1, 2
 
 
 def critical_taper_angle(phi_deg: float, phi_b_deg: float, beta_deg: float = 0.0) -> float:
@@ -163,8 +157,8 @@ class _LayeredInflow:
 
     Markers in that column are the block's, which entered through the right
     side within the last two steps (the backstop moves at most half a cell per
-    step), or the weak layer and the air at rest beneath and above it, so their
-    material is the stratigraphy at their height.
+    step), or the air at rest above it, so their material is the stratigraphy
+    at their height.
     """
 
     def __init__(self, inner: PopulationControl, stratigraphy):
@@ -186,7 +180,7 @@ class _LayeredChange:
 
 
 def _geometry(phi_b: float, cells: int, shortening: float, p=TAPER) -> dict:
-    """Cell size, weak-layer thickness and a box that holds the wedge after ``shortening`` (m).
+    """Cell size and a box that holds the wedge after ``shortening`` (m).
 
     The box is sized from the critical wedge of the same area (length
     ``sqrt(2 S h / tan alpha_c)``) with room for a wedge twice as steep; the
@@ -194,28 +188,26 @@ def _geometry(phi_b: float, cells: int, shortening: float, p=TAPER) -> dict:
     """
     hs = p["sand_thickness"]
     dx = hs / cells
-    hb = max(1, round(p["basal_fraction"] * cells)) * dx
     # sizing only: a base with (nearly) no friction is sized as a 1-degree wedge
     tan_a = math.tan(math.radians(max(1.0, critical_taper_angle(p["friction_angle"], phi_b))))
     length = math.sqrt(2.0 * shortening * hs / tan_a)
     nx = math.ceil((shortening + 1.2 * length + 1.5 * hs) / dx) + 1
     rise = max(2.0 * length * tan_a, hs)
-    ny = math.ceil((hb + hs + rise + 0.5 * hs) / dx)
-    return dict(dx=dx, basal=hb, nx=nx, ny=ny, width=nx * dx, height=ny * dx, block_top=(ny - 3) * dx)
+    ny = math.ceil((hs + rise + 0.5 * hs) / dx)
+    return dict(dx=dx, nx=nx, ny=ny, width=nx * dx, height=ny * dx, block_top=(ny - 3) * dx)
 
 
 def _taper_model(phi_b: float, cells: int, shortening: float, p=TAPER) -> tuple[Model, dict]:
     """The sandbox (module docstring) before shortening, and its geometry."""
     geo = _geometry(phi_b, cells, shortening, p)
-    hs, hb, dx, top = p["sand_thickness"], geo["basal"], geo["dx"], geo["block_top"]
+    hs, dx, top = p["sand_thickness"], geo["dx"], geo["block_top"]
     grid = StaggeredGrid(geo["nx"], geo["ny"], geo["width"], geo["height"])
 
     def stratigraphy(y, block=True):
         m = np.full(np.shape(y), AIR, dtype=np.int32)
-        m[y < hb + hs] = SAND
+        m[y < hs] = SAND
         if block:
             m[y < top] = BLOCK
-        m[y < hb] = BASAL
         return m
 
     sw = MarkerSwarm.regular(grid, p["markers_per_cell"], seed=0)
@@ -223,24 +215,22 @@ def _taper_model(phi_b: float, cells: int, shortening: float, p=TAPER) -> tuple[
     cohesion = p["cohesion_fraction"] * p["density"] * p["gravity"] * hs
     eta = p["max_viscosity"]
 
-    def frictional(name, phi):
-        law = {"law": "composite", "eta_min": p["min_viscosity"], "eta_max": eta,
-               "creep": [{"law": "constant", "eta0": eta}],
-               "yield": {"law": "drucker-prager", "cohesion": cohesion, "friction_angle": phi}}
-        return Material(name, density=p["density"], thermal_conductivity=1.0, heat_capacity=1.0, viscosity=eta,
-                        rheology=law)
-
+    sand = {"law": "composite", "eta_min": p["min_viscosity"], "eta_max": eta,
+            "creep": [{"law": "constant", "eta0": eta}],
+            "yield": {"law": "drucker-prager", "cohesion": cohesion, "friction_angle": p["friction_angle"]}}
     mats = MaterialTable([
         Material("sticky_air", density=p["air_density"], thermal_conductivity=1.0, heat_capacity=1.0,
                  viscosity=p["air_viscosity"]),
-        frictional("sand", p["friction_angle"]), frictional("weak_layer", phi_b),
+        Material("sand", density=p["density"], thermal_conductivity=1.0, heat_capacity=1.0, viscosity=eta,
+                 rheology=sand),
         Material("backstop", density=p["density"], thermal_conductivity=1.0, heat_capacity=1.0, viscosity=eta)])
     v, yc = p["velocity"], grid.y_centres
-    right = np.where(yc < hb, 0.0, np.where(yc < top, -v, 0.0))   # the block slides over the weak layer
-    bc = BoundaryConditions(left="free_slip", right=Side("free_slip", normal_velocity=right), bottom="no_slip",
+    right = np.where(yc < top, -v, 0.0)   # the block slides over the frictional base
+    bc = BoundaryConditions(left="free_slip", right=Side("free_slip", normal_velocity=right),
+                            bottom=Side("friction", friction_angle=phi_b),
                             top=Side("free_slip", normal_velocity=-right.sum() * grid.dy / grid.width),
                             pressure="point", pressure_value=0.0, pressure_cell=(-1, 0))
-    stokes = StokesFlow(bc=bc, gravity=p["gravity"], solver="superlu", fssa=p["fssa"],
+    stokes = StokesFlow(bc=bc, gravity=p["gravity"], solver=p["solver"], fssa=p["fssa"],
                         nonlinear_tolerance=p["nonlinear_tolerance"], max_picard=p["max_picard"],
                         viscosity_mean=p["viscosity_mean"], viscosity_stencil=p["viscosity_stencil"])
     population = _LayeredInflow(PopulationControl(min_per_cell=p["markers_per_cell"] // 2,
@@ -250,11 +240,11 @@ def _taper_model(phi_b: float, cells: int, shortening: float, p=TAPER) -> tuple[
     return model, geo
 
 
-def surface_profile(model: Model, materials=(SAND, BASAL)) -> tuple[np.ndarray, np.ndarray]:
+def surface_profile(model: Model, materials=(SAND,)) -> tuple[np.ndarray, np.ndarray]:
     """Column integral of the fraction of each cell's markers whose material is in ``materials``.
 
     Returns the cell-centre x (m) and the thickness (m) per column: with the
-    sand and weak layer, the height of the sand surface above the base.
+    sand, the height of the sand surface above the base.
     """
     grid, sw = model.grid, model.markers
     ix = np.clip(((sw.x - grid.x0) / grid.dx).astype(np.int64), 0, grid.nx - 1)
@@ -266,8 +256,7 @@ def surface_profile(model: Model, materials=(SAND, BASAL)) -> tuple[np.ndarray, 
     return grid.x_centres.copy(), fraction.sum(axis=0) * grid.dy
 
 
-def surface_slope(x, h, block_front: float, initial_surface: float, threshold: float, window=(0.2, 0.8),
-                  basal=None) -> dict:
+def surface_slope(x, h, block_front: float, initial_surface: float, threshold: float, window=(0.2, 0.8)) -> dict:
     """Least-squares surface slope of the wedge between its toe and ``block_front`` (m).
 
     Parameters
@@ -283,9 +272,6 @@ def surface_slope(x, h, block_front: float, initial_surface: float, threshold: f
         at most this much (m) above ``initial_surface``.
     window : tuple of float
         Fit window as fractions of the wedge length from the toe.
-    basal : ndarray, optional
-        Height of the weak layer's top per column (m): its slope over the same
-        window is returned too.
 
     Returns
     -------
@@ -293,7 +279,7 @@ def surface_slope(x, h, block_front: float, initial_surface: float, threshold: f
         ``slope_deg`` (the surface rises towards the backstop for a positive
         slope; NaN with fewer than 3 columns in the window), ``toe_m``,
         ``wedge_length_m``, ``window_m`` (x range), ``columns`` and
-        ``rms_m`` (residual of the line), ``basal_slope_deg``.
+        ``rms_m`` (residual of the line).
     """
     x, h = np.asarray(x, dtype=float), np.asarray(h, dtype=float)
     dx = x[1] - x[0]
@@ -305,13 +291,11 @@ def surface_slope(x, h, block_front: float, initial_surface: float, threshold: f
     lo, hi = toe + window[0] * length, toe + window[1] * length
     sel = (x >= lo) & (x <= hi) & (np.arange(x.size) <= last)
     out = dict(toe_m=float(toe), wedge_length_m=float(length), window_m=[float(lo), float(hi)],
-               columns=int(sel.sum()), slope_deg=float("nan"), rms_m=float("nan"), basal_slope_deg=float("nan"))
+               columns=int(sel.sum()), slope_deg=float("nan"), rms_m=float("nan"))
     if sel.sum() >= 3:
         coef, res, *_ = np.polyfit(x[sel], h[sel], 1, full=True)
         out["slope_deg"] = float(np.degrees(np.arctan(coef[0])))
         out["rms_m"] = float(np.sqrt(res[0] / sel.sum())) if res.size else 0.0
-        if basal is not None:
-            out["basal_slope_deg"] = float(np.degrees(np.arctan(np.polyfit(x[sel], np.asarray(basal)[sel], 1)[0])))
     return out
 
 
@@ -321,9 +305,9 @@ def run_taper(phi_b: float, cells: int, shortening: float, samples=(), p=TAPER) 
     Parameters
     ----------
     phi_b : float
-        Friction angle of the weak basal layer (degrees), in [0, ``friction_angle``].
+        Friction angle of the base (degrees), in [0, ``friction_angle``].
     cells : int
-        Cells per sand thickness (>= 2); the weak layer is ``basal_fraction`` of it, at least one cell.
+        Cells per sand thickness (>= 2).
     shortening : float
         Backstop displacement in sand thicknesses, > 0.
     samples : sequence of float, optional
@@ -355,13 +339,12 @@ def run_taper(phi_b: float, cells: int, shortening: float, samples=(), p=TAPER) 
     max_dt = 0.5 * geo["dx"] / v  # the backstop moves at most half a cell per step
     stops = sorted({float(s) for s in samples if 0 < s < shortening} | {float(shortening)})
     iterations, converged, history = [], [], []
-    initial = geo["basal"] + hs
+    initial = hs
 
     def measure():
         x, h = surface_profile(model)
-        _, hb = surface_profile(model, (BASAL,))
         return surface_slope(x, h, geo["block_front"] - v * model.time, initial, p["toe_threshold"] * hs,
-                             p["fit_window"], basal=hb), h
+                             p["fit_window"]), h
 
     for stop in stops:
         end = stop * hs / v
@@ -381,16 +364,8 @@ def run_taper(phi_b: float, cells: int, shortening: float, samples=(), p=TAPER) 
                 geometry=geo, model=model)
 
 
-def _alpha_c_or_nan(phi, phi_b, beta):
-    """:func:`critical_taper_angle`, NaN where the base's dip ``beta`` (degrees) is not finite or has no root."""
-    try:
-        return critical_taper_angle(phi, phi_b, beta)
-    except ValueError:
-        return float("nan")
-
-
 def critical_taper(quick: bool) -> list[Record]:
-    """Surface slope of a wedge shortened over a weak base against Dahlen's critical taper, two bases."""
+    """Surface slope of a wedge shortened over a frictional base against Dahlen's critical taper, two bases."""
     p, run = TAPER, RUNS[bool(quick)]
     records = []
     for phi_b in BASAL_FRICTION_ANGLES:
@@ -398,24 +373,21 @@ def critical_taper(quick: bool) -> list[Record]:
         out, wall = timed(run_taper, phi_b, run["cells_per_thickness"], run["shortening"], run["samples"], p)
         m, geo = out["measurement"], out["geometry"]
         hs = p["sand_thickness"]
-        layer_phi_b = math.degrees(math.atan(math.sin(math.radians(phi_b))))
         records.append(Record(
             case="critical_taper", group=GROUP, method=f"drucker-prager/phi_b={phi_b:g}",
             resolution=[geo["nx"], geo["ny"]], metric="slope_error_deg", value=m["slope_deg"], reference=alpha_c,
             error=abs(m["slope_deg"] - alpha_c), wall_s=wall, order=None, extra=dict(
                 friction_angle_deg=p["friction_angle"], basal_friction_angle_deg=phi_b,
                 shortening_m=run["shortening"] * hs, shortening_per_thickness=run["shortening"],
-                sand_thickness_m=hs, weak_layer_thickness_m=geo["basal"],
+                sand_thickness_m=hs, base="friction side: tau = tan(phi_b) sigma_n where sliding",
                 cells_per_thickness=run["cells_per_thickness"], cell_size_m=geo["dx"],
                 cohesion_Pa=geo["cohesion"], slope_measurement=(
-                    "least-squares line through the sand surface (column integral of the sand and weak-layer "
+                    "least-squares line through the sand surface (column integral of the sand "
                     f"marker fraction) from {p['fit_window'][0]:g} to {p['fit_window'][1]:g} of the wedge length "
                     f"from the toe (first column within {p['toe_threshold']:g} sand thicknesses of the initial "
                     "surface) to the backstop"),
                 fit_window_m=m["window_m"], fit_columns=m["columns"], fit_rms_m=m["rms_m"],
-                wedge_length_m=m["wedge_length_m"], basal_top_slope_deg=m["basal_slope_deg"],
-                alpha_c_layer_deg=critical_taper_angle(p["friction_angle"], layer_phi_b),
-                alpha_c_measured_base_deg=_alpha_c_or_nan(p["friction_angle"], phi_b, -m["basal_slope_deg"]),
+                wedge_length_m=m["wedge_length_m"],
                 slope_vs_shortening=out["history"], steps=out["steps"],
                 picard_mean_iterations=out["picard_mean_iterations"],
                 picard_converged_fraction=out["picard_converged_fraction"],

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from litholab.verify.taper import (BASAL, SAND, TAPER, critical_taper, critical_taper_angle, run_taper,
-                                   surface_profile, surface_slope)
+from litholab.verify.taper import (SAND, TAPER, critical_taper, critical_taper_angle, run_taper, surface_profile,
+                                   surface_slope)
 
 
 def _dahlen_residual(alpha, phi, phi_b, beta=0.0):
@@ -68,16 +68,21 @@ def test_short_sandbox_run_builds_a_wedge_and_conserves_rock(short_runs):
     for out in short_runs.values():
         model, geo, m = out["model"], out["geometry"], out["measurement"]
         x, h = surface_profile(model)
-        initial = geo["basal"] + hs
+        initial = hs
         front = geo["block_front"] - v * model.time
         # the foreland far from the backstop is undisturbed, the surface at the backstop has risen
         assert abs(np.median(h[x < 0.25 * front]) - initial) < 0.05 * hs
         assert h[(x < front - geo["dx"]) & (x > front - 3 * geo["dx"])].min() > initial + 0.2 * hs
         assert 0.0 < m["slope_deg"] < p["friction_angle"] and m["wedge_length_m"] > hs
-        # rock area is kept: the initial sand and weak layer in front of the block, and the weak layer beneath it
-        _, rock = surface_profile(model, (SAND, BASAL))
-        expected = initial * geo["block_front"] + geo["basal"] * (geo["width"] - geo["block_front"])
-        assert abs(rock.sum() * geo["dx"] / expected - 1.0) < 0.02
+        # sand area is kept: the initial layer in front of the block
+        _, sand = surface_profile(model, (SAND,))
+        assert abs(sand.sum() * geo["dx"] / (initial * geo["block_front"]) - 1.0) < 0.02
+        # the frictional base: the sand sticks far ahead of the toe and slides with the block at the backstop
+        slip = 1.5 * model.state.fields["vx"][0] - 0.5 * model.state.fields["vx"][1]
+        xv = model.grid.x_nodes
+        ahead = np.abs(slip[xv < 0.25 * front])
+        assert np.median(ahead) < 1e-3 * v and ahead.max() < 0.02 * v
+        assert np.all(np.abs(slip[(xv > front - 2 * geo["dx"]) & (xv < front)] + v) < 0.1 * v)
         assert out["steps"] > 0 and 1.0 <= out["picard_mean_iterations"] <= p["max_picard"]
         assert 0.0 <= out["picard_converged_fraction"] <= 1.0
         assert [s["shortening_per_thickness"] for s in out["history"]] == [1.0, 2.0]
@@ -96,7 +101,8 @@ def test_critical_taper_quick_records():
     assert [r.method for r in records] == ["drucker-prager/phi_b=10", "drucker-prager/phi_b=20"]
     for r, expected in zip(records, (3.44, 7.67)):
         assert r.metric == "slope_error_deg" and abs(r.reference - expected) < 0.005
+        assert r.error <= 1.5                               # the acceptance at the quick resolution
         assert r.error == pytest.approx(abs(r.value - r.reference)) and r.wall_s > 0
         assert r.extra["wedge_below_block_top"] and r.extra["fit_columns"] >= 5
-        assert len(r.extra["slope_vs_shortening"]) >= 3
+        assert len(r.extra["slope_vs_shortening"]) == 10
         assert 0.0 < r.value < TAPER["friction_angle"]
