@@ -272,13 +272,13 @@ def _triplets(nx, ny, dx, dy, eta_b, eta_p, force_x, force_y, kcont, ns_top, ns_
             m = _put(rows, cols, vals, m, r, r - 1, c_l)
             diag = -(c_r + c_l + c_t + c_b)
             if i == ny - 1 and drag_top[j] > 0.0:
-                t = _wall_traction(drag_top[j], eta_b[i + 1, j], dy) / dy
-                diag -= t
-                rhs[r] -= t * vx_wall_top[j]
+                d, q = _wall_drag(drag_top[j], eta_b[i + 1, j], dy, vx_wall_top[j])
+                diag -= d
+                rhs[r] -= q
             if i == 0 and drag_bottom[j] > 0.0:
-                t = _wall_traction(drag_bottom[j], eta_b[i, j], dy) / dy
-                diag -= t
-                rhs[r] -= t * vx_wall_bottom[j]
+                d, q = _wall_drag(drag_bottom[j], eta_b[i, j], dy, vx_wall_bottom[j])
+                diag -= d
+                rhs[r] -= q
             m = _put(rows, cols, vals, m, r, r, diag)
             if i < ny - 1:
                 m = _put(rows, cols, vals, m, r, r + nx + 1, c_t)
@@ -318,13 +318,13 @@ def _triplets(nx, ny, dx, dy, eta_b, eta_p, force_x, force_y, kcont, ns_top, ns_
             x_l = eta_b[i, j] / dxy
             diag = -(c_r + c_l + c_t + c_b)
             if j == nx - 1 and drag_right[i] > 0.0:
-                t = _wall_traction(drag_right[i], eta_b[i, j + 1], dx) / dx
-                diag -= t
-                rhs[r] -= t * vy_wall_right[i]
+                d, q = _wall_drag(drag_right[i], eta_b[i, j + 1], dx, vy_wall_right[i])
+                diag -= d
+                rhs[r] -= q
             if j == 0 and drag_left[i] > 0.0:
-                t = _wall_traction(drag_left[i], eta_b[i, j], dx) / dx
-                diag -= t
-                rhs[r] -= t * vy_wall_left[i]
+                d, q = _wall_drag(drag_left[i], eta_b[i, j], dx, vy_wall_left[i])
+                diag -= d
+                rhs[r] -= q
             vx_here, vx_below = i * (nx + 1) + j, (i - 1) * (nx + 1) + j
             if fssa:
                 diag += fssa_dy[i, j]
@@ -388,9 +388,14 @@ def _triplets(nx, ny, dx, dy, eta_b, eta_p, force_x, force_y, kcont, ns_top, ns_
 
 
 @njit(cache=True, inline="always")
-def _wall_traction(beta, eta_wall, h):
-    """``beta / (1 + beta h / (2 eta_wall))`` (Pa s/m): the wall drag in series with half a cell of viscosity."""
-    return beta / (1.0 + beta * h / (2.0 * eta_wall))
+def _wall_drag(beta, eta_wall, h, v_wall):
+    """Diagonal and right-hand-side terms ``t / h`` and ``t v_wall / h`` of a wall drag ``beta`` (Pa s/m).
+
+    ``t = beta / (1 + beta h / (2 eta_wall))``: the drag in series with the
+    half cell of viscosity ``eta_wall`` between the wall and the node.
+    """
+    t = beta / (1.0 + beta * h / (2.0 * eta_wall)) / h
+    return t, t * v_wall
 
 
 @njit(cache=True, inline="always")
