@@ -60,7 +60,8 @@ class Side:
         ``"friction"`` only: the regularisation of the friction law (m/s,
         > 0). Below this slip speed the wall acts as a stiff viscous drag
         (strength / ``min_slip_velocity``) instead of a stress discontinuity.
-        Default ``1e-4`` times the largest velocity of the flow.
+        Default ``1e-4`` times the largest velocity of the iterate or of the
+        sides' prescribed velocities.
 
     Examples
     --------
@@ -197,14 +198,11 @@ class BoundaryValues:
     vy_bottom, vy_top : ndarray (nx,)
         Normal velocity on the bottom and top sides (m/s).
     vy_wall_left, vy_wall_right : ndarray (ny + 1,)
-        Tangential wall velocity on the left/right sides (no slip only).
+        Tangential wall velocity on the left/right sides (no slip and friction).
     vx_wall_bottom, vx_wall_top : ndarray (nx + 1,)
-        Tangential wall velocity on the bottom/top sides (no slip only).
+        Tangential wall velocity on the bottom/top sides (no slip and friction).
     no_slip : dict
         ``{side: bool}``.
-    friction : dict
-        ``{side: bool}``: the sides with Coulomb friction (free slip plus a
-        wall drag in the system, :mod:`litholab.stokes.friction`).
     """
 
     vx_left: np.ndarray
@@ -216,7 +214,6 @@ class BoundaryValues:
     vx_wall_bottom: np.ndarray
     vx_wall_top: np.ndarray
     no_slip: dict
-    friction: dict
 
 
 def _broadcast(name: str, value, n: int) -> np.ndarray:
@@ -249,7 +246,6 @@ def resolve(bc: BoundaryConditions, grid: StaggeredGrid) -> BoundaryValues:
         vx_wall_bottom=_broadcast("bottom.tangential_velocity", bc.bottom.tangential_velocity, nx + 1),
         vx_wall_top=_broadcast("top.tangential_velocity", bc.top.tangential_velocity, nx + 1),
         no_slip={s: getattr(bc, s).kind == "no_slip" for s in SIDES},
-        friction={s: getattr(bc, s).kind == "friction" for s in SIDES},
     )
     fluxes = np.array([
         -vals.vx_left.sum() * grid.dy, vals.vx_right.sum() * grid.dy,

@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 from ..grid import StaggeredGrid
-from .boundary import BoundaryConditions
+from .boundary import SIDES, BoundaryConditions, _broadcast
 
 #: Weight of the new drag in each Picard update, ``beta_k = (1 - w) beta_(k-1) + w beta(iterate_k)``: the normal
 #: stress depends on the flow, and the undamped update can cycle between two states.
@@ -117,7 +117,7 @@ def friction_drag(grid: StaggeredGrid, bc: BoundaryConditions, vx, vy, pressure,
     array([50., 50., 50.])
     """
     out = {}
-    scale = max(float(np.abs(vx).max(initial=0.0)), float(np.abs(vy).max(initial=0.0)))
+    scale = max(float(np.abs(vx).max(initial=0.0)), float(np.abs(vy).max(initial=0.0)), _boundary_speed(bc))
     for name in bc.friction_sides:
         side = getattr(bc, name)
         v_t, s0, s1 = _side_rows(name, vx, vy, pressure, eta_pressure, grid.dx, grid.dy)
@@ -125,12 +125,17 @@ def friction_drag(grid: StaggeredGrid, bc: BoundaryConditions, vx, vy, pressure,
         sigma = np.empty(v_t.size)
         sigma[1:-1] = 0.5 * (wall[1:] + wall[:-1])
         sigma[0], sigma[-1] = wall[0], wall[-1]
-        n = v_t.size
-        v_wall = np.broadcast_to(np.asarray(side.tangential_velocity, dtype=float), (n,))
+        v_wall = _broadcast(f"{name}.tangential_velocity", side.tangential_velocity, v_t.size)
         v_min = side.min_slip_velocity if side.min_slip_velocity is not None else RELATIVE_MIN_SLIP * scale
-        v_min = v_min if v_min > 0 else 1.0
+        v_min = v_min if v_min > 0 else 1.0        # nothing moves or drives: any finite drag starts the iterations
         out[name] = wall_strength(side, sigma) / np.maximum(np.abs(v_t - v_wall), v_min)
     return out
+
+
+def _boundary_speed(bc: BoundaryConditions) -> float:
+    """Largest prescribed normal or tangential velocity on the sides of ``bc`` (m/s)."""
+    return max(float(np.max(np.abs(np.asarray(v, dtype=float)), initial=0.0))
+               for s in SIDES for v in (getattr(bc, s).normal_velocity, getattr(bc, s).tangential_velocity))
 
 
 def relaxed_drag(previous: dict, candidate: dict, weight: float = DRAG_RELAXATION) -> dict:
