@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -23,6 +24,7 @@ from ..stokes.friction import friction_drag, lithostatic_pressure, relaxed_drag
 from ..thermal.coupling import boussinesq_force, thermal_density
 from ..thermal.kinematics import strain_rates
 from ..validation import check_finite, check_positive, check_shape
+from .anderson import AndersonMixer
 from .state import FlowSolution, ModelState
 
 
@@ -115,6 +117,14 @@ class StokesFlow:
         (default): one solve per step with the previous step's state.
     max_picard : int, optional
         Most Stokes solves per step of the Picard iterations (>= 1).
+    picard_acceleration : {None, "anderson"}, optional
+        None (default): plain Picard, each iterate the last solve. "anderson":
+        Anderson mixing of the last ``anderson_depth`` iterates
+        (:class:`~litholab.model.anderson.AndersonMixer`), whose residual is
+        the velocity change; the pressure follows with the same weights. The
+        converged solution is the same fixed point.
+    anderson_depth : int, optional
+        Previous iterates mixed by ``"anderson"`` (>= 1).
     picard_strict : bool, optional
         Raise a :class:`RuntimeError` when the iterations do not converge
         within ``max_picard``; by default the step goes on with the last
@@ -135,7 +145,8 @@ class StokesFlow:
     mixtures by the fractions, the viscosity by ``viscosity_mean``).
     With Picard iterations the solution's ``info`` holds
     ``picard_iterations`` (Stokes solves), ``picard_residuals`` (the relative
-    velocity change after each solve from the second on),
+    velocity change from each iterate to its solve, from the second solve on;
+    without acceleration the iterate is the previous solve),
     ``picard_converged`` and, when not converged, ``picard_warning``.
     """
 
@@ -150,6 +161,8 @@ class StokesFlow:
     reuse_solver: bool = True
     nonlinear_tolerance: float | None = None
     max_picard: int = 25
+    picard_acceleration: str | None = None
+    anderson_depth: int = 5
     picard_strict: bool = False
     _workspace: object = field(default=None, init=False, repr=False, compare=False)
 
@@ -171,6 +184,10 @@ class StokesFlow:
         if isinstance(self.max_picard, bool) or not isinstance(self.max_picard, (int, np.integer)) \
                 or self.max_picard < 1:
             raise ValueError(f"max_picard must be an integer >= 1, got {self.max_picard!r}")
+        if self.picard_acceleration is not None and self.picard_acceleration not in PICARD_ACCELERATIONS:
+            raise ValueError(f"picard_acceleration must be None or one of "
+                             f"{', '.join(map(repr, PICARD_ACCELERATIONS))}, got {self.picard_acceleration!r}")
+        AndersonMixer(self.anderson_depth)  # checks the depth
         if self.fssa is not None:
             if not 0.0 < float(check_finite("fssa", self.fssa)) <= 1.0:
                 raise ValueError(f"fssa (theta) must be in (0, 1], got {self.fssa!r}")
@@ -226,19 +243,23 @@ class StokesFlow:
         picard = {}
         if self._iterates(needs):
             residuals = []
+            mixer = (AndersonMixer(self.anderson_depth, slice(0, sol.vx.size + sol.vy.size))
+                     if self.picard_acceleration == "anderson" else None)
+            x = sol
             while len(residuals) + 1 < self.max_picard:
                 t1 = time.perf_counter()
-                iterate = {"vx": sol.vx, "vy": sol.vy, "pressure": sol.pressure}
+                iterate = {"vx": x.vx, "vy": x.vy, "pressure": x.pressure}
                 if self._friction:
                     kwargs["wall_drag"] = relaxed_drag(
-                        kwargs["wall_drag"], friction_drag(grid, self.bc, sol.vx, sol.vy, sol.pressure, eta_p))
+                        kwargs["wall_drag"], friction_drag(grid, self.bc, x.vx, x.vy, x.pressure, eta_p))
                 eta_b, eta_p = self._grid_viscosity(state, rheology_inputs(state, needs, temperature, iterate))
                 transfer_s += time.perf_counter() - t1
                 new = solve_stokes(grid, eta_b, eta_p, bc=self.bc, solver=solver, **kwargs)
-                residuals.append(_relative_change(new, sol))
+                residuals.append(_relative_change(new, x))
                 sol = new
                 if residuals[-1] <= self.nonlinear_tolerance:
                     break
+                x = new if mixer is None else _mixed(mixer, x, new)
             converged = bool(residuals) and residuals[-1] <= self.nonlinear_tolerance
             picard = {"picard_iterations": len(residuals) + 1, "picard_residuals": residuals,
                       "picard_converged": converged}
@@ -285,6 +306,19 @@ class StokesFlow:
         eta_b, _ = markers_to_grid(grid, "basic", swarm.x, swarm.y, eta_m, mean=self.viscosity_mean, local=local)
         eta_p, _ = markers_to_grid(grid, "pressure", swarm.x, swarm.y, eta_m, mean=self.viscosity_mean, local=local)
         return eta_b, eta_p
+
+
+#: Accelerations of the Picard iterations (``StokesFlow(picard_acceleration=...)``).
+PICARD_ACCELERATIONS = ("anderson",)
+
+
+def _mixed(mixer: AndersonMixer, x, g) -> SimpleNamespace:
+    """The mixer's next iterate from the iterate ``x`` and its solve ``g`` (``vx``, ``vy``, ``pressure``)."""
+    flat = mixer.update(np.concatenate([x.vx.ravel(), x.vy.ravel(), x.pressure.ravel()]),
+                        np.concatenate([g.vx.ravel(), g.vy.ravel(), g.pressure.ravel()]))
+    a, b = g.vx.size, g.vx.size + g.vy.size
+    return SimpleNamespace(vx=flat[:a].reshape(g.vx.shape), vy=flat[a:b].reshape(g.vy.shape),
+                           pressure=flat[b:].reshape(g.pressure.shape))
 
 
 #: Law inputs that come from the flow itself and make the Stokes problem nonlinear.

@@ -380,31 +380,46 @@ def momentum_residual(state: ModelState, stokes: StokesFlow, vx, vy, pressure) -
 
 
 def spiegelman_2016(quick: bool) -> list[Record]:
-    """Picard iterations, their last velocity change and the nonlinear residual of the three published cases."""
+    """Picard iterations (plain and Anderson-accelerated), their last velocity change and the nonlinear
+    residual of the three published cases."""
     p = SPIEGELMAN
     (nx, ny), cap = SPIEGELMAN_RESOLUTION[quick]
     records = []
     for eta1, u0 in SPIEGELMAN_CASES:
-        state, stokes = spiegelman_setup(eta1, u0, nx, ny, cap, p)
-        sol, wall = timed(stokes.solve, state)
         first_state, first = spiegelman_setup(eta1, u0, nx, ny, 1, p)
         first_sol = first.solve(first_state)
         r1 = momentum_residual(first_state, first, first_sol.vx, first_sol.vy, first_sol.fields["pressure"])
-        rk = momentum_residual(state, stokes, sol.vx, sol.vy, sol.fields["pressure"])
-        info = sol.info
-        res = info["picard_residuals"]
-        records.append(_record(
-            "spiegelman_2016", f"picard/eta1={eta1:.0e}", [nx, ny], "momentum_residual_rel", rk / r1, None, None,
-            wall, order=float("nan"),
-            picard_iterations=info["picard_iterations"], picard_residuals=res,
-            picard_residual=res[-1] if res else None, picard_converged=info["picard_converged"],
-            nonlinear_tolerance=p["nonlinear_tolerance"], max_picard=cap,
-            residual_note=("value: ||F(u_k)||/||F(u_1)||, momentum rows with the viscosity of u_k, u_1 the first "
-                           "solve (eta1 in the upper layer); picard_residuals: StokesFlow's relative velocity "
-                           "change ||v_k - v_(k-1)|| / ||v_k||, converged when <= nonlinear_tolerance"),
-            momentum_residual_first=r1, grid_cells=[state.grid.nx, state.grid.ny], eta1=eta1, inflow_mm_yr=u0,
-            published=SPIEGELMAN_PUBLISHED[eta1],
-            published_source="Fraters et al. 2019 (GJI 218) Fig. 4, ASPECT 64 x 16 cells, reproducing "
-                             "Spiegelman et al. 2016",
-            air_thickness_m=p["air_thickness"]))
+        for method, acceleration in SPIEGELMAN_METHODS:
+            state, stokes = spiegelman_setup(eta1, u0, nx, ny, cap, p)
+            stokes.picard_acceleration = acceleration
+            sol, wall = timed(stokes.solve, state)
+            records.append(_spiegelman_record(state, stokes, sol, wall, method, eta1, u0, (nx, ny), cap, r1, p))
     return records
+
+
+#: Nonlinear solvers of ``spiegelman_2016``: record method name and ``StokesFlow.picard_acceleration``.
+SPIEGELMAN_METHODS = (("picard", None), ("anderson", "anderson"))
+
+
+def _spiegelman_record(state, stokes, sol, wall, method, eta1, u0, shape, cap, r1, p) -> Record:
+    """One ``spiegelman_2016`` record: the momentum residual after the iterations, relative to the first solve's."""
+    nx, ny = shape
+    rk = momentum_residual(state, stokes, sol.vx, sol.vy, sol.fields["pressure"])
+    info = sol.info
+    res = info["picard_residuals"]
+    return _record(
+        "spiegelman_2016", f"{method}/eta1={eta1:.0e}", [nx, ny], "momentum_residual_rel", rk / r1, None, None,
+        wall, order=float("nan"),
+        picard_iterations=info["picard_iterations"], picard_residuals=res,
+        picard_residual=res[-1] if res else None, picard_converged=info["picard_converged"],
+        nonlinear_tolerance=p["nonlinear_tolerance"], max_picard=cap,
+        residual_note=("value: ||F(u_k)||/||F(u_1)||, momentum rows with the viscosity of u_k, u_1 the first "
+                       "solve (eta1 in the upper layer); picard_residuals: StokesFlow's relative velocity "
+                       "change from each iterate to its solve, ||v_k - x_(k-1)|| / ||v_k|| (x the previous "
+                       "solve for picard, the Anderson mixture for anderson), converged when <= "
+                       "nonlinear_tolerance"),
+        momentum_residual_first=r1, grid_cells=[state.grid.nx, state.grid.ny], eta1=eta1, inflow_mm_yr=u0,
+        published=SPIEGELMAN_PUBLISHED[eta1],
+        published_source="Fraters et al. 2019 (GJI 218) Fig. 4, ASPECT 64 x 16 cells, reproducing "
+                         "Spiegelman et al. 2016",
+        air_thickness_m=p["air_thickness"])

@@ -85,7 +85,9 @@ def test_momentum_residual_vanishes_at_a_linear_solution():
 def test_spiegelman_2016_records_and_the_published_behaviour():
     records = pb.spiegelman_2016(True)
     (nx, ny), cap = pb.SPIEGELMAN_RESOLUTION[True]
-    assert [r.extra["eta1"] for r in records] == [1e23, 1e24, 5e24]
+    assert [r.extra["eta1"] for r in records] == [1e23, 1e23, 1e24, 1e24, 5e24, 5e24]
+    assert [r.method.split("/")[0] for r in records] == ["picard", "anderson"] * 3
+    picard, anderson = records[0::2], records[1::2]
     for r in records:
         assert r.resolution == [nx, ny] and r.wall_s > 0 and r.metric == "momentum_residual_rel"
         it, res = r.extra["picard_iterations"], r.extra["picard_residuals"]
@@ -93,13 +95,18 @@ def test_spiegelman_2016_records_and_the_published_behaviour():
         assert r.extra["published"] == pb.SPIEGELMAN_PUBLISHED[r.extra["eta1"]]
         assert 0 < r.value < 1e-3  # the nonlinear residual fell by more than three orders either way
         assert r.extra["picard_converged"] == (res[-1] <= r.extra["nonlinear_tolerance"])
-    weak, stiff = records[0], records[1:]
+    weak, stiff = picard[0], picard[1:]
     # published: Picard converges for eta1 = 1e23 (linearly) and stalls for the stiffer cases
     assert weak.extra["picard_converged"] and weak.value < 1e-6
     assert weak.extra["picard_iterations"] < 0.6 * cap
     for r in stiff:
         assert not r.extra["picard_converged"] and r.extra["picard_iterations"] == cap
         assert r.value > 100 * weak.value
+    # Anderson mixing: the weak case in fewer solves, and a smaller nonlinear residual in every case
+    assert anderson[0].extra["picard_converged"]
+    assert anderson[0].extra["picard_iterations"] < weak.extra["picard_iterations"]
+    for plain, mixed in zip(stiff, anderson[1:]):
+        assert mixed.value < plain.value
 
 
 def test_setups_reject_bad_parameters():
