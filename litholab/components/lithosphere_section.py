@@ -222,6 +222,9 @@ class LithosphereSection(Component):
         None (default): one solve per step.
     max_picard : int, optional
         Most Stokes solves per step of the Picard iterations (default 25).
+    picard_acceleration : {None, "anderson"}, optional
+        Anderson mixing of the Picard iterates
+        (:class:`~litholab.model.StokesFlow`); None (default): plain Picard.
     material_transport : {"markers", "upwind"}, optional
         What carries the rock type: the markers (default) or the Eulerian
         foil of cell fractions advected by donor-cell upwind
@@ -373,6 +376,7 @@ class LithosphereSection(Component):
         viscosity_mean: str = "geometric",
         nonlinear_tolerance: float | None = None,
         max_picard: int = 25,
+        picard_acceleration: str | None = None,
         material_transport: str = "markers",
         kinematic_velocity: Callable | None = None,
         rock_uplift_rate: float = 0.0,
@@ -529,7 +533,7 @@ class LithosphereSection(Component):
         if flow == "stokes":
             stokes = StokesFlow(bc=boundary_conditions or BoundaryConditions(), gravity=gravity, fssa=fssa,
                                 viscosity_mean=viscosity_mean, nonlinear_tolerance=nonlinear_tolerance,
-                                max_picard=max_picard)
+                                max_picard=max_picard, picard_acceleration=picard_acceleration)
         else:
             rate = float(check_finite("rock_uplift_rate", rock_uplift_rate, "m/yr"))
             vel = kinematic_velocity or (lambda x, y: (np.zeros_like(x), np.full_like(y, rate)))

@@ -42,7 +42,8 @@ Sections and keys (SI units; time in years):
 ``[stokes]``
     ``fssa``, ``viscosity_mean``, ``gravity`` (m/s^2), ``nonlinear_tolerance``
     (relative velocity change of the Picard iterations, or ``false`` for one
-    solve per step) and ``max_picard`` (Stokes solves per step).
+    solve per step), ``max_picard`` (Stokes solves per step) and
+    ``picard_acceleration`` (``"none"`` or ``"anderson"``).
 ``[time]``
     ``dt``, ``duration``, ``output_interval`` (yr; whole numbers of ``dt``).
 ``[flow]``, ``[fluvial]``, ``[hillslope]``
@@ -112,7 +113,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
                    "push_depth": Number(None, "m", gt=0), "s_point": Number(None, "m")},
     "stokes": {"fssa": Key("any", 0.5), "viscosity_mean": String("geometric", family="marker_mean"),
                "gravity": Number(9.81, "m s-2", ge=0), "nonlinear_tolerance": Key("any", 1.0e-2),
-               "max_picard": Integer(8, ge=1)},
+               "max_picard": Integer(8, ge=1),
+               "picard_acceleration": String("none", choices=("none", "anderson"))},
     "time": {"dt": Number(25.0e3, "yr", gt=0), "duration": Number(3.0e6, "yr", gt=0),
              "output_interval": Number(None, "yr", gt=0)},
     "output": {"png": Boolean(True)},
@@ -219,7 +221,8 @@ def parse(scene: Mapping) -> FoldThrustBeltScene:
     tol = st["nonlinear_tolerance"]
     tol = None if tol is False else check_value("stokes", "nonlinear_tolerance", tol, Number(gt=0, lt=1))
     section.update(flow="stokes", fssa=fssa, viscosity_mean=st["viscosity_mean"], gravity=st["gravity"],
-                   nonlinear_tolerance=tol, max_picard=st["max_picard"])
+                   nonlinear_tolerance=tol, max_picard=st["max_picard"],
+                   picard_acceleration=None if st["picard_acceleration"] == "none" else st["picard_acceleration"])
 
     k = v["kinematics"]
     names = [name for name, _ in layers]

@@ -48,6 +48,8 @@ def tiny(duration: float = 0.25e6) -> dict:
     ("transport", "layer", "salt", ValueError, r"\[transport\] layer must be one of the \[section\] layers"),
     ("stokes", "nonlinear_tolerance", "tight", TypeError, r"\[stokes\] nonlinear_tolerance must be a number"),
     ("stokes", "max_picard", 0, ValueError, r"\[stokes\] max_picard must be an integer >= 1"),
+    ("stokes", "picard_acceleration", "newton", ValueError,
+     r"\[stokes\] picard_acceleration must be one of 'none', 'anderson', got 'newton'"),
     ("kinematics", "kind", "bulldozer", ValueError, r"\[kinematics\] kind must be one of 'cover_push'"),
     ("kinematics", "push_depth", 20.0e3, ValueError, r"\[kinematics\] push_depth must lie above the base"),
     ("time", "output_interval", 0.31e6, ValueError, r"\[time\] output_interval .* whole number of steps"),
@@ -75,6 +77,10 @@ def test_builtin_scene_parses_to_the_stated_set_up():
     assert spec.methods == ("markers", "upwind") and spec.layer == "evaporite"
     assert (spec.section["number_of_columns"], spec.section["number_of_rows"]) == (120, 30)
     assert spec.section["thermal"] is False and spec.section["nonlinear_tolerance"] == 1e-2
+    assert spec.section["picard_acceleration"] is None
+    scene = copy.deepcopy(load_scene("fold_thrust_belt"))
+    scene["stokes"]["picard_acceleration"] = "anderson"
+    assert kind.parse(scene).section["picard_acceleration"] == "anderson"
     assert spec.kinematics["push_depth"] == dict(spec.section["layers"])["sandstone"] == 4.0e3
     assert spec.time["steps"] == 120 and spec.time["every"] == 10
     # 30 km of shortening: 3 Myr at 1 cm/yr
@@ -174,6 +180,9 @@ def test_section_refuses_an_unknown_transport_and_builds_strain_only_for_softeni
     assert [type(u).__name__ for u in soft.model.marker_updates] == ["AccumulatedStrain"]
     assert soft.model.marker_updates[0].plastic and "accumulated_strain" in soft.markers.properties
     assert (soft.model.stokes.nonlinear_tolerance, soft.model.stokes.max_picard) == (1e-3, 3)
+    assert soft.model.stokes.picard_acceleration is None
+    assert _section(nonlinear_tolerance=1e-3, picard_acceleration="anderson").model.stokes.picard_acceleration \
+        == "anderson"
 
 
 def test_upwind_section_takes_rock_type_from_the_fractions():
