@@ -196,8 +196,9 @@ def assemble(grid: StaggeredGrid, eta_basic: np.ndarray, eta_pressure: np.ndarra
     wall_drag : dict, optional
         ``{side: beta}``, the drag coefficient (Pa s/m) of a friction side on
         its tangential nodes (``nx + 1`` on bottom/top, ``ny + 1`` on
-        left/right); the wall's shear stress on the material is
-        ``beta (v_t - v_wall)``. Sides left out have none.
+        left/right): the wall's shear stress on the material is ``beta``
+        times the slip on the wall (in series with the half cell next to it,
+        see the module docstring). Sides left out have none.
 
     Returns
     -------
@@ -212,7 +213,8 @@ def assemble(grid: StaggeredGrid, eta_basic: np.ndarray, eta_pressure: np.ndarra
     L = Layout(nx, ny)
     fssa = fssa_drho_dx is not None
     empty = np.zeros((1, 1))
-    drag = {side: np.zeros(n) for side, n in (("top", nx + 1), ("bottom", nx + 1), ("left", ny + 1), ("right", ny + 1))}
+    along = {"top": nx + 1, "bottom": nx + 1, "left": ny + 1, "right": ny + 1}
+    drag = {side: np.zeros(n) for side, n in along.items()}
     for side, beta in (wall_drag or {}).items():
         drag[side] = np.asarray(beta, dtype=float)
     rows, cols, vals, rhs = _triplets(

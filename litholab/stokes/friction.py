@@ -170,4 +170,5 @@ def lithostatic_pressure(grid: StaggeredGrid, density_vy, gravity: float) -> np.
     return above * gravity * grid.dy
 
 
-__all__ = ["DRAG_RELAXATION", "RELATIVE_MIN_SLIP", "relaxed_drag", "friction_drag", "lithostatic_pressure", "wall_strength"]
+__all__ = ["DRAG_RELAXATION", "RELATIVE_MIN_SLIP", "friction_drag", "lithostatic_pressure", "relaxed_drag",
+           "wall_strength"]

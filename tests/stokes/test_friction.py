@@ -36,7 +36,8 @@ def _picard(grid, bc, solve, iterations=200, tol=1e-13):
     old = None
     for _ in range(iterations):
         sol = solve(drag)
-        drag = relaxed_drag(drag, friction_drag(grid, bc, sol.vx, sol.vy, sol.pressure, np.full((grid.ny, grid.nx), ETA)))
+        eta_p = np.full((grid.ny, grid.nx), ETA)
+        drag = relaxed_drag(drag, friction_drag(grid, bc, sol.vx, sol.vy, sol.pressure, eta_p))
         if old is not None and np.abs(sol.vx - old[0]).max() + np.abs(sol.vy - old[1]).max() < tol:
             break
         old = (sol.vx, sol.vy)
@@ -97,8 +98,8 @@ def test_left_friction_side_transposed():
     grid = StaggeredGrid(nx, ny, 1.0, 2.0)
     profile, tau = _couette(U, phi, 0.0, grid.x_centres)
     side = Side("free_slip", normal_velocity=profile)
-    bc = BoundaryConditions(Side("friction", friction_angle=phi), Side("no_slip", tangential_velocity=U), side, side,
-                            pressure="point", pressure_value=RHO * G * grid.dx / 2, pressure_cell=(0, -1))
+    bc = BoundaryConditions(Side("friction", friction_angle=phi), Side("no_slip", tangential_velocity=U),
+                            side, side, pressure="point", pressure_value=RHO * G * grid.dx / 2, pressure_cell=(0, -1))
 
     def solve(drag):
         return solve_stokes(grid, np.full((ny + 1, nx + 1), ETA), np.full((ny, nx), ETA),
@@ -115,9 +116,11 @@ def test_stokes_flow_iterates_the_friction_from_a_resting_start():
     grid = StaggeredGrid(nx, ny, 2.0, 1.0)
     profile, _ = _couette(U, phi, 0.0, grid.y_centres)
     side = Side("free_slip", normal_velocity=profile)
-    bc = BoundaryConditions(side, side, Side("friction", friction_angle=phi), Side("no_slip", tangential_velocity=U),
-                            pressure="point", pressure_value=RHO * G * grid.dy / 2, pressure_cell=(-1, 0))
-    mats = MaterialTable([Material("layer", density=RHO, thermal_conductivity=1.0, heat_capacity=1.0, viscosity=ETA)])
+    bc = BoundaryConditions(side, side, Side("friction", friction_angle=phi),
+                            Side("no_slip", tangential_velocity=U), pressure="point",
+                            pressure_value=RHO * G * grid.dy / 2, pressure_cell=(-1, 0))
+    mats = MaterialTable([Material("layer", density=RHO, thermal_conductivity=1.0, heat_capacity=1.0,
+                                   viscosity=ETA)])
     flow = StokesFlow(bc=bc, gravity=G, solver="superlu", nonlinear_tolerance=1e-10, max_picard=200)
     model = Model(grid, MarkerSwarm.regular(grid, 16, seed=0), mats, stokes=flow)
     report = model.step(1e-3)
@@ -155,12 +158,13 @@ def test_solve_and_flow_reject_a_missing_or_wrong_drag():
     with pytest.raises(ValueError, match="friction side.*'bottom' need wall_drag"):
         solve_stokes(grid, eta_b, eta_p, bc=bc, solver="superlu")
     with pytest.raises(ValueError, match="wall_drag has 'top', which bc does not make a friction side"):
-        solve_stokes(grid, eta_b, eta_p, bc=bc, solver="superlu", wall_drag={"bottom": np.ones(5), "top": np.ones(5)})
+        solve_stokes(grid, eta_b, eta_p, bc=bc, solver="superlu",
+                     wall_drag={"bottom": np.ones(5), "top": np.ones(5)})
     with pytest.raises(ValueError, match=r"wall_drag\['bottom'\] must have shape \(5,\)"):
         solve_stokes(grid, eta_b, eta_p, bc=bc, solver="superlu", wall_drag={"bottom": np.ones(4)})
     with pytest.raises(ValueError, match=r"wall_drag\['bottom'\] must be >= 0"):
         solve_stokes(grid, eta_b, eta_p, bc=bc, solver="superlu", wall_drag={"bottom": -np.ones(5)})
-    with pytest.raises(ValueError, match="friction side.*'bottom' slide by a nonlinear law: give nonlinear_tolerance"):
+    with pytest.raises(ValueError, match="'bottom' slide by a nonlinear law: give nonlinear_tolerance"):
         StokesFlow(bc=bc)
 
 
