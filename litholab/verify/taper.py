@@ -47,6 +47,11 @@ after the full shortening; ``extra.slope_vs_shortening`` samples it as the wedge
 grows: the wedge starts as a steep pile against the backstop and approaches the
 critical taper from above as it lengthens, so the shortening is several sand
 thicknesses.
+
+Reproducibility. The Stokes solves use SuperLU, whose results do not depend on
+the process's history: MKL PARDISO's last bits depend on the alignment of the
+arrays it is given, and the wedge's plastic iterations amplify such
+differences into the slope's second decimal.
 """
 
 from __future__ import annotations
@@ -85,7 +90,7 @@ TAPER = dict(
     fssa=0.5,                     # free-surface stabilisation theta
     nonlinear_tolerance=1e-3,     # Picard: relative velocity change
     max_picard=20,
-    solver="auto",                # Stokes back end (linear_solver family)
+    solver="superlu",             # Stokes back end: SuperLU's records are bitwise reproducible (module docstring)
     fit_window=(0.2, 0.8),        # fraction of the wedge length from the toe
     toe_threshold=0.05,           # sand thicknesses above the initial surface
 )
