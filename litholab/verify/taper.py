@@ -316,7 +316,8 @@ def run_taper(phi_b: float, cells: int, shortening: float, samples=(), p=TAPER) 
     shortening : float
         Backstop displacement in sand thicknesses, > 0.
     samples : sequence of float, optional
-        Shortenings (sand thicknesses) at which the slope is also measured.
+        Shortenings (sand thicknesses) at which the slope is sampled on the way
+        (``shortening`` itself always is).
     p : dict, optional
         The set-up, :data:`TAPER`.
 
@@ -344,11 +345,10 @@ def run_taper(phi_b: float, cells: int, shortening: float, samples=(), p=TAPER) 
     max_dt = 0.5 * geo["dx"] / v  # the backstop moves at most half a cell per step
     stops = sorted({float(s) for s in samples if 0 < s < shortening} | {float(shortening)})
     iterations, converged, history = [], [], []
-    initial = hs
 
     def measure():
         x, h = surface_profile(model)
-        return surface_slope(x, h, geo["block_front"] - v * model.time, initial, p["toe_threshold"] * hs,
+        return surface_slope(x, h, geo["block_front"] - v * model.time, hs, p["toe_threshold"] * hs,
                              p["fit_window"]), h
 
     for stop in stops:
@@ -361,7 +361,7 @@ def run_taper(phi_b: float, cells: int, shortening: float, samples=(), p=TAPER) 
         history.append(dict(shortening_per_thickness=stop, slope_deg=m["slope_deg"],
                             wedge_length_per_thickness=m["wedge_length_m"] / hs,
                             max_height_per_thickness=float(h.max() / hs)))
-    m, h = measure()
+    # the last stop is the full shortening: m and h are its measurement
     return dict(measurement=m, history=history, steps=len(iterations),
                 picard_mean_iterations=float(np.mean(iterations)),
                 picard_converged_fraction=float(np.mean(converged)),
