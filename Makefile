@@ -8,7 +8,7 @@ STAMP  := $(VENV)/.installed
 export OMP_NUM_THREADS ?= 1
 export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba_cache
 
-.PHONY: venv demo test verify verify-quick bench clean
+.PHONY: venv demo test lint verify verify-quick bench clean
 
 venv: $(STAMP)
 
@@ -31,8 +31,11 @@ $(STAMP): pyproject.toml
 demo: $(STAMP)
 	$(PY) -m litholab.cli run default --out out --overwrite
 
-test: $(STAMP)
+test: lint
 	$(PY) -m pytest -m "not slow" -n 2 -q
+
+lint: $(STAMP)
+	$(VENV)/bin/ruff check .
 
 verify: $(STAMP)
 	$(PY) -m pytest -m slow -q

@@ -21,11 +21,12 @@ col = Column(materials, thickness=30e3, nodes=61, layers=["weak_cover", "basemen
              thermal="implicit", transport="markers", sediment="sediment",
              base_value=ZERO_CELSIUS + 600.0)   # the column core is in K: 600 degC at the base
 trend = np.linspace(-1.0, 3.0, ncol)  # mm/yr: burial on the left, fast exhumation on the right
-for step in range(200):
+for _ in range(200):
     erosion = (trend + rng.normal(0.0, 1.0, ncol)) * MM_PER_YR  # this step's exhumation of each node (m/s)
     col.step(10e3 * YR, exhumation_rate=erosion)  # 2 Myr in all
 surface = col.material[:, 0]
 for i, name in enumerate(materials.names):
     print(f"{name:10s} at the surface of {np.count_nonzero(surface == i):4d} of {ncol} columns")
-print(f"surface heat flow {col.surface_heat_flow().mean() * 1e3:.1f} +/- {col.surface_heat_flow().std() * 1e3:.1f} mW/m^2; "
+q = col.surface_heat_flow() * 1e3
+print(f"surface heat flow {q.mean():.1f} +/- {q.std():.1f} mW/m^2; "
       f"{col.markers.size} markers")

@@ -9,7 +9,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
-import numpy as np
 
 from litholab import SECONDS_PER_YEAR
 from litholab.column import MM_PER_YR, ZERO_CELSIUS, Column, interface_width

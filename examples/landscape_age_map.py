@@ -12,7 +12,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
-import numpy as np
 import xarray as xr
 
 path = sys.argv[1] if len(sys.argv) > 1 else "out/landscape.nc"

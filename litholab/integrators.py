@@ -61,7 +61,8 @@ class ButcherTableau:
             raise ValueError(f"integrator {self.name!r}: a must have shape ({s}, {s}) for {s} weights b, "
                              f"got {a.shape}")
         if np.any(np.triu(a) != 0.0):
-            raise ValueError(f"integrator {self.name!r}: a must be strictly lower triangular (explicit), got {a.tolist()}")
+            raise ValueError(f"integrator {self.name!r}: a must be strictly lower triangular (explicit), "
+                             f"got {a.tolist()}")
         if not np.all(np.isfinite(a)) or not np.all(np.isfinite(b)) or abs(b.sum() - 1.0) > 1e-12:
             raise ValueError(f"integrator {self.name!r}: weights b must be finite and sum to 1, got {b.tolist()}")
         c = a.sum(axis=1) if self.c is None else np.asarray(self.c, dtype=float).ravel()

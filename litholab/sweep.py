@@ -85,7 +85,7 @@ import tomllib
 import uuid
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 #: Environment of the worker processes of the LocalCluster that :func:`run` starts: one thread per
@@ -505,7 +505,7 @@ def member_complete(member_dir: str | Path, name: str, scene_sha: str | None = N
 
 
 def _now() -> str:
-    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+    return datetime.now(UTC).isoformat(timespec="seconds")
 
 
 def _error(err: BaseException) -> str:
@@ -531,7 +531,7 @@ def _take_lock_of_dead_worker(member_dir: Path, name: str) -> bool:
         return False
     try:
         live = get_client().run(lambda: (socket.gethostname(), os.getpid()))
-    except Exception:  # noqa: BLE001 -- not on a worker, or the scheduler cannot be asked: leave the lock
+    except Exception:
         return False
     if (info.get("host"), info.get("pid")) in {tuple(v) for v in live.values()}:
         return False
@@ -625,7 +625,7 @@ def run_member(task: Mapping) -> dict:
         record["status"] = "complete"
     except _Invalid as err:
         record["status"], record["error"] = "failed", str(err)
-    except Exception as err:  # noqa: BLE001 -- a failed member is a result of the sweep, recorded with its message
+    except Exception as err:
         record["status"], record["error"] = "failed", _error(err)
     record["wall_time"] = time.perf_counter() - start
     record["finished"] = _now()
@@ -814,7 +814,7 @@ def _execute(tasks: list[dict], *, workers, scheduler, progress: bool, desc: str
             task = futures[future]
             try:
                 record = future.result()
-            except Exception as err:  # noqa: BLE001 -- the task died with its workers (KilledWorker) or was lost
+            except Exception as err:
                 record = {"key": task["key"], "overrides": [[k, v] for k, v in task["overrides"].items()],
                           "seeds": task.get("seeds", {}), "scene_sha": task.get("scene_sha", ""),
                           "status": "failed", "error": _error(err), "wall_time": math.nan, "files": [],

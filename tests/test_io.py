@@ -139,7 +139,7 @@ def test_builders_are_exported_lazily_and_unambiguously():
     builders = io._builders()
     assert "landscape_snapshot" in builders and "landscape_snapshot" in dir(io)
     with pytest.raises(AttributeError, match="has no attribute 'no_such_builder'"):
-        io.no_such_builder
+        _ = io.no_such_builder
     ambiguous = sorted(name for name, modules in builders.items() if len(modules) > 1)
     for name in ambiguous:
         with pytest.raises(AttributeError, match=f"litholab.io.{name} is ambiguous"):

@@ -85,7 +85,8 @@ def available() -> dict[str, dict]:
 def format_table(records: Iterable[BenchRecord]) -> str:
     """Return the records as a plain-text table."""
     records = list(records)
-    rows = [(r.group, r.name, f"{r.value:.4g}", r.unit, "x".join(map(str, r.size)) if isinstance(r.size, (list, tuple)) else str(r.size)) for r in records]
+    rows = [(r.group, r.name, f"{r.value:.4g}", r.unit,
+             "x".join(map(str, r.size)) if isinstance(r.size, (list, tuple)) else str(r.size)) for r in records]
     head = ("group", "name", "value", "unit", "size")
     w = [max([len(head[i])] + [len(row[i]) for row in rows]) for i in range(5)]
     lines = ["  ".join(h.ljust(w[i]) for i, h in enumerate(head)), "  ".join("-" * x for x in w)]

@@ -30,7 +30,14 @@ import numpy as np
 
 from litholab.bench import BenchRecord, time_call
 from litholab.grid import StaggeredGrid
-from litholab.markers import MarkerSwarm, PopulationControl, advect_on_grid, courant_dt, grid_to_markers, markers_to_grid
+from litholab.markers import (
+    MarkerSwarm,
+    PopulationControl,
+    advect_on_grid,
+    courant_dt,
+    grid_to_markers,
+    markers_to_grid,
+)
 from litholab.markers.locate import parallel_pays
 from litholab.parallel import ParallelPolicy
 from litholab.verify.advection import rotation_field

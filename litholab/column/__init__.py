@@ -104,8 +104,17 @@ from .interface import InterfaceTracker
 from .markers import ColumnMarkers
 from .model import Column
 from .thermal import (
-    ADVECTION_SCHEMES, BASE_CONDITIONS, ZERO_CELSIUS, check_cell_peclet, explicit_dt_limit, solve_tridiagonal,
-    stability_numbers, theta_step, theta_update, thermal_step, thermal_work,
+    ADVECTION_SCHEMES,
+    BASE_CONDITIONS,
+    ZERO_CELSIUS,
+    check_cell_peclet,
+    explicit_dt_limit,
+    solve_tridiagonal,
+    stability_numbers,
+    thermal_step,
+    thermal_work,
+    theta_step,
+    theta_update,
 )
 from .transport import ColumnLayout, PropertyMixer, Transport, dominant_material, upwind_fractions
 

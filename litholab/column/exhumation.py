@@ -22,7 +22,8 @@ from collections.abc import Callable
 import numpy as np
 
 from litholab import SECONDS_PER_YEAR
-from litholab.integrators import ButcherTableau, integrator as tableau_named
+from litholab.integrators import ButcherTableau
+from litholab.integrators import integrator as tableau_named
 from litholab.validation import check_finite, check_increasing
 
 #: m/s per mm/yr.
@@ -75,7 +76,8 @@ class ExhumationRate:
         else:
             const = check_finite("exhumation rate", rate, "m s-1")
             if const.ndim > 1 or const.size not in (1, self.ncol):
-                raise ValueError(f"exhumation rate must be a scalar or have shape ({self.ncol},), got shape {const.shape}")
+                raise ValueError(f"exhumation rate must be a scalar or have shape ({self.ncol},), "
+                                 f"got shape {const.shape}")
             self._const = np.broadcast_to(const.ravel(), (self.ncol,)).copy()
 
     @property

@@ -258,12 +258,14 @@ class InterfaceTracker:
         False runs its serial version (for small batches: no thread launch).
         """
         self._reserve()
-        (move_and_mix if parallel else move_and_mix_serial)(self.depth, self.count, self.layer_material, np.ascontiguousarray(displacement, dtype=float),
+        (move_and_mix if parallel else move_and_mix_serial)(self.depth, self.count, self.layer_material,
+                                                            np.ascontiguousarray(displacement, dtype=float),
                      self.top_material, float(dz), values, out)
 
     def mix(self, dz: float, values: np.ndarray, out: np.ndarray, *, parallel: bool = True) -> np.ndarray:
         """Node properties (control-volume averages of ``values`` (nprop, nmat)) into ``out`` (nprop, nlev, ncol)."""
-        (mix_layers if parallel else mix_layers_serial)(self.depth, self.count, self.layer_material, float(dz), values, out)
+        (mix_layers if parallel else mix_layers_serial)(self.depth, self.count, self.layer_material, float(dz), values,
+                                                        out)
         return out
 
     def material_at(self, depth) -> np.ndarray:

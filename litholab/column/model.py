@@ -28,12 +28,21 @@ from litholab.validation import check_choice, check_finite, check_increasing, ch
 
 from .exhumation import ExhumationRate, mean_stage_velocity, stage_weights
 from .thermal import (
-    ADVECTION_SCHEMES, BASE_CONDITIONS, ZERO_CELSIUS, explicit_dt_limit, explicit_limit_scalar, refuse_explicit_step,
-    stability_numbers, substeps_needed, theta_run, theta_update, theta_update_serial, thermal_work,
+    ADVECTION_SCHEMES,
+    BASE_CONDITIONS,
+    ZERO_CELSIUS,
+    explicit_dt_limit,
+    explicit_limit_scalar,
+    refuse_explicit_step,
+    stability_numbers,
+    substeps_needed,
+    thermal_work,
+    theta_run,
+    theta_update,
+    theta_update_serial,
     warn_cell_peclet,
 )
 from .transport import ColumnLayout, PropertyMixer, SingleLayer, Transport, dominant_material
-
 
 #: Default largest number of sub-steps one :meth:`Column.step` may take.
 MAX_SUBSTEPS = 1000

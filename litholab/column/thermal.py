@@ -65,9 +65,9 @@ import numba
 import numpy as np
 from numba import njit, prange
 
+from litholab import ZERO_CELSIUS
 from litholab.parallel import DEFAULT, ParallelPolicy
 from litholab.theta import theta as scheme_theta
-from litholab import ZERO_CELSIUS  # noqa: F401 (re-exported: the column's 0 degC)
 from litholab.validation import check_choice, check_finite, check_positive, check_shape
 
 #: Discretisations of the advection term ``v dT/dz``.
@@ -264,7 +264,10 @@ def solve_tridiagonal_banded(lower, diag, upper, rhs):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def _interior_bands(km, kp, r, v, dz, upwind):
-    """``(lower, diag, upper)`` of an interior row: conduction ``km, kp`` (W/m/K) over ``rho c dz^2`` (``r``), advection ``v``."""
+    """``(lower, diag, upper)`` of an interior row.
+
+    Conduction ``km, kp`` (W/m/K) over ``rho c dz^2`` (``r``), advection ``v``.
+    """
     lower = km * r
     upper = kp * r
     diag = -(km + kp) * r
@@ -669,10 +672,10 @@ def thermal_step(temperature, conductivity, rho_c, dt: float, dz: float, velocit
     >>> T1 = thermal_step(T, k, rc, 3.15e10, 100.0, 0.0, base_value=373.15)
     >>> bool(np.allclose(T1, T))   # a linear profile is steady without advection
     True
-    >>> thermal_step(T, k, rc, 1e10, 100.0, 0.0, scheme="explicit")
+    >>> thermal_step(T, k, rc, 1e10, 100.0, 0.0, scheme="explicit")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: explicit thermal scheme: time step dt = 1e+10 s exceeds its stability limit dt_max = 5e+09 s (kappa dt/dz^2 <= 1/2); use a smaller dt, substep=True, or an implicit scheme
+    ValueError: explicit thermal scheme: time step dt = 1e+10 s exceeds its stability limit dt_max = 5e+09 s (kappa...
     """
     theta = scheme_theta(scheme, "scheme")
     check_choice("advection", advection, ADVECTION_SCHEMES)
@@ -681,7 +684,8 @@ def thermal_step(temperature, conductivity, rho_c, dt: float, dz: float, velocit
     if temperature.shape[1] < 3:
         raise ValueError(f"temperature must have at least 3 levels, got shape {temperature.shape}")
     shape = temperature.shape
-    conductivity = check_positive("conductivity", check_shape("conductivity", np.atleast_2d(conductivity), shape), "W m-1 K-1")
+    conductivity = check_positive("conductivity", check_shape("conductivity", np.atleast_2d(conductivity), shape),
+                                  "W m-1 K-1")
     rho_c = check_positive("rho_c", check_shape("rho_c", np.atleast_2d(rho_c), shape), "J m-3 K-1")
     dt = float(check_positive("dt", dt, "s"))
     dz = float(check_positive("dz", dz, "m"))

@@ -7,7 +7,6 @@ defined once here so that their names, units and docs agree.
 
 from __future__ import annotations
 
-
 #: The reference both components cite (``_cite_as``).
 GERYA_2019_BIBTEX = """
 @book{gerya2019introduction,

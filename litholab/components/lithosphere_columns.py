@@ -26,7 +26,6 @@ from .fields import GERYA_2019_BIBTEX as _BIBTEX
 from .fields import SURFACE_FIELDS, node_field
 
 
-
 def _age_info() -> dict:
     """Optional ``_info`` entries of the age fields of every registered thermochronometer."""
     info = {}

@@ -21,11 +21,11 @@ from litholab.grid import StaggeredGrid
 from litholab.markers import Inflow, MarkerSwarm, PopulationControl, grid_to_markers, marker_velocity
 from litholab.materials import MaterialTable, load_materials
 from litholab.model import PHASES, AccumulatedStrain, Model, PrescribedFlow, StokesFlow, Thermal, UpwindComposition
-from litholab.stokes import BoundaryConditions
 from litholab.registry import names as registry_names
+from litholab.stokes import BoundaryConditions
 from litholab.surface.erosion import SurfaceErosion
-from litholab.thermochron.tracking import MarkerHistory, age_fields, check_systems, path_ages
 from litholab.thermal.boundary import ThermalBC
+from litholab.thermochron.tracking import MarkerHistory, age_fields, check_systems, path_ages
 from litholab.validation import check_choice, check_finite, check_positive
 
 from .fields import GERYA_2019_BIBTEX as _BIBTEX
@@ -325,7 +325,8 @@ class LithosphereSection(Component):
     ...     sec.run_one_step(100e3)          # 100 m of uplift, applied to z by the component
     ...     z[grid.core_nodes] = 0.0         # an eroder removes it
     >>> sec.run_one_step(100e3)
-    >>> round(float(grid.at_node["rock__uplift_rate"][5]), 9), round(float(grid.at_node["rock__exhumation_rate"][16]), 9)
+    >>> f = grid.at_node
+    >>> round(float(f["rock__uplift_rate"][5]), 9), round(float(f["rock__exhumation_rate"][16]), 9)
     (0.001, 0.001)
     >>> round(sec.budget["eroded"] / 10e3, 6)
     300.0

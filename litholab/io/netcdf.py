@@ -28,7 +28,7 @@ import json
 import os
 import shutil
 from collections.abc import Mapping
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -64,7 +64,8 @@ def scene_attrs(scene: Mapping, prefix: str = "scene") -> dict[str, str | float 
             out[path] = int(node)
         elif isinstance(node, (int, float, str)):
             out[path] = node
-        elif isinstance(node, (list, tuple)) and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in node):
+        elif isinstance(node, (list, tuple)) and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                                                      for v in node):
             out[path] = np.asarray(node)
         else:
             out[path] = json.dumps(node, default=str)
@@ -94,7 +95,7 @@ def _global_attrs(attrs: Mapping | None, title: str) -> dict:
         "title": title,
         "institution": "litholab",
         "source": f"litholab {__version__}",
-        "history": f"{datetime.now(timezone.utc).isoformat(timespec='seconds')} created by litholab",
+        "history": f"{datetime.now(UTC).isoformat(timespec='seconds')} created by litholab",
     }
     base.update(dict(attrs or {}))
     return base

@@ -53,7 +53,7 @@ import os
 import shutil
 import socket
 import sys
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 from litholab import __version__
@@ -82,10 +82,10 @@ def check_run_name(name, parameter: str = "scene name") -> str:
     --------
     >>> check_run_name("column")
     'column'
-    >>> check_run_name("../x")
+    >>> check_run_name("../x")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: scene name must be a plain file name (no '/', '\\\\', no leading '.'), so that outputs stay inside the output folder; got '../x'
+    ValueError: scene name must be a plain file name (no '/', '\\\\', no leading '.'), so that outputs stay inside...
     """
     bad = (not isinstance(name, str) or not name.strip() or name.startswith(".") or "\0" in name
            or any(sep in name for sep in ("/", "\\", os.sep, os.altsep or "/")))
@@ -118,7 +118,7 @@ def _pid_alive(pid: int) -> bool:
 
 
 def _now() -> str:
-    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+    return datetime.now(UTC).isoformat(timespec="seconds")
 
 
 def _remove(path: Path) -> None:
@@ -142,7 +142,7 @@ def _write_json_atomic(path: Path, data: dict) -> None:
 
 
 #: Runs whose lock this process holds, by lock path (a lock is re-entrant within a process).
-_HELD: dict[Path, "_Run"] = {}
+_HELD: dict[Path, _Run] = {}
 
 
 class _Run:
@@ -420,7 +420,7 @@ class RunOutput:
     >>> RunOutput(folder, "demo").__enter__()  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    litholab.io.output.OutputExists: .../demo.txt exists (from an earlier run); pass --overwrite (overwrite=True) to replace every file of that run
+    litholab.io.output.OutputExists: .../demo.txt exists (from an earlier run); pass --overwrite (overwrite=True) to...
     """
 
     def __init__(self, out_dir, name: str, *, overwrite: bool = False, resume: bool = False,

@@ -50,7 +50,7 @@ import sys
 import types
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from datetime import datetime, timezone
+from datetime import UTC, datetime
 from pathlib import Path
 
 from litholab import __version__
@@ -265,7 +265,7 @@ def write_checkpoint(path, *, scene: Mapping, step: int, snapshots: Mapping[str,
     header = {"kind": canonical_scene(scene).get("model", {}).get("kind"), "name": scene.get("name"),
               "step": int(step), "time": time, "snapshots": {k: int(v) for k, v in snapshots.items()},
               "litholab": __version__, "python": _python(),
-              "written": datetime.now(timezone.utc).isoformat(timespec="seconds"),
+              "written": datetime.now(UTC).isoformat(timespec="seconds"),
               "scene": canonical_scene(scene)}
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:

@@ -33,8 +33,15 @@ import numpy as np
 import xarray as xr
 
 from litholab import SECONDS_PER_YEAR
-from litholab.io.landscape import (STANDARD_NAMES, closed_nodes, component_outputs, mask_nodes,
-                                   node_field_attrs, raster_coords, udunits)
+from litholab.io.landscape import (
+    STANDARD_NAMES,
+    closed_nodes,
+    component_outputs,
+    mask_nodes,
+    node_field_attrs,
+    raster_coords,
+    udunits,
+)
 
 #: ``(units, long_name)`` of the cumulative budget entries (per unit width along y).
 BUDGET_ATTRS = {

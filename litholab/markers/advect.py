@@ -29,7 +29,7 @@ import hashlib
 import math
 from collections.abc import Callable
 from fractions import Fraction
-from functools import lru_cache
+from functools import cache
 
 import numpy as np
 from numba import njit, prange
@@ -55,7 +55,8 @@ def _check_step(dt, t) -> tuple[float, float]:
     return dt, t
 
 
-def advect(x, y, velocity: Callable, dt: float, *, scheme: str = "rk4", t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
+def advect(x, y, velocity: Callable, dt: float, *, scheme: str = "rk4",
+           t: float = 0.0) -> tuple[np.ndarray, np.ndarray]:
     """Move points one step through a (possibly time-varying) velocity field.
 
     Parameters
@@ -98,7 +99,7 @@ def advect(x, y, velocity: Callable, dt: float, *, scheme: str = "rk4", t: float
 # --------------------------------------------------------------------------- the tableau kernel
 
 
-@lru_cache(maxsize=None)
+@cache
 def _grid_form(tableau: ButcherTableau) -> tuple[int, tuple, tuple, float, tuple]:
     """``(stages, a, weights, denominator, c)`` of ``tableau`` as the grid kernel takes them.
 
@@ -127,7 +128,7 @@ def _grid_form(tableau: ButcherTableau) -> tuple[int, tuple, tuple, float, tuple
     return s, tuple(map(tuple, padded)), tuple(weights), float(denominator), tuple(tableau.c[:s])
 
 
-@lru_cache(maxsize=None)
+@cache
 def _grid_kernel(stages: int, a: tuple, weights: tuple, fields: tuple):
     """The numba kernel of one tableau: ``kernel(vx, vy, vxp, vyp, blend, gx, gy, gp, x, y, dt, scale)``.
 

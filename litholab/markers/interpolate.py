@@ -56,8 +56,17 @@ from ..grid import StaggeredGrid
 from ..parallel import ParallelPolicy
 from ..registry import check_name, get, names, register
 from ..validation import check_finite, check_positive
-from .locate import (as_positions, cell_coordinate, check_field, dynamic_chunks, family_geometry, outside,
-                     parallel_pays, raise_outside, run_kernel)
+from .locate import (
+    as_positions,
+    cell_coordinate,
+    check_field,
+    dynamic_chunks,
+    family_geometry,
+    outside,
+    parallel_pays,
+    raise_outside,
+    run_kernel,
+)
 
 
 @dataclass(frozen=True)

@@ -28,6 +28,7 @@ from ..grid import StaggeredGrid
 from ..parallel import DEFAULT, ParallelPolicy
 from ..validation import check_finite
 
+
 def policy(parallel: ParallelPolicy | None) -> ParallelPolicy:
     """Return ``parallel``, or :data:`litholab.parallel.DEFAULT` for None; raise for anything else.
 
@@ -236,10 +237,10 @@ def check_positions(grid: StaggeredGrid, x, y, *, name: str = "marker positions"
     Examples
     --------
     >>> g = StaggeredGrid(2, 2, width=1.0, height=1.0)
-    >>> check_positions(g, [0.5, 2.0], [0.5, 0.5])
+    >>> check_positions(g, [0.5, 2.0], [0.5, 0.5])  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: marker positions must be finite and inside the domain [0, 1] x [0, 1] m, got 1 of 2 outside or NaN (first: x=2, y=0.5)
+    ValueError: marker positions must be finite and inside the domain [0, 1] x [0, 1] m, got 1 of 2 outside or NaN...
     """
     x, y = as_positions(x, y, name=name)
     bad = run_kernel(_count_bad_range, _count_bad_chunks, x.size, x, y, grid.x0, grid.x1, grid.y0, grid.y1,

@@ -134,7 +134,7 @@ class PopulationControl:
         return self.plan(grid, swarm, fields).apply_to(grid, swarm)
 
     def plan(self, grid: StaggeredGrid, swarm: MarkerSwarm,
-             fields: Mapping[str, tuple[str, np.ndarray]] | None = None) -> "PopulationChange":
+             fields: Mapping[str, tuple[str, np.ndarray]] | None = None) -> PopulationChange:
         """The markers one pass removes and adds, without changing ``swarm``.
 
         Parameters

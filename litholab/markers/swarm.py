@@ -3,9 +3,9 @@
 A :class:`MarkerSwarm` holds the positions ``x, y`` (m), the material id
 (int32, an index into a :class:`~litholab.materials.MaterialTable`), a stable
 int64 ``ids`` per marker (unique over a run: kept through advection, sorting and
-removal; injected markers get new ids, never reused) and any registered property (temperature, accumulated strain, ...). Each property
-declares its units, long name and how a newly injected marker gets its value
-(:class:`PropertySpec`): from the nearest old marker, interpolated from a grid
+removal; injected markers get new ids, never reused) and any registered property
+(temperature, accumulated strain, ...). Each property declares its units, long name and how
+a newly injected marker gets its value (:class:`PropertySpec`): from the nearest old marker, interpolated from a grid
 field, or a fixed value.
 """
 
@@ -18,6 +18,7 @@ import numpy as np
 from ..grid import StaggeredGrid
 from ..validation import check_finite
 from .locate import cell_order, check_positions
+
 
 @dataclass(frozen=True)
 class PropertySpec:
@@ -102,7 +103,8 @@ class MarkerSwarm:
         else:
             ids = np.asarray(ids)
             if ids.dtype.kind not in "iu" or ids.shape != (x.size,):
-                raise ValueError(f"ids must be {x.size} integers (one per marker), got dtype {ids.dtype} shape {ids.shape}")
+                raise ValueError(f"ids must be {x.size} integers (one per marker), "
+                                 f"got dtype {ids.dtype} shape {ids.shape}")
             if ids.size and (ids.min() < 0 or np.unique(ids).size != ids.size):
                 raise ValueError("ids must be unique non-negative integers")
             self.ids = np.ascontiguousarray(ids, dtype=np.int64)
@@ -135,7 +137,7 @@ class MarkerSwarm:
     # ------------------------------------------------------------------ generators
     @classmethod
     def regular(cls, grid: StaggeredGrid, per_cell: int = 40, *, jitter: float = 0.5, seed: int = 0,
-                material: int = 0) -> "MarkerSwarm":
+                material: int = 0) -> MarkerSwarm:
         """Markers on a regular sub-grid of each cell, with random jitter.
 
         Each cell gets ``k x k`` markers with ``k = round(sqrt(per_cell))``
@@ -175,7 +177,7 @@ class MarkerSwarm:
         return swarm
 
     @classmethod
-    def random(cls, grid: StaggeredGrid, per_cell: int = 40, *, seed: int = 0, material: int = 0) -> "MarkerSwarm":
+    def random(cls, grid: StaggeredGrid, per_cell: int = 40, *, seed: int = 0, material: int = 0) -> MarkerSwarm:
         """``per_cell`` uniformly random markers in every cell, sorted by cell (:meth:`sort_by_cell`).
 
         Examples
@@ -206,7 +208,8 @@ class MarkerSwarm:
         except KeyError:
             raise KeyError(f"marker property {name!r} is not registered; have {sorted(self.properties)}") from None
 
-    def add_property(self, name: str, values, *, units: str, long_name: str, new_value: str | float = "nearest") -> None:
+    def add_property(self, name: str, values, *, units: str, long_name: str,
+                     new_value: str | float = "nearest") -> None:
         """Register a per-marker property.
 
         Parameters
@@ -302,7 +305,8 @@ class MarkerSwarm:
         material = self._as_material(material, x.size)
         properties = dict(properties or {})
         if set(properties) != set(self.properties):
-            raise ValueError(f"append must give exactly the properties {sorted(self.properties)}, got {sorted(properties)}")
+            raise ValueError(f"append must give exactly the properties {sorted(self.properties)}, "
+                             f"got {sorted(properties)}")
         new = {}
         for k, v in properties.items():
             v = np.asarray(v)
@@ -315,7 +319,8 @@ class MarkerSwarm:
         self.material = np.concatenate([self.material, material])
         self.ids = np.concatenate([self.ids, np.arange(self.next_id, self.next_id + x.size, dtype=np.int64)])
         self.next_id += x.size
-        self.properties = {k: np.concatenate([v, new[k].astype(v.dtype, copy=False)]) for k, v in self.properties.items()}
+        self.properties = {k: np.concatenate([v, new[k].astype(v.dtype, copy=False)])
+                           for k, v in self.properties.items()}
 
     def check_inside(self, grid: StaggeredGrid) -> None:
         """Raise a ValueError unless every marker is finite and inside ``grid``'s domain."""

@@ -66,10 +66,10 @@ def check_material_keys(name: str, values: Mapping, where: str | None = None) ->
 
     Examples
     --------
-    >>> check_material_keys("basement", {"densty": 2650.0})
+    >>> check_material_keys("basement", {"densty": 2650.0})  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: material 'basement' has unknown property 'densty'; valid properties: density, thermal_conductivity, heat_capacity, heat_production, thermal_expansion, viscosity, erodibility, description, rheology, extra (a table of further named properties)
+    ValueError: material 'basement' has unknown property 'densty'; valid properties: density, thermal_conductivity,...
     """
     if not isinstance(values, Mapping):
         raise TypeError(f"{where or f'material {name!r}'} must be a table of properties, got {values!r}")
@@ -193,7 +193,7 @@ class Material:
             f"{', '.join(list(PROPERTY_UNITS) + list(self.extra))}"
         )
 
-    def replace(self, **changes) -> "Material":
+    def replace(self, **changes) -> Material:
         """Return a copy with ``changes`` applied (validated again).
 
         ``changes`` are properties of :data:`MATERIAL_KEYS`; ``extra`` is merged
@@ -204,10 +204,10 @@ class Material:
         >>> m = Material("granite", 2700.0, 3.0, 1000.0)
         >>> m.replace(density=2650.0, extra={"porosity": 0.01}).get("porosity")
         0.01
-        >>> m.replace(densty=2650.0)
+        >>> m.replace(densty=2650.0)  # doctest: +ELLIPSIS
         Traceback (most recent call last):
         ...
-        ValueError: material 'granite' has unknown property 'densty'; valid properties: density, thermal_conductivity, heat_capacity, heat_production, thermal_expansion, viscosity, erodibility, description, rheology, extra (a table of further named properties)
+        ValueError: material 'granite' has unknown property 'densty'; valid properties: density,...
         """
         check_material_keys(self.name, changes)
         extra = dict(self.extra)
@@ -470,10 +470,10 @@ def load_materials(
     >>> t = load_materials(["basement"], {"basement": {"density": 2650.0}})
     >>> t["basement"].density
     2650.0
-    >>> load_materials(["unobtainium"])
+    >>> load_materials(["unobtainium"])  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    KeyError: "unknown material 'unobtainium'; built-in: sediment, evaporite, weak_cover, basement, lower_crust, mantle, sticky_air"
+    KeyError: "unknown material 'unobtainium'; built-in: sediment, evaporite, weak_cover, basement, lower_crust,...
     """
     library = read_material_file(path or builtin_table_path())
     overrides = dict(overrides or {})

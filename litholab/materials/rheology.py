@@ -141,7 +141,8 @@ class RheologyLaw:
         """
         missing = [k for k in self.needs if k not in inputs]
         if missing:
-            raise ValueError(f"rheology {self.law_name!r} needs {missing} ({', '.join(STATE_INPUTS[k] for k in missing)}); "
+            needed = ", ".join(STATE_INPUTS[k] for k in missing)
+            raise ValueError(f"rheology {self.law_name!r} needs {missing} ({needed}); "
                              f"the model provides {sorted(inputs)}")
         eta = np.asarray(self.evaluate(inputs), dtype=float)
         if eta.ndim == 0:
@@ -591,7 +592,7 @@ class Composite(RheologyLaw):
                 f"creep={self.creep:{spec}}, yield={plastic}, harmonic={self.harmonic})")
 
     @classmethod
-    def from_spec(cls, params: dict, viscosity: float) -> "Composite":
+    def from_spec(cls, params: dict, viscosity: float) -> Composite:
         """Build from a scene table: ``creep`` a table or list of tables, ``yield`` a table (see above)."""
         params = dict(params)
         creep = params.pop("creep", None)
@@ -657,10 +658,10 @@ def make_law(spec, viscosity: float = 1.0e21) -> RheologyLaw:
     Constant(eta_min=0.0, eta_max=inf, eta0=1e+20)
     >>> make_law({"law": "arrhenius", "activation_energy": 3e5}).activation_energy
     300000.0
-    >>> make_law({"law": "arrhenius", "activaton_energy": 3e5})
+    >>> make_law({"law": "arrhenius", "activaton_energy": 3e5})  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: rheology 'arrhenius' has no parameter 'activaton_energy'; parameters: activation_energy, activation_volume, eta0, eta_max, eta_min, reference_temperature
+    ValueError: rheology 'arrhenius' has no parameter 'activaton_energy'; parameters: activation_energy,...
     """
     if isinstance(spec, RheologyLaw):
         return spec

@@ -27,7 +27,6 @@ from ..validation import check_finite, check_positive, check_shape
 from .anderson import AndersonMixer
 from .state import FlowSolution, ModelState
 
-
 #: Marker -> node stencils of the viscosity averaging.
 VISCOSITY_STENCILS = ("bilinear", "local")
 

@@ -35,7 +35,6 @@ from pathlib import Path
 
 from litholab.registry import check_name, get, names
 from litholab.scenes.kinds import ModuleKind
-from litholab.scenes.schema import check_keys
 
 #: The built-in scene that ``default`` (and ``make demo``) runs.
 DEFAULT_SCENE = "section"

@@ -42,15 +42,28 @@ import numpy as np
 
 from litholab import SECONDS_PER_YEAR
 from litholab.column import MM_PER_YR, ZERO_CELSIUS, Column, ExhumationRate
+from litholab.column.thermal import ADVECTION_SCHEMES
 from litholab.io import MarkerWriter, SnapshotWriter, scene_attrs
 from litholab.io.column import MARKER_VARIABLES, column_marker_snapshot, column_snapshot
 from litholab.io.figures import pyplot, save_png
-from litholab.column.thermal import ADVECTION_SCHEMES
 from litholab.materials import load_materials
 from litholab.registry import names
-from litholab.scenes.schema import (REQUIRED, Boolean, Integer, Key, Number, Numbers, String, check_materials,
-                                    check_scene_sections, check_substeps, check_table, output_every, section_table,
-                                    time_steps)
+from litholab.scenes.schema import (
+    REQUIRED,
+    Boolean,
+    Integer,
+    Key,
+    Number,
+    Numbers,
+    String,
+    check_materials,
+    check_scene_sections,
+    check_substeps,
+    check_table,
+    output_every,
+    section_table,
+    time_steps,
+)
 
 #: The keys of each section of a column scene, with their types, defaults, units and ranges.
 SCHEMA: dict[str, dict[str, Key]] = {

@@ -87,9 +87,22 @@ import numpy as np
 from litholab import SECONDS_PER_YEAR
 from litholab.io import SnapshotWriter, scene_attrs
 from litholab.scenes import section as section_kind
-from litholab.scenes.schema import (FLOW_SCHEMA, FLUVIAL_SCHEMA, Boolean, Integer, Key, Names, Number, String,
-                                    check_materials, check_scene_sections, check_table, check_value, layer_stack,
-                                    section_table)
+from litholab.scenes.schema import (
+    FLOW_SCHEMA,
+    FLUVIAL_SCHEMA,
+    Boolean,
+    Integer,
+    Key,
+    Names,
+    Number,
+    String,
+    check_materials,
+    check_scene_sections,
+    check_table,
+    check_value,
+    layer_stack,
+    section_table,
+)
 
 #: Carriers of rock type, as ``[transport] methods`` names them.
 METHODS = ("markers", "upwind")

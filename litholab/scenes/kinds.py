@@ -56,10 +56,10 @@ class ModuleKind:
     >>> kind = ModuleKind("nowhere", "litholab.scenes.no_such_module")
     >>> kind
     ModuleKind('nowhere', 'litholab.scenes.no_such_module')
-    >>> kind.run({}, Path("."), progress=False)
+    >>> kind.run({}, Path("."), progress=False)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ImportError: scene kind 'nowhere' runs in module 'litholab.scenes.no_such_module', which cannot be imported: No module named 'litholab.scenes.no_such_module'
+    ImportError: scene kind 'nowhere' runs in module 'litholab.scenes.no_such_module', which cannot be imported: No...
     """
 
     def __init__(self, name: str, module: str):

@@ -47,15 +47,30 @@ from pathlib import Path
 import numpy as np
 
 from litholab import SECONDS_PER_YEAR
-from litholab.sweep import map_summary
 from litholab.column.thermal import ADVECTION_SCHEMES
 from litholab.components import LithosphereColumns
 from litholab.io import SnapshotWriter, scene_attrs
 from litholab.io.figures import pyplot, save_png
 from litholab.io.landscape import landscape_snapshot
-from litholab.scenes.schema import (Boolean, Integer, Key, Names, Number, String, check_keys, check_materials,
-                                    check_scene_sections, check_substeps, check_table, landlab_processes, layer_stack,
-                                    output_every, section_table, time_steps)
+from litholab.scenes.schema import (
+    Boolean,
+    Integer,
+    Key,
+    Names,
+    Number,
+    String,
+    check_keys,
+    check_materials,
+    check_scene_sections,
+    check_substeps,
+    check_table,
+    landlab_processes,
+    layer_stack,
+    output_every,
+    section_table,
+    time_steps,
+)
+from litholab.sweep import map_summary
 from litholab.thermochron.tracking import age_fields, check_systems
 from litholab.validation import check_positive
 
@@ -301,7 +316,8 @@ def write_maps(grid, columns: LithosphereColumns, out_dir: Path, stem: str, *, f
               grid.y_of_node.min() / 1e3, grid.y_of_node.max() / 1e3)
     paths = []
     for name, (suffix, cmap, label) in _PNG_FIELDS.items():
-        values = np.ma.masked_array(np.asarray(grid.at_node[name], dtype=float), mask=grid.status_at_node != grid.BC_NODE_IS_CORE)
+        values = np.ma.masked_array(np.asarray(grid.at_node[name], dtype=float),
+                                    mask=grid.status_at_node != grid.BC_NODE_IS_CORE)
         values = values.reshape(grid.shape)  # boundary nodes carry no column: left blank
         fig, ax = plt.subplots(figsize=(6.5, 4.5))
         kwargs = {"cmap": cmap}
@@ -393,8 +409,8 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
         with SnapshotWriter(out.file(f"{stem}.nc"), attrs, title=f"litholab landscape scene {stem!r}") as writer:
 
             def save(n: int):
-                writer.append(n * dt, landscape_snapshot(grid, columns, fields, column_temperature,
-                                                         m_sp=scene["fluvial"].get("m_sp", 0.5) if "fluvial" in scene else None))
+                m_sp = scene["fluvial"].get("m_sp", 0.5) if "fluvial" in scene else None
+                writer.append(n * dt, landscape_snapshot(grid, columns, fields, column_temperature, m_sp=m_sp))
                 checkpoints.save(n, (grid, steps, columns), time=n * dt, grid=writer)
 
             start = start_or_resume(restored, save, grid=writer)

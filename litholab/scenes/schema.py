@@ -95,38 +95,38 @@ class Key:
 REQUIRED = _REQUIRED
 
 
-def Number(default=None, units: str = "", *, gt=None, ge=None, lt=None, le=None) -> Key:  # noqa: N802
+def Number(default=None, units: str = "", *, gt=None, ge=None, lt=None, le=None) -> Key:
     """A finite number (TOML integer or float) in ``units``, within the bounds given."""
     return Key("number", default, units, gt, ge, lt, le)
 
 
-def Integer(default=None, *, ge=None, gt=None, le=None, units: str = "") -> Key:  # noqa: N802
+def Integer(default=None, *, ge=None, gt=None, le=None, units: str = "") -> Key:
     """An integer (a count), within the bounds given."""
     return Key("integer", default, units, gt, ge, None, le)
 
 
-def Boolean(default=None) -> Key:  # noqa: N802
+def Boolean(default=None) -> Key:
     """``true`` or ``false``."""
     return Key("boolean", default)
 
 
-def String(default=None, *, choices: Iterable[str] | None = None, family: str | None = None) -> Key:  # noqa: N802
+def String(default=None, *, choices: Iterable[str] | None = None, family: str | None = None) -> Key:
     """A string, one of ``choices`` or of the names of registry ``family`` when given."""
     return Key("string", default, choices=None if choices is None else tuple(choices), family=family)
 
 
-def Names(default=None, *, family: str | None = None) -> Key:  # noqa: N802
+def Names(default=None, *, family: str | None = None) -> Key:
     """A list of strings (names of registry ``family`` when given)."""
     return Key("names", default, family=family)
 
 
-def Numbers(default=None, units: str = "", *, scalar: bool = False,  # noqa: N802
+def Numbers(default=None, units: str = "", *, scalar: bool = False,
             gt=None, ge=None, lt=None, le=None) -> Key:
     """A non-empty list of finite numbers (or, with ``scalar``, also one number) in ``units``."""
     return Key("number_or_numbers" if scalar else "numbers", default, units, gt, ge, lt, le)
 
 
-def Table(default=None) -> Key:  # noqa: N802
+def Table(default=None) -> Key:
     """A TOML table (checked by the caller)."""
     return Key("table", default)
 
@@ -368,14 +368,14 @@ def time_steps(section: str, dt_key: str, dt: float, duration_key: str, duration
     --------
     >>> time_steps("time", "dt", 5000.0, "duration", 20000.0, "yr")
     4
-    >>> time_steps("time", "dt", 5000.0, "duration", 22000.0, "yr")
+    >>> time_steps("time", "dt", 5000.0, "duration", 22000.0, "yr")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: scene [time] duration = 22000 yr is not a whole number of steps [time] dt = 5000 yr (4.4 steps); make duration a multiple of dt
-    >>> time_steps("time", "dt_kyr", 1500.0, "end_myr", 1.0, "kyr", "Myr", 1000.0)
+    ValueError: scene [time] duration = 22000 yr is not a whole number of steps [time] dt = 5000 yr (4.4 steps);...
+    >>> time_steps("time", "dt_kyr", 1500.0, "end_myr", 1.0, "kyr", "Myr", 1000.0)  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: scene [time] end_myr = 1 Myr is shorter than one step [time] dt_kyr = 1500 kyr; make dt_kyr at most end_myr
+    ValueError: scene [time] end_myr = 1 Myr is shorter than one step [time] dt_kyr = 1500 kyr; make dt_kyr at most...
     """
     du = duration_units or units
     ratio = duration * scale / dt
@@ -403,10 +403,10 @@ def output_every(section: str, dt_key: str, dt: float, interval_key: str, interv
 
     Examples
     --------
-    >>> output_every("time", "dt", 5000.0, "output_interval", 2500.0, "yr")
+    >>> output_every("time", "dt", 5000.0, "output_interval", 2500.0, "yr")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: scene [time] output_interval = 2500 yr is shorter than one step [time] dt = 5000 yr; make dt at most output_interval
+    ValueError: scene [time] output_interval = 2500 yr is shorter than one step [time] dt = 5000 yr; make dt at most...
     """
     return time_steps(section, dt_key, dt, interval_key, interval, units, interval_units, scale)
 
@@ -429,10 +429,10 @@ def check_substeps(needed: float, what: str, limit: int = MAX_SUBSTEPS, dt_key: 
     Examples
     --------
     >>> check_substeps(12, "[time] dt = 5 yr")
-    >>> check_substeps(1e6, "[time] dt = 1e+09 yr over the Courant limit 1000 yr")
+    >>> check_substeps(1e6, "[time] dt = 1e+09 yr over the Courant limit 1000 yr")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: scene [time] dt = 1e+09 yr over the Courant limit 1000 yr needs 1e+06 sub-steps per step, more than the 1000 allowed; use a [time] dt at least 1e+03 times smaller
+    ValueError: scene [time] dt = 1e+09 yr over the Courant limit 1000 yr needs 1e+06 sub-steps per step, more than...
     """
     if not needed <= limit:
         raise ValueError(f"scene {what} needs {needed:.6g} sub-steps per step, more than the {limit} allowed; "
@@ -469,10 +469,10 @@ def check_materials(materials, section: str = "materials") -> dict[str, dict] | 
 
     Examples
     --------
-    >>> check_materials({"basement": {"densty": 2650.0}})
+    >>> check_materials({"basement": {"densty": 2650.0}})  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    ValueError: scene section [materials.basement] has unknown material property ['densty']; valid properties: density, thermal_conductivity, heat_capacity, heat_production, thermal_expansion, viscosity, erodibility, description, rheology, extra (further named numeric properties go in a [materials.basement.extra] table)
+    ValueError: scene section [materials.basement] has unknown material property ['densty']; valid properties:...
     """
     if materials is None:
         return None

@@ -87,11 +87,28 @@ from pathlib import Path
 import numpy as np
 
 from litholab import SECONDS_PER_YEAR
-from litholab.sweep import map_summary
 from litholab.io import MarkerWriter, SnapshotWriter, scene_attrs
-from litholab.scenes.schema import (FLOW_SCHEMA, FLUVIAL_SCHEMA, Boolean, Integer, Key, Names, Number, String,
-                                    check_materials, check_scene_sections, check_substeps, check_table, check_value,
-                                    landlab_processes, layer_stack, output_every, section_table, time_steps)
+from litholab.scenes.schema import (
+    FLOW_SCHEMA,
+    FLUVIAL_SCHEMA,
+    Boolean,
+    Integer,
+    Key,
+    Names,
+    Number,
+    String,
+    check_materials,
+    check_scene_sections,
+    check_substeps,
+    check_table,
+    check_value,
+    landlab_processes,
+    layer_stack,
+    output_every,
+    section_table,
+    time_steps,
+)
+from litholab.sweep import map_summary
 from litholab.thermochron.tracking import age_fields, check_systems
 
 #: Kinematic boundaries of ``[kinematics] kind``.
@@ -582,7 +599,6 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
     from litholab.io.output import RunOutput
     from litholab.io.restart import Checkpointer, start_or_resume
     from litholab.io.section import marker_variables, section_marker_snapshot, section_snapshot
-
     from litholab.scenes import progress_bar
 
     out_dir = Path(out_dir)
@@ -607,8 +623,8 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
 
             def save(n: int):
                 t_yr = n * times["dt"]
-                writer.append(t_yr, section_snapshot(section, grid, out["maps"], fields=out["section"],
-                                                     m_sp=None if spec.fluvial is None else spec.fluvial.get("m_sp", 0.5)))
+                m_sp = None if spec.fluvial is None else spec.fluvial.get("m_sp", 0.5)
+                writer.append(t_yr, section_snapshot(section, grid, out["maps"], fields=out["section"], m_sp=m_sp))
                 if markers_writer is not None:
                     markers_writer.append(t_yr, section_marker_snapshot(section.markers, stride=out["marker_stride"]))
                 checkpoints.save(n, built, time=t_yr, grid=writer, markers=markers_writer)

@@ -18,11 +18,19 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..grid import StaggeredGrid
+from ..linalg import (
+    SaddlePoint,
+    SolverError,
+    SolverWorkspace,
+    backends,
+    pardiso_available,
+    resolve_backend,
+    solve_linear,
+)
 from ..validation import check_finite, check_positive, check_shape
 from .assembly import Layout, assemble, pressure_scale
 from .boundary import BoundaryConditions, Side, resolve
 from .diagnostics import vrms
-from ..linalg import SaddlePoint, SolverError, SolverWorkspace, backends, pardiso_available, resolve_backend, solve_linear
 
 
 @dataclass

@@ -177,12 +177,12 @@ class BoundaryConditions:
         return tuple(s for s in SIDES if getattr(self, s).kind == "friction")
 
     @classmethod
-    def free_slip(cls, **kwargs) -> "BoundaryConditions":
+    def free_slip(cls, **kwargs) -> BoundaryConditions:
         """Free slip, impermeable on all four sides."""
         return cls("free_slip", "free_slip", "free_slip", "free_slip", **kwargs)
 
     @classmethod
-    def no_slip(cls, **kwargs) -> "BoundaryConditions":
+    def no_slip(cls, **kwargs) -> BoundaryConditions:
         """No slip, impermeable on all four sides."""
         return cls("no_slip", "no_slip", "no_slip", "no_slip", **kwargs)
 

@@ -6,8 +6,8 @@
   (2012) criterion ``C`` for a sticky-air layer to act as a free surface.
 """
 
-from .interface import InterfaceChain, fraction_below
 from .erosion import SurfaceErosion
+from .interface import InterfaceChain, fraction_below
 from .sticky_air import StickyAir
 
 __all__ = ["InterfaceChain", "StickyAir", "SurfaceErosion", "fraction_below"]

@@ -101,7 +101,7 @@ class ThermalBC:
             object.__setattr__(self, side, _side(getattr(self, side)))
 
     @classmethod
-    def from_dict(cls, table: Mapping) -> "ThermalBC":
+    def from_dict(cls, table: Mapping) -> ThermalBC:
         """Build from ``{side: spec}``, refusing unknown side names."""
         unknown = sorted(set(table) - set(SIDES))
         if unknown:

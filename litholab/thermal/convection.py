@@ -18,14 +18,13 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from litholab.grid import StaggeredGrid
+from litholab.materials.rheology import Constant, RheologyLaw, grid_viscosity
 from litholab.stokes import solve_stokes
 from litholab.stokes.diagnostics import vrms
 from litholab.validation import check_positive
 
 from .boundary import ThermalBC
 from .conduction import solve_heat
-from litholab.materials.rheology import Constant, RheologyLaw, grid_viscosity
-
 from .coupling import boussinesq_force
 from .diagnostics import nusselt
 from .kinematics import velocity_on_basic

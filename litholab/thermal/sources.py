@@ -43,7 +43,8 @@ def shear_heating(grid: StaggeredGrid, vx, vy, viscosity_basic, viscosity_pressu
     >>> float(H.min()), float(H.max())
     (12.0, 12.0)
     """
-    eta_s = check_positive("viscosity_basic", check_shape("viscosity_basic", viscosity_basic, grid.shape("basic")), "Pa s")
+    eta_s = check_positive("viscosity_basic", check_shape("viscosity_basic", viscosity_basic, grid.shape("basic")),
+                           "Pa s")
     eta_n = check_positive("viscosity_pressure", check_shape("viscosity_pressure", viscosity_pressure,
                                                              grid.shape("pressure")), "Pa s")
     exx, eyy, exy = strain_rates(grid, vx, vy)

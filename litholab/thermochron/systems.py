@@ -83,7 +83,7 @@ class DiffusionSystem:
         check_positive(self.radius, "radius", "m")
         check_geometry(self.geometry)
 
-    def with_radius(self, radius: float) -> "DiffusionSystem":
+    def with_radius(self, radius: float) -> DiffusionSystem:
         """A copy with grain radius ``radius`` (m)."""
         return replace(self, radius=check_positive(radius, "radius", "m"))
 

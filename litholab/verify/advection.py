@@ -33,8 +33,17 @@ import numpy as np
 
 from litholab.eulerian import upwind_dt_limit, upwind_step
 from litholab.grid import StaggeredGrid
-from litholab.markers import (Inflow, MarkerSwarm, PopulationControl, advect, advect_on_grid, courant_dt,
-                              grid_to_markers, markers_per_cell, nearest_marker)
+from litholab.markers import (
+    Inflow,
+    MarkerSwarm,
+    PopulationControl,
+    advect,
+    advect_on_grid,
+    courant_dt,
+    grid_to_markers,
+    markers_per_cell,
+    nearest_marker,
+)
 from litholab.verify.report import Record, fill_orders, timed
 
 GROUP = "advection"
@@ -74,8 +83,8 @@ def cellular_flow(grid: StaggeredGrid, *, seed: int = 1) -> tuple[np.ndarray, np
     rng = np.random.default_rng(seed)
     psi = np.zeros_like(X)
     for m in range(1, grid.nx // 2 + 1):
-        for l in range(1, grid.ny // 2 + 1):
-            psi += rng.standard_normal() / np.hypot(m, l) * np.sin(m * np.pi * X) * np.sin(l * np.pi * Y)
+        for n in range(1, grid.ny // 2 + 1):
+            psi += rng.standard_normal() / np.hypot(m, n) * np.sin(m * np.pi * X) * np.sin(n * np.pi * Y)
     return np.diff(psi, axis=0) / grid.dy, -np.diff(psi, axis=1) / grid.dx
 
 

@@ -21,7 +21,13 @@ import numpy as np
 
 from litholab import SECONDS_PER_YEAR
 from litholab.column import (
-    ADVECTION_SCHEMES, MM_PER_YR, ZERO_CELSIUS, Column, interface_width, steady_geotherm, transient_exhumation,
+    ADVECTION_SCHEMES,
+    MM_PER_YR,
+    ZERO_CELSIUS,
+    Column,
+    interface_width,
+    steady_geotherm,
+    transient_exhumation,
 )
 from litholab.column.analytic import upwind_interface_width
 from litholab.materials import load_materials
@@ -221,7 +227,8 @@ def two_material_column_case(quick: bool) -> list[Record]:
             records.append(Record(
                 case="two_material_column", group=GROUP, method=f"{transport}/crank-nicolson", resolution=n,
                 metric="max_abs_T_K", value=None, reference=None, error=err, wall_s=wall,
-                extra={"h": col.dz, "reference": f"interface tracking, {ref_nodes} nodes, dt = {ref_dt / MYR * 1e3:g} kyr",
+                extra={"h": col.dz,
+                       "reference": f"interface tracking, {ref_nodes} nodes, dt = {ref_dt / MYR * 1e3:g} kyr",
                        "reference_wall_s": ref_wall},
             ))
     return records

@@ -99,7 +99,7 @@ def _geotherm_run(n: int) -> tuple[dict, object]:
     dt = 0.25 * dy / p["rate_m_yr"]
     steps = int(round(p["duration_yr"] / dt))
     track = None
-    for k in range(steps):
+    for _ in range(steps):
         z[grid.core_nodes] = 0.0       # erosion holds the surface at 0
         sec.run_one_step(dt)
         if track is None and sec.time >= p["track_time_yr"] * (1 - 1e-9):

@@ -10,10 +10,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..grid import StaggeredGrid
+from ..linalg import amg_available
 from ..markers import MEANS, MarkerSwarm, markers_to_grid
 from ..materials import Material, MaterialTable
 from ..model import Model, StokesFlow
-from ..linalg import amg_available
 from ..stokes import BoundaryConditions, SolverError, pardiso_available, solve_stokes
 from ..stokes.analytic import SolCx, SolKz
 from ..surface import InterfaceChain, StickyAir, fraction_below
@@ -165,7 +165,7 @@ def _sweep(n, backends, transfers):
     records = []
     for backend in backends:
         for transfer in transfers:
-            for exponent in range(0, 11):
+            for exponent in range(11):
                 contrast = 10.0**exponent
                 ref = SolCx(1.0, contrast)
                 if transfer == "nodal":
@@ -218,8 +218,8 @@ def sinking_block(quick: bool) -> list[Record]:
         eb, ep, rho = _block_fields(grid, eta_m, eta_m * ratio, 200e3, 300e3, 300e3, 400e3, 3200.0, 3300.0)
         sol, wall = timed(solve_stokes, grid, eb, ep, density_vy=rho, gravity=g0)
         v = sol.vy[iy, ix]
-        records.append(_record("sinking_block", f"nodal/eta_ratio=1e{exponent}", (n, n), "block_vy_m_per_yr", v * SECONDS_PER_YEAR, None,
-                               None, wall, viscosity_ratio=ratio,
+        records.append(_record("sinking_block", f"nodal/eta_ratio=1e{exponent}", (n, n), "block_vy_m_per_yr",
+                               v * SECONDS_PER_YEAR, None, None, wall, viscosity_ratio=ratio,
                                scaled_velocity=abs(v) * eta_m / (drho * g0 * (100e3) ** 2),
                                relative_residual=sol.relative_residual))
     v_stiff = [r.value for r in records if r.extra["viscosity_ratio"] >= 1e4]
@@ -235,8 +235,9 @@ def sinking_block(quick: bool) -> list[Record]:
                 sol, wall = timed(solve_stokes, grid, eb, ep, density_vy=rho, gravity=g0, solver="amg",
                                   rtol=ITERATIVE_RTOL)
             except SolverError as err:
-                records.append(_record("sinking_block_iterative", method, (n, n), "block_vy_m_per_yr", None, None, None, 0.0,
-                                       viscosity_ratio=ratio, relative_residual=None, error_message=str(err)))
+                records.append(_record("sinking_block_iterative", method, (n, n), "block_vy_m_per_yr", None, None,
+                                       None, 0.0, viscosity_ratio=ratio, relative_residual=None,
+                                       error_message=str(err)))
                 continue
             v = sol.vy[iy, ix] * SECONDS_PER_YEAR
             records.append(_record("sinking_block_iterative", method, (n, n), "block_vy_m_per_yr", v, None, None,

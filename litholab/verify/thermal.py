@@ -169,8 +169,8 @@ ROTATION = dict(omega=2.0 * np.pi, radius=0.25, sigma=0.07, duration=1.0)
 
 
 def _rotation_run(n: int, subgrid: float):
-    from litholab.materials import load_materials
     from litholab.markers import MarkerSwarm, PopulationControl
+    from litholab.materials import load_materials
     from litholab.model import Model, PrescribedFlow, Thermal
 
     p = ROTATION
@@ -254,11 +254,11 @@ def _blankenbach_grid(case: str, sizes, dt: float) -> list[Record]:
 def _blankenbach_markers_run(case: str, n: int, duration: float, subgrid: float, start_cells: int = 16):
     from litholab.markers import MarkerSwarm, PopulationControl, grid_to_markers
     from litholab.materials import load_materials
-    from litholab.model import Model, StokesFlow, Thermal
-    from litholab.thermal.convection import benchmark_bc, steady_convection
     from litholab.materials.rheology import FrankKamenetskii
-    from litholab.thermal.diagnostics import nusselt
+    from litholab.model import Model, StokesFlow, Thermal
     from litholab.stokes.diagnostics import vrms
+    from litholab.thermal.convection import benchmark_bc, steady_convection
+    from litholab.thermal.diagnostics import nusselt
 
     ref = BLANKENBACH[case]
     law = FrankKamenetskii(eta0=1.0, gamma=ref["gamma"], reference_temperature=0.0)
@@ -288,7 +288,8 @@ def _blankenbach_markers_run(case: str, n: int, duration: float, subgrid: float,
              "Nu_std_last_quarter": float(np.std(nu[tail])), "vrms_std_last_quarter": float(np.std(v[tail])),
              "Nu_bottom_last_quarter": float(np.mean(nu_bottom[tail])),
              "Nu_definition": "top: grid conduction + markers' exchange with the fixed top row",
-             "initial_condition": f"Eulerian steady state on {start_cells}x{start_cells}", "temperature": "markers", "numba_threads": 1,
+             "initial_condition": f"Eulerian steady state on {start_cells}x{start_cells}", "temperature": "markers",
+             "numba_threads": 1,
              "statistic": "mean over the last quarter of the steps"})
 
 

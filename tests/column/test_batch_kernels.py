@@ -8,9 +8,9 @@ import numba
 import numpy as np
 import pytest
 
-from litholab.column import MM_PER_YR, Column, PropertyMixer
+from litholab.column import Column, PropertyMixer
 from litholab.column.interface import InterfaceTracker, mix_layers
-from litholab.column.thermal import BLOCK, operator_bands, solve_tridiagonal, theta_update, thermal_work
+from litholab.column.thermal import BLOCK, operator_bands, solve_tridiagonal, thermal_work, theta_update
 from litholab.materials import load_materials
 
 MATS = load_materials(["weak_cover", "basement", "sediment"])

@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from litholab.scenes.column import build, run
 from litholab.io import read_marker_snapshot
 from litholab.scenes import load_scene
+from litholab.scenes.column import build, run
 
 
 @pytest.fixture

@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from litholab.column import (
-    MM_PER_YR, ZERO_CELSIUS, Column, explicit_dt_limit, solve_tridiagonal, steady_geotherm, thermal_step,
+    MM_PER_YR,
+    ZERO_CELSIUS,
+    Column,
+    explicit_dt_limit,
+    solve_tridiagonal,
+    steady_geotherm,
+    thermal_step,
 )
 from litholab.column.thermal import solve_tridiagonal_banded
 from litholab.materials import load_materials

@@ -211,7 +211,8 @@ def test_marker_history_inherits_the_nearest_markers_past():
 
 def test_check_systems_and_age_fields():
     assert check_systems("aft") == ("aft",) and check_systems(None) == ()
-    assert age_fields(["mar"]) == {"muscovite_ar__age": ("mar", "Myr", "muscovite 40Ar/39Ar age of the rock at the surface")}
+    assert age_fields(["mar"]) == {
+        "muscovite_ar__age": ("mar", "Myr", "muscovite 40Ar/39Ar age of the rock at the surface")}
     with pytest.raises(ValueError, match="systems must be one of .* got 'AHe'"):
         check_systems(["AHe"], "systems")
 

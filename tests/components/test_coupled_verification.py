@@ -13,7 +13,7 @@ def steady():
 
 
 def test_steady_uplift_geotherm_matches_the_1d_column_and_the_analytic_profile(steady):
-    for levels, r in steady.items():
+    for r in steady.values():
         assert r["peclet"] == pytest.approx(1.28, abs=0.01)
         # the landscape is in steady state: erosion = uplift at every core node
         assert r["erosion_misfit"] < 1e-9

@@ -6,8 +6,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from litholab.scenes import landscape
-from litholab.scenes import load_scene
+from litholab.scenes import landscape, load_scene
 
 
 def small_scene(**changes):

@@ -287,8 +287,8 @@ def test_thermal_timestep_equals_the_column_stepped_at_that_interval():
                  thermal="crank-nicolson", transport="interface", base_value=ZERO_CELSIUS + 600.0, sediment="sediment",
                  exhumation_rate=2e-3 / SECONDS_PER_YEAR)
     ref.run(10e3 * SECONDS_PER_YEAR, 3)
-    np.testing.assert_allclose(cols.temperature, np.broadcast_to(ref.temperature - ZERO_CELSIUS, cols.temperature.shape),
-                               rtol=1e-12, atol=1e-9)
+    expected = np.broadcast_to(ref.temperature - ZERO_CELSIUS, cols.temperature.shape)
+    np.testing.assert_allclose(cols.temperature, expected, rtol=1e-12, atol=1e-9)
     np.testing.assert_allclose(grid.at_node["surface__heat_flux"][grid.core_nodes], ref.surface_heat_flow()[0],
                                rtol=1e-12)
 
@@ -317,7 +317,8 @@ def test_heat_production_gives_the_conductive_geotherm_with_sources():
 
 
 def test_extreme_exhumation_warns_with_centred_advection_and_stays_bounded_with_implicit_upwind():
-    """Kilometres per year: centred advection warns (cell Peclet >> 2); implicit + upwind keeps the maximum principle."""
+    """Kilometres per year: centred advection warns (cell Peclet >> 2); implicit + upwind keeps the maximum
+    principle."""
     jumps = np.array([1.0, 10.0, 100.0, 1e3, 5e3, 2e4])      # m in one 1-yr step; the last exceeds the column
     grid = raster()
     cols = LithosphereColumns(grid, column_depth=10e3, number_of_levels=21)

@@ -7,7 +7,6 @@ spacing), or, with upwind transport, within the documented lag of the smeared
 upwind front (about ``dz (1 - 2 C) / 6`` of extra erosion, at most ``dz / 5``).
 """
 
-import numpy as np
 import pytest
 from landlab import RasterModelGrid
 

@@ -102,11 +102,13 @@ def _column_scene():
 @pytest.fixture(scope="module")
 def outputs(tmp_path_factory, tiny_section_scene):
     """``{kind: [paths of its NetCDF files]}`` of one small run of each scene kind."""
-    from litholab.scenes import column, landscape
-    from litholab.scenes import run_scene
+    from litholab.scenes import column, landscape, run_scene
 
     out = {}
-    for kind, make, runner in (("landscape", _landscape_scene, landscape.run), ("section", lambda: tiny_section_scene(steps=1, marker_stride=4, png=False), run_scene),
+    def section_scene():
+        return tiny_section_scene(steps=1, marker_stride=4, png=False)
+
+    for kind, make, runner in (("landscape", _landscape_scene, landscape.run), ("section", section_scene, run_scene),
                                ("column", _column_scene, column.run)):
         folder = tmp_path_factory.mktemp(kind)
         out[kind] = [p for p in runner(make(), folder, progress=False) if p.suffix == ".nc"]
@@ -206,7 +208,7 @@ def test_plot_styles_one_colour_per_scheme_one_line_style_per_advection():
     styles = series_styles(STEADY_GEOTHERM)
     looks = {(st["color"], str(st["linestyle"]), st["marker"]) for st in styles.values()}
     assert len(looks) == 12  # every series drawn differently
-    by = lambda part: {method.split("/")[part]: set() for method, _ in STEADY_GEOTHERM}  # noqa: E731
+    by = lambda part: {method.split("/")[part]: set() for method, _ in STEADY_GEOTHERM}
     colours, lines = by(0), by(1)
     for (method, _), st in styles.items():
         colours[method.split("/")[0]].add(st["color"])

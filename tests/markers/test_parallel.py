@@ -5,9 +5,17 @@ import numpy as np
 import pytest
 
 from litholab.grid import StaggeredGrid
-from litholab.markers import (MarkerSwarm, advect_on_grid, cell_ids, grid_to_markers, marker_velocity,
-                              markers_per_cell, markers_to_grid, nearest_marker)
-from litholab.markers import locate
+from litholab.markers import (
+    MarkerSwarm,
+    advect_on_grid,
+    cell_ids,
+    grid_to_markers,
+    locate,
+    marker_velocity,
+    markers_per_cell,
+    markers_to_grid,
+    nearest_marker,
+)
 from litholab.parallel import DEFAULT, ParallelPolicy
 
 FAMILIES = ("basic", "pressure", "vx", "vy")

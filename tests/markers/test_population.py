@@ -4,8 +4,7 @@ import numpy as np
 import pytest
 
 from litholab.grid import StaggeredGrid
-from litholab.markers import (Inflow, MarkerSwarm, PopulationControl, advect_on_grid, markers_per_cell,
-                              nearest_marker)
+from litholab.markers import Inflow, MarkerSwarm, PopulationControl, advect_on_grid, markers_per_cell, nearest_marker
 
 
 @pytest.fixture

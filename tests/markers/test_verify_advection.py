@@ -1,6 +1,5 @@
 """The advection verification cases (quick mode) meet the issue's acceptance figures."""
 
-import pytest
 
 from litholab.verify import advection
 

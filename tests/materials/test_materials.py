@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from litholab.materials import Material, MaterialTable, load_materials, read_material_file, builtin_table_path
+from litholab.materials import Material, MaterialTable, builtin_table_path, load_materials, read_material_file
 
 
 def test_builtin_table_has_weak_cover_and_basement_with_units_consistent_values():

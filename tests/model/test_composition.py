@@ -6,8 +6,16 @@ import pytest
 from litholab.grid import StaggeredGrid
 from litholab.markers import MarkerSwarm
 from litholab.materials import load_materials
-from litholab.model import (PHASES, MaterialChange, Model, PrescribedFlow, StokesFlow, UpwindComposition,
-                            cell_fraction_from_markers, layer_metrics)
+from litholab.model import (
+    PHASES,
+    MaterialChange,
+    Model,
+    PrescribedFlow,
+    StokesFlow,
+    UpwindComposition,
+    cell_fraction_from_markers,
+    layer_metrics,
+)
 from litholab.model.composition import transfer_fractions
 from litholab.surface import InterfaceChain
 from litholab.verify.weak_layer import vortex_flow

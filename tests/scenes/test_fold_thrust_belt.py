@@ -17,8 +17,8 @@ import xarray as xr
 
 from litholab import SECONDS_PER_YEAR
 from litholab.grid import StaggeredGrid
-from litholab.scenes import load_scene, run_scene
 from litholab.scenes import fold_thrust_belt as kind
+from litholab.scenes import load_scene, run_scene
 
 try:
     import cf_units

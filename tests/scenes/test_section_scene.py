@@ -11,8 +11,7 @@ import xarray as xr
 
 from litholab.grid import StaggeredGrid
 from litholab.io import SnapshotWriter
-from litholab.io.section import (model_section_fields, node_material, section_dataset, section_snapshot,
-                                 shares_x)
+from litholab.io.section import model_section_fields, node_material, section_dataset, section_snapshot, shares_x
 from litholab.markers import MarkerSwarm
 from litholab.materials import load_materials
 from litholab.scenes import load_scene
@@ -98,7 +97,7 @@ def hand_made_section():
     grid.add_field("topographic__elevation", np.arange(15.0), at="node", units="m")
     section = SimpleNamespace(section_grid=g, model=model, materials=mats, markers=sw, profile_x=g.x_nodes,
                               surface_elevation=np.zeros(5), budget={"eroded": 1.0, "deposited": 0.0},
-                              section_fields=lambda: {})
+                              section_fields=dict)
     return section, grid
 
 
@@ -166,7 +165,7 @@ def test_thermochron_needs_thermal_and_is_optional():
 def test_tiny_run_writes_netcdf_markers_and_pngs(tmp_path, tiny_section_scene):
     from litholab.scenes import run_scene
 
-    paths = run_scene(tiny_section_scene(steps=2), tmp_path, progress=False)     # [model] kind = "section" -> this runner
+    paths = run_scene(tiny_section_scene(steps=2), tmp_path, progress=False)  # kind "section" -> this runner
     names = sorted(p.name for p in paths)
     assert names == ["section.nc", "section_ages.png", "section_markers.nc", "section_profile.png",
                      "section_section.png"]

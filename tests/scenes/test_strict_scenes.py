@@ -18,8 +18,7 @@ from litholab.scenes import column as column_kind
 from litholab.scenes import fold_thrust_belt as ftb_kind
 from litholab.scenes import landscape as landscape_kind
 from litholab.scenes import section as section_kind
-from litholab.scenes.schema import (MAX_SUBSTEPS, Boolean, Integer, Number, check_table, check_value,
-                                    time_steps)
+from litholab.scenes.schema import MAX_SUBSTEPS, Boolean, Integer, Number, check_table, check_value, time_steps
 
 
 def small(kind: str) -> dict:

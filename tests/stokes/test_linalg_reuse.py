@@ -7,8 +7,18 @@ import scipy.sparse.linalg as spla
 
 from litholab import registry
 from litholab.grid import StaggeredGrid
-from litholab.linalg import (SaddlePoint, SolverError, SolverWorkspace, SuperLUFactor, amg_available, candidates,
-                             equilibrate, fgmres, pardiso_available, solve_linear)
+from litholab.linalg import (
+    SaddlePoint,
+    SolverError,
+    SolverWorkspace,
+    SuperLUFactor,
+    amg_available,
+    candidates,
+    equilibrate,
+    fgmres,
+    pardiso_available,
+    solve_linear,
+)
 from litholab.stokes import solve_stokes
 from litholab.stokes.analytic import SolCx
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from litholab.grid import StaggeredGrid
-from litholab.stokes import BoundaryConditions, Side, SolverError, pardiso_available, solve_stokes
 from litholab.linalg import solve_linear
+from litholab.stokes import BoundaryConditions, Side, SolverError, pardiso_available, solve_stokes
 
 BACKENDS = ["superlu"] + (["pardiso"] if pardiso_available() else [])
 

@@ -6,8 +6,8 @@ import signal
 import threading
 import time
 
-import netCDF4  # noqa: F401 -- imported first: it sets HDF5_PLUGIN_PATH, which the environment test must not see
 import distributed  # the test extra installs litholab[sweep]: a missing dask must fail here, not skip
+import netCDF4  # noqa: F401 -- imported first: it sets HDF5_PLUGIN_PATH, which the environment test must not see
 import numpy as np
 import pytest
 import xarray as xr

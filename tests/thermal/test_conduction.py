@@ -5,9 +5,9 @@ import pytest
 
 from litholab.grid import StaggeredGrid
 from litholab.linalg import pardiso_available
+from litholab.stokes.diagnostics import vrms
 from litholab.thermal.boundary import SideBC, ThermalBC
 from litholab.thermal.conduction import node_volumes, solve_heat, stable_dt
-from litholab.stokes.diagnostics import vrms
 from litholab.thermal.kinematics import velocity_on_basic
 from litholab.thermal.sources import adiabatic_heating, shear_heating
 

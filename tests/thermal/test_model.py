@@ -6,11 +6,11 @@ import pytest
 from litholab.grid import StaggeredGrid
 from litholab.markers import MarkerSwarm, PopulationControl
 from litholab.materials import load_materials
+from litholab.materials.rheology import Arrhenius, Constant, FrankKamenetskii
 from litholab.model import Model, PrescribedFlow, StokesFlow, Thermal
 from litholab.stokes import BoundaryConditions
 from litholab.thermal.boundary import ThermalBC
 from litholab.thermal.conduction import stable_dt
-from litholab.materials.rheology import Arrhenius, Constant, FrankKamenetskii
 from litholab.thermal.coupling import boussinesq_force, combined_dt, thermal_density, thermal_dt
 
 YEAR = 3.15576e7

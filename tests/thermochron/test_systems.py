@@ -32,7 +32,8 @@ def test_dodson_closure_temperatures(name, rate, expected):
 
 
 def test_dodson_solves_its_implicit_equation_for_every_geometry():
-    from litholab.thermochron.dodson import DODSON_A, closure_temperature as tc_fn
+    from litholab.thermochron.dodson import DODSON_A
+    from litholab.thermochron.dodson import closure_temperature as tc_fn
 
     ea, d0, a, rate = 150e3, 1e-3, 50e-6, 5.0
     for geometry, factor in DODSON_A.items():

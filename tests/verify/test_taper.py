@@ -5,8 +5,15 @@ import math
 import numpy as np
 import pytest
 
-from litholab.verify.taper import (SAND, TAPER, critical_taper, critical_taper_angle, run_taper, surface_profile,
-                                   surface_slope)
+from litholab.verify.taper import (
+    SAND,
+    TAPER,
+    critical_taper,
+    critical_taper_angle,
+    run_taper,
+    surface_profile,
+    surface_slope,
+)
 
 
 def _dahlen_residual(alpha, phi, phi_b, beta=0.0):
