@@ -12,6 +12,8 @@ velocity
     :func:`marker_velocity` from staggered vx/vy, ``"bilinear"`` or ``"conservative"``.
 advect
     :func:`advect` (callable velocity), :func:`advect_on_grid`, :func:`courant_dt`.
+material_change
+    :class:`MaterialChange`: new materials for some markers (erosion, deposition).
 population
     :class:`PopulationControl` and :class:`Inflow`.
 
@@ -28,12 +30,14 @@ member and selects it by name.
 from .advect import SCHEMES, advect, advect_on_grid, courant_dt
 from .interpolate import MEANS, MarkerMean, grid_to_markers, markers_to_grid
 from .locate import cell_ids, check_positions, markers_per_cell, nearest_marker
+from .material_change import MaterialChange
 from .population import Inflow, PopulationControl
 from .swarm import MarkerSwarm, PropertySpec
 from .velocity import VELOCITY_SCHEMES, VelocityInterpolation, marker_velocity
 
 __all__ = [
-    "MEANS", "SCHEMES", "VELOCITY_SCHEMES", "Inflow", "MarkerMean", "MarkerSwarm", "PopulationControl", "PropertySpec",
+    "MEANS", "SCHEMES", "VELOCITY_SCHEMES", "Inflow", "MarkerMean", "MarkerSwarm", "MaterialChange",
+    "PopulationControl", "PropertySpec",
     "VelocityInterpolation",
     "advect", "advect_on_grid", "cell_ids", "check_positions", "courant_dt", "grid_to_markers",
     "marker_velocity", "markers_per_cell", "markers_to_grid", "nearest_marker",

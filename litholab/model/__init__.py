@@ -31,12 +31,13 @@ advection
 Each phase's wall time is kept in :attr:`StepReport.timings` (s).
 """
 
+from ..markers import MaterialChange
 from .advection import AccumulatedStrain, MarkerAdvection
 from .composition import UpwindComposition, cell_fraction_from_markers, layer_metrics
 from .core import Model
 from .flow import PrescribedFlow, StokesFlow, rheology_inputs, strain_rate_invariant
 from .heat import Thermal, ThermalGrid
-from .state import PHASES, FlowSolution, HeatChange, MaterialChange, ModelState, StepReport
+from .state import PHASES, FlowSolution, HeatChange, ModelState, StepReport
 
 __all__ = [
     "PHASES", "AccumulatedStrain", "FlowSolution", "HeatChange", "MarkerAdvection", "MaterialChange", "Model",

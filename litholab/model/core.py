@@ -9,7 +9,7 @@ import numpy as np
 import xarray as xr
 
 from ..grid import StaggeredGrid
-from ..markers import MarkerSwarm, PopulationControl, courant_dt
+from ..markers import MarkerSwarm, MaterialChange, PopulationControl, courant_dt
 from ..materials import MaterialTable
 from ..surface import InterfaceChain
 from ..thermal.coupling import combined_dt
@@ -18,7 +18,7 @@ from .advection import MarkerAdvection
 from .composition import UpwindComposition, transfer_fractions
 from .flow import PrescribedFlow, StokesFlow
 from .heat import Thermal
-from .state import PHASES, FlowSolution, MaterialChange, ModelState, StepReport
+from .state import PHASES, FlowSolution, ModelState, StepReport
 
 
 class _Clock:

@@ -17,7 +17,7 @@
   markers below it become ``sediment`` with the model time as their
   deposition time; the area each converted marker stands for
   (its cell's area over the cell's marker count) is added to the budget.
-  The model applies the returned :class:`~litholab.model.state.MaterialChange`;
+  The model applies the returned :class:`~litholab.markers.MaterialChange`;
   this process never writes into the markers.
 
 All operations are numpy over markers or samples (no Python loops).
@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..grid import StaggeredGrid
-from ..markers import cell_ids, markers_per_cell
+from ..markers import MaterialChange, cell_ids, markers_per_cell
 from ..validation import check_finite, check_increasing
 from .interface import InterfaceChain
 
@@ -207,7 +207,7 @@ class SurfaceErosion:
         self._mark = h.copy()
         return change
 
-    def material_changes(self, state) -> "MaterialChange | None":
+    def material_changes(self, state) -> MaterialChange | None:
         """Marker material changes due to the pending surface (``surface`` slot of the model).
 
         Parameters
@@ -220,8 +220,6 @@ class SurfaceErosion:
         MaterialChange or None
             None when nothing changes.
         """
-        from ..model.state import MaterialChange
-
         sw, grid = state.markers, state.grid
         index = np.zeros(0, dtype=np.intp)
         material = np.zeros(0, dtype=np.int32)

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from litholab.grid import StaggeredGrid
-from litholab.markers import MarkerSwarm
-from litholab.model.state import MaterialChange, ModelState
+from litholab.markers import MarkerSwarm, MaterialChange
+from litholab.model.state import ModelState
 from litholab.surface.erosion import SurfaceErosion, positive_part_integral
 
 ROCK, AIR, SED = 0, 1, 2
