@@ -137,6 +137,21 @@ def _cmd_scenes(args) -> int:
     return 0
 
 
+def _cmd_families(args) -> int:
+    from litholab.registry import FAMILIES, describe
+
+    unknown = [name for name in args.families if name not in FAMILIES]
+    if unknown:
+        raise ValueError(f"FAMILY must be one of {', '.join(map(repr, FAMILIES))}, got {unknown[0]!r}")
+    for i, family in enumerate(args.families or FAMILIES):
+        spec = FAMILIES[family]
+        print(("\n" if i else "") + f"{family}: {spec.description}")
+        print(f"  a member provides: {spec.interface}")
+        for name, text in describe(family).items():
+            print(f"  {name:22s} {text}")
+    return 0
+
+
 def _records_command(sub, name: str, func, help: str, description: str, selection: tuple[str, str, str],
                      quick: str) -> argparse.ArgumentParser:
     """Add a sub-command that runs records (verify, bench): a selection, ``--quick`` and ``--json``."""
@@ -152,6 +167,7 @@ def _records_command(sub, name: str, func, help: str, description: str, selectio
 def build_parser() -> argparse.ArgumentParser:
     """Return the argument parser of the ``litholab`` command."""
     from litholab import __version__
+    from litholab.registry import describe, names
 
     p = argparse.ArgumentParser(prog="litholab", description="Marker-in-cell lithosphere models under Landlab.")
     p.add_argument("--version", action="version", version=f"litholab {__version__}")
@@ -184,6 +200,12 @@ def build_parser() -> argparse.ArgumentParser:
 
     s = sub.add_parser("scenes", help="list the built-in scenes", description="List the built-in scenes.")
     s.set_defaults(func=_cmd_scenes)
+    f = sub.add_parser("families", help="list every family of interchangeable members, with descriptions",
+                       description="List every registry family (what its members are and provide) and its "
+                                   "members with their descriptions; a scene or an argument chooses a member by "
+                                   "name.")
+    f.add_argument("families", nargs="*", metavar="FAMILY", help="families to list (default: all)")
+    f.set_defaults(func=_cmd_families)
 
     w = sub.add_parser("sweep", help="run a parameter sweep of a scene on a dask cluster",
                        description="Run a scene once per member of a parameter sweep (the Cartesian product of "
@@ -206,11 +228,11 @@ def build_parser() -> argparse.ArgumentParser:
                        help="worker processes of the LocalCluster (default: members to run, at most the CPUs)")
     w.add_argument("--out", required=True, metavar="DIR", help="the sweep's folder (shared with the workers)")
     w.add_argument("--overwrite", action="store_true", help="run every member again, replacing its files")
-    w.add_argument("--seed", choices=("member", "scene"), default="member",
-                   help="member: a seed per member derived from its overrides (default); scene: the scene's seeds")
+    w.add_argument("--seed", choices=names("sweep_seed"), default="member",
+                   help="; ".join(f"{n}: {d}" for n, d in describe("sweep_seed").items()) + " (default: member)")
     w.add_argument("--no-progress", action="store_true", help="hide the progress over members")
     w.set_defaults(func=_cmd_sweep)
-    for command in (r, v, b, s, w):  # --debug is accepted after the command too
+    for command in (r, v, b, s, f, w):  # --debug is accepted after the command too
         command.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                              help="show the traceback of an error")
     return p

@@ -13,7 +13,8 @@ editing litholab:
 
 >>> from litholab.registry import register, get, unregister
 >>> heun = register("integrator", "doctest-heun",
-...                 ButcherTableau("doctest-heun", a=[[0, 0], [1, 0]], b=[0.5, 0.5], order=2))
+...                 ButcherTableau("doctest-heun", a=[[0, 0], [1, 0]], b=[0.5, 0.5], order=2),
+...                 description="Heun's method, for a doctest")
 >>> get("integrator", "doctest-heun").stages
 2
 >>> unregister("integrator", "doctest-heun")
@@ -124,11 +125,14 @@ class ButcherTableau:
         return z + dt * sum(bi * ki for bi, ki in zip(self.b, k) if bi != 0.0)
 
 
-EULER = register("integrator", "euler", ButcherTableau("euler", a=[[0.0]], b=[1.0], order=1))
-RK2 = register("integrator", "rk2", ButcherTableau("rk2", a=[[0.0, 0.0], [0.5, 0.0]], b=[0.0, 1.0], order=2))
+EULER = register("integrator", "euler", ButcherTableau("euler", a=[[0.0]], b=[1.0], order=1),
+                 description="forward Euler, one stage, first order")
+RK2 = register("integrator", "rk2", ButcherTableau("rk2", a=[[0.0, 0.0], [0.5, 0.0]], b=[0.0, 1.0], order=2),
+               description="explicit midpoint rule, two stages, second order")
 RK4 = register("integrator", "rk4", ButcherTableau(
     "rk4", a=[[0.0, 0.0, 0.0, 0.0], [0.5, 0.0, 0.0, 0.0], [0.0, 0.5, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]],
-    b=[1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0], order=4))
+    b=[1.0 / 6.0, 1.0 / 3.0, 1.0 / 3.0, 1.0 / 6.0], order=4),
+    description="classical Runge-Kutta, four stages, fourth order")
 
 
 def integrator(name: str, parameter: str = "integrator") -> ButcherTableau:

@@ -226,7 +226,7 @@ def resolve_backend(solver, unknowns: int | None = None, structure: SaddlePoint 
 
 # --- back ends ------------------------------------------------------------------------------------
 
-@register("linear_solver", "superlu")
+@register("linear_solver", "superlu", description="SuperLU direct factorisation (scipy; COLAMD ordering)")
 class SuperLUFactor:
     """SciPy's SuperLU factorisation of a CSR matrix (COLAMD column ordering).
 
@@ -310,7 +310,7 @@ def shared_pardiso():
     return _pardiso_solver
 
 
-@register("linear_solver", "pardiso")
+@register("linear_solver", "pardiso", description="Intel MKL PARDISO direct factorisation (pypardiso, optional)")
 class PardisoFactor:
     """A PARDISO factorisation (real non-symmetric, ``mtype=11``) with its own MKL handle.
 
@@ -390,7 +390,9 @@ class PardisoFactor:
             pass
 
 
-@register("linear_solver", "amg")
+@register("linear_solver", "amg",
+          description="block-triangular preconditioner of a saddle point: AMG on velocity, Schur diagonal "
+                      "on pressure (May & Moresi 2008)")
 class BlockAMGPreconditioner:
     """Block upper-triangular preconditioner of a saddle-point system (velocity AMG, diagonal Schur).
 

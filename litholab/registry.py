@@ -2,23 +2,29 @@
 
 A *family* is a set of interchangeable members chosen by name from a scene or
 an argument: integrators, marker -> grid means, velocity interpolations,
-rheology laws, linear solvers, thermal time schemes, column transports, scene
-kinds, thermochronometers. Members register themselves with :func:`register`; :func:`get` returns
-one by name and :func:`names` lists them. The built-in members of a family are
-defined in one module each (:data:`BUILTIN_MODULES`), imported the first time
-the family is asked for, so that ``names("integrator")`` is complete without
-importing the whole package.
+rheology laws, linear solvers, thermal time schemes, boundary kinds, Picard
+accelerations, scene kinds, thermochronometers, ... (:data:`FAMILIES` lists
+them, each with what a member is and the interface it provides). Every member
+carries a one-line description; ``litholab families`` prints them all.
+
+Members register themselves with :func:`register`; :func:`get` returns one by
+name, :func:`names` lists them and :func:`describe` gives their descriptions.
+The built-in members of a family are defined in one module
+(:attr:`Family.module`), imported the first time the family is asked for, so
+that ``names("integrator")`` is complete without importing the whole package.
+A family whose "off" choice is a member spells it ``"none"``, in Python as in
+a scene file.
 
 A user adds a member from their own module, without editing litholab:
 
->>> from litholab.registry import register, get, names
->>> @register("integrator", "doctest-euler")
+>>> from litholab.registry import register, get, names, unregister
+>>> @register("integrator", "doctest-euler", description="forward Euler, for a doctest")
 ... def my_euler():
 ...     return "an integrator"
 >>> get("integrator", "doctest-euler")()
 'an integrator'
->>> "doctest-euler" in names("integrator")
-True
+>>> describe("integrator")["doctest-euler"]
+'forward Euler, for a doctest'
 >>> unregister("integrator", "doctest-euler")
 >>> get("integrator", "nope")
 Traceback (most recent call last):
@@ -30,74 +36,184 @@ from __future__ import annotations
 
 import importlib
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any
 
-#: Families and the module that registers their built-in members.
-BUILTIN_MODULES: dict[str, str] = {
-    "integrator": "litholab.integrators",
-    "thermal_scheme": "litholab.theta",
-    "marker_mean": "litholab.markers.interpolate",
-    "velocity_interpolation": "litholab.markers.velocity",
-    "rheology": "litholab.materials.rheology",
-    "linear_solver": "litholab.linalg",
-    "transport": "litholab.column.transport",
-    "scene_kind": "litholab.scenes.kinds",
-    "thermochronometer": "litholab.thermochron.systems",
+
+@dataclass(frozen=True)
+class Family:
+    """A family of interchangeable members.
+
+    Attributes
+    ----------
+    description : str
+        What a member of the family is (one line).
+    interface : str
+        What a member provides, which is what its users call.
+    module : str
+        The module that registers the built-in members.
+    """
+
+    description: str
+    interface: str
+    module: str
+
+
+#: Every family, with the module that registers its built-in members.
+FAMILIES: dict[str, Family] = {
+    "integrator": Family(
+        "explicit Runge-Kutta scheme that moves markers, interface chains and column markers",
+        "a litholab.integrators.ButcherTableau (a, b, c, order)", "litholab.integrators"),
+    "thermal_scheme": Family(
+        "time scheme of the heat equations (the theta method)",
+        "a float theta in [0, 1] (0 explicit, 1 implicit)", "litholab.theta"),
+    "marker_mean": Family(
+        "average of marker values onto grid nodes",
+        "a litholab.markers.MarkerMean (forward and inverse transforms of a quasi-arithmetic mean)",
+        "litholab.markers.interpolate"),
+    "viscosity_stencil": Family(
+        "which markers a node's viscosity averages",
+        "a bool: True for the markers nearest to the node only (markers_to_grid's local=)",
+        "litholab.markers.interpolate"),
+    "velocity_interpolation": Family(
+        "velocity at the markers from the staggered vx and vy nodes",
+        "a litholab.markers.VelocityInterpolation (the weight A of the staggered-node interpolation)",
+        "litholab.markers.velocity"),
+    "marker_new_value": Family(
+        "how a marker that population control injects gets a property's value",
+        "a str naming the policy that litholab.markers.population applies", "litholab.markers.swarm"),
+    "rheology": Family(
+        "viscosity law of a material",
+        "a subclass of litholab.materials.rheology.RheologyLaw: needs and evaluate(inputs) -> viscosity (Pa s)",
+        "litholab.materials.rheology"),
+    "linear_solver": Family(
+        "back end of the sparse linear solves (a preconditioner of flexible GMRES)",
+        "a class built from a CSR matrix with solve(rhs) and free(); optionally refactor(matrix), exact, "
+        "needs_structure", "litholab.linalg"),
+    "transport": Family(
+        "rock-type transport of the 1D column",
+        "a subclass of litholab.column.transport.Transport", "litholab.column.transport"),
+    "column_heat_advection": Family(
+        "discretisation of heat advection in the 1D column",
+        "a str naming the stencil that litholab.column.thermal assembles", "litholab.column.thermal"),
+    "column_base": Family(
+        "thermal condition at the base of the 1D column",
+        "a str naming the condition that litholab.column.thermal assembles", "litholab.column.thermal"),
+    "velocity_boundary": Family(
+        "velocity condition on a side of the Stokes box",
+        "a str naming the condition that litholab.stokes.boundary resolves", "litholab.stokes.boundary"),
+    "pressure_fix": Family(
+        "how the Stokes pressure's free constant is fixed",
+        "a str naming the rule that litholab.stokes.boundary applies", "litholab.stokes.boundary"),
+    "thermal_boundary": Family(
+        "thermal condition on a side of the 2D domain",
+        "a str naming the condition that litholab.thermal.boundary assembles", "litholab.thermal.boundary"),
+    "picard_acceleration": Family(
+        "acceleration of the Picard iterations of a nonlinear Stokes problem",
+        "None (plain Picard) or a class built from (depth, fit) with update(iterate, solve) -> next iterate",
+        "litholab.model.anderson"),
+    "material_transport": Family(
+        "what carries the rock type of the 2D model",
+        "None (the markers) or a class of the Eulerian transport (litholab.model.UpwindComposition)",
+        "litholab.model.composition"),
+    "fraction_interpolation": Family(
+        "how the Eulerian cell fractions are read at a marker",
+        "a str naming the interpolation of litholab.model.composition", "litholab.model.composition"),
+    "flow": Family(
+        "the velocity of a 2D section",
+        "a flow process class: solve(state, dt, temperature) -> FlowSolution", "litholab.model.flow"),
+    "scene_kind": Family(
+        "a kind of scene, [model] kind in a scene file",
+        "run(scene, out_dir, *, progress) -> files; optionally validate(scene) and summary(out_dir, scene)",
+        "litholab.scenes.kinds"),
+    "sweep_seed": Family(
+        "how the members of a parameter sweep are seeded",
+        "a str naming the rule of litholab.sweep", "litholab.sweep"),
+    "thermochronometer": Family(
+        "a thermochronometric system whose ages are computed from T-t paths",
+        "an object with name, field_name and ages(time, temperature, ...) -> ages (Myr)",
+        "litholab.thermochron.systems"),
 }
 
 _MEMBERS: dict[str, dict[str, Any]] = {}
+_DESCRIPTIONS: dict[str, dict[str, str]] = {}
 _LOADED: set[str] = set()
 
 
 def _check_family(family: str) -> str:
-    if not isinstance(family, str) or family not in BUILTIN_MODULES:
-        raise ValueError(f"registry family must be one of {', '.join(repr(f) for f in BUILTIN_MODULES)}, "
+    if not isinstance(family, str) or family not in FAMILIES:
+        raise ValueError(f"registry family must be one of {', '.join(repr(f) for f in FAMILIES)}, "
                          f"got {family!r}")
     return family
 
 
 def _load(family: str) -> dict[str, Any]:
+    """The members of ``family``, importing the module of its built-ins the first time.
+
+    A family whose module does not exist is an error: a misspelt module must
+    not leave a family silently empty.
+    """
     members = _MEMBERS.setdefault(_check_family(family), {})
+    _DESCRIPTIONS.setdefault(family, {})
     if family not in _LOADED:
         _LOADED.add(family)  # before the import: the module registers into ``members``
         try:
-            importlib.import_module(BUILTIN_MODULES[family])
+            importlib.import_module(FAMILIES[family].module)
         except BaseException:
             _LOADED.discard(family)
             raise
     return members
 
 
-def register(family: str, name: str, obj: Any = None, *, replace: bool = False):
+#: ``obj`` of :func:`register` when it is used as a decorator (None is a member: "none" of a family).
+_DECORATE = object()
+
+
+def register(family: str, name: str, obj: Any = _DECORATE, *, description: str, replace: bool = False):
     """Register ``obj`` as member ``name`` of ``family``; usable as a decorator.
 
     Parameters
     ----------
     family : str
-        One of :data:`BUILTIN_MODULES`' keys.
+        One of :data:`FAMILIES`.
     name : str
         The member's name, as a scene or argument spells it.
     obj : object, optional
-        The member. Omitted: return a decorator that registers what it decorates.
+        The member (None included: the ``"none"`` member of a family that
+        can be switched off). Omitted: return a decorator that registers what
+        it decorates.
+    description : str
+        What the member is, in one line (``litholab families`` prints it).
     replace : bool, optional
         Allow replacing an existing member of that name (default: refuse).
+        The same member registered again (its module imported a second time)
+        is always accepted.
 
     Returns
     -------
     object or callable
         ``obj``, or the decorator.
+
+    Raises
+    ------
+    ValueError
+        For an empty name, a description that is not one non-empty line, or
+        a name already taken by another member (without ``replace``).
     """
     if not isinstance(name, str) or not name:
         raise ValueError(f"a {family} member's name must be a non-empty string, got {name!r}")
+    if not isinstance(description, str) or not description.strip() or "\n" in description:
+        raise ValueError(f"{family} {name!r}: description must be one non-empty line, got {description!r}")
     members = _load(family)
 
     def add(member):
         if name in members and not replace and not _same(members[name], member):
             raise ValueError(f"{family} {name!r} is already registered; pass replace=True to replace it")
         members[name] = member
+        _DESCRIPTIONS[family][name] = description.strip()
         return member
 
-    return add if obj is None else add(obj)
+    return add if obj is _DECORATE else add(obj)
 
 
 def _same(old, new) -> bool:
@@ -119,6 +235,7 @@ def unregister(family: str, name: str) -> None:
     if name not in members:
         raise KeyError(f"{family} {name!r} is not registered")
     del members[name]
+    _DESCRIPTIONS[family].pop(name, None)
 
 
 def get(family: str, name: str) -> Any:
@@ -146,6 +263,18 @@ def names(family: str) -> tuple[str, ...]:
     return tuple(_load(family))
 
 
+def describe(family: str) -> dict[str, str]:
+    """Return ``{name: one-line description}`` of the members of ``family``, in registration order.
+
+    Examples
+    --------
+    >>> describe("thermal_scheme")["implicit"]
+    'backward Euler (theta = 1): unconditionally stable, first order in time'
+    """
+    members = _load(family)
+    return {name: _DESCRIPTIONS[family][name] for name in members}
+
+
 def check_name(family: str, name: str, parameter: str | None = None) -> str:
     """Return ``name`` if it is a member of ``family``; else raise naming ``parameter``.
 
@@ -165,28 +294,36 @@ def check_name(family: str, name: str, parameter: str | None = None) -> str:
     return name
 
 
-def import_groups(groups: Mapping[str, str], attribute: str) -> dict[str, dict]:
-    """Return ``{group: dict(module.<attribute>)}`` for every group whose module exists.
-
-    ``litholab verify`` and ``litholab bench`` keep a ``{group: module}`` table;
-    each module exposes a dict (``CASES`` or ``BENCHES``). A group whose module
-    does not exist is left out; any other import error is raised.
+def choose(family: str, name: str, parameter: str | None = None) -> Any:
+    """Return member ``name`` of ``family``, an unknown name raising naming ``parameter``.
 
     Examples
     --------
-    >>> sorted(import_groups({"column": "litholab.verify.column", "none": "litholab.verify.nope"}, "CASES"))
+    >>> choose("thermal_scheme", "crank-nicolson", "thermal_scheme")
+    0.5
+    """
+    return get(family, check_name(family, name, parameter))
+
+
+def import_groups(groups: Mapping[str, str], attribute: str) -> dict[str, dict]:
+    """Return ``{group: dict(module.<attribute>)}`` for every group of ``groups``.
+
+    ``litholab verify`` and ``litholab bench`` keep a ``{group: module}`` table;
+    each module exposes a dict (``CASES`` or ``BENCHES``).
+
+    Raises
+    ------
+    ModuleNotFoundError
+        If a group's module does not exist (a misspelt module is an error,
+        not a group silently left out).
+
+    Examples
+    --------
+    >>> sorted(import_groups({"column": "litholab.verify.column"}, "CASES"))
     ['column']
     """
-    out = {}
-    for group, module in groups.items():
-        try:
-            mod = importlib.import_module(module)
-        except ModuleNotFoundError as err:
-            if err.name == module:
-                continue
-            raise
-        out[group] = dict(getattr(mod, attribute))
-    return out
+    return {group: dict(getattr(importlib.import_module(module), attribute)) for group, module in groups.items()}
 
 
-__all__ = ["BUILTIN_MODULES", "register", "unregister", "get", "names", "check_name", "import_groups"]
+__all__ = ["FAMILIES", "Family", "check_name", "choose", "describe", "get", "import_groups", "names", "register",
+           "unregister"]

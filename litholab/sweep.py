@@ -88,6 +88,8 @@ from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 
+from litholab.registry import check_name, names, register
+
 #: Environment of the worker processes of the LocalCluster that :func:`run` starts: one thread per
 #: worker for BLAS, OpenMP (Landlab's kernels) and numba, so that workers do not compete for the cores.
 WORKER_ENV: dict[str, str] = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
@@ -98,8 +100,11 @@ MEMBERS = "members"
 RECORD = "member.json"
 #: The sweep's summary Dataset, inside its output folder.
 SUMMARY = "summary.nc"
-#: Values of ``seed``.
-SEED_MODES = ("member", "scene")
+register("sweep_seed", "member", "member",
+         description="each member's own seeds, derived from its overrides (SHA-256 of its key)")
+register("sweep_seed", "scene", "scene", description="every member keeps the scene's seeds")
+#: Values of ``seed`` (family ``sweep_seed``).
+SEED_MODES = names("sweep_seed")
 
 _SAFE = re.compile(r"[^A-Za-z0-9._=+-]+")
 
@@ -429,8 +434,7 @@ def member_scenes(scene: Mapping, overrides, *, seed: str = "member") -> tuple[l
         a repeated value, two listed members are the same, or ``seed`` is not
         one of :data:`SEED_MODES`.
     """
-    if seed not in SEED_MODES:
-        raise ValueError(f"seed must be one of {', '.join(map(repr, SEED_MODES))}, got {seed!r}")
+    check_name("sweep_seed", seed, "seed")
     if isinstance(overrides, Mapping):
         if not overrides:
             raise ValueError("overrides must give at least one section.key with its values, got {}")
@@ -556,12 +560,12 @@ def _run_once(scene: dict, member_dir: Path, name: str, same_scene: bool, overwr
 
 
 def _register_kind(scene: Mapping, runner) -> None:
-    """Register the scene's kind in this (worker) process from ``runner`` if it is not registered here."""
+    """Register the scene's kind in this (worker) process from ``(runner, description)`` if it is not here."""
     from litholab.registry import names, register
 
     kind = scene.get("model", {}).get("kind")
     if runner is not None and isinstance(kind, str) and kind not in names("scene_kind"):
-        register("scene_kind", kind, runner)
+        register("scene_kind", kind, runner[0], description=runner[1])
 
 
 class _Invalid(ValueError):
@@ -945,13 +949,13 @@ def run(scene, overrides, *, out, workers: int | None = None, scheduler=None, pr
 
 
 def _user_runner(kind):
-    """The registry entry of scene kind ``kind`` if it is not built in (it travels with the tasks), else None."""
-    from litholab.registry import get, names
+    """``(runner, description)`` of scene kind ``kind`` if it is not built in (it travels with the tasks), else None."""
+    from litholab.registry import describe, get, names
     from litholab.scenes.kinds import BUILTIN_KINDS
 
     if not isinstance(kind, str) or kind in BUILTIN_KINDS or kind not in names("scene_kind"):
         return None
-    return get("scene_kind", kind)
+    return get("scene_kind", kind), describe("scene_kind")[kind]
 
 
 def _coordinate(values: list):

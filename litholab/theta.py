@@ -15,9 +15,12 @@ from __future__ import annotations
 
 from .registry import check_name, get, register
 
-register("thermal_scheme", "explicit", 0.0)
-register("thermal_scheme", "implicit", 1.0)
-register("thermal_scheme", "crank-nicolson", 0.5)
+register("thermal_scheme", "explicit", 0.0,
+         description="forward Euler (theta = 0): stable for kappa dt / dz^2 <= 1/2, first order in time")
+register("thermal_scheme", "implicit", 1.0,
+         description="backward Euler (theta = 1): unconditionally stable, first order in time")
+register("thermal_scheme", "crank-nicolson", 0.5,
+         description="Crank-Nicolson (theta = 1/2): unconditionally stable, second order in time")
 
 
 def theta(scheme: str, parameter: str = "scheme") -> float:

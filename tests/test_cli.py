@@ -29,7 +29,7 @@ class EchoRunner:
 @pytest.fixture
 def echo_kind():
     runner = EchoRunner()
-    register("scene_kind", "test-echo", runner)
+    register("scene_kind", "test-echo", runner, description="a test member")
     yield runner
     unregister("scene_kind", "test-echo")
 
@@ -52,7 +52,7 @@ def test_a_plain_function_is_a_runner_and_the_cli_runs_a_user_kind_from_a_file(t
         path.write_text(scene["model"]["kind"])
         return [path]
 
-    register("scene_kind", "test-function", run)
+    register("scene_kind", "test-function", run, description="a test member")
     try:
         toml = tmp_path / "mine.toml"
         toml.write_text('[model]\nkind = "test-function"\n')
@@ -78,7 +78,8 @@ def test_an_unknown_kind_lists_the_registered_kinds(tmp_path, echo_kind, capsys)
 
 
 def test_a_kind_whose_module_is_missing_fails_only_when_used(tmp_path, capsys):
-    register("scene_kind", "test-missing", ModuleKind("test-missing", "litholab.scenes.not_written_yet"))
+    register("scene_kind", "test-missing", ModuleKind("test-missing", "litholab.scenes.not_written_yet"),
+             description="a test member")
     try:
         assert "test-missing" in names("scene_kind")
         with pytest.raises(ImportError, match="scene kind 'test-missing' runs in module "
@@ -209,7 +210,7 @@ def test_user_errors_are_one_line_with_status_2_and_a_traceback_only_with_debug(
     def run(scene, out_dir, *, progress):
         raise error
 
-    register("scene_kind", "test-raise", run)
+    register("scene_kind", "test-raise", run, description="a test member")
     try:
         toml = tmp_path / "r.toml"
         toml.write_text('[model]\nkind = "test-raise"\n')

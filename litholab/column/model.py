@@ -24,12 +24,10 @@ from litholab.integrators import integrator as tableau_named
 from litholab.materials import MaterialTable
 from litholab.parallel import DEFAULT, ParallelPolicy
 from litholab.theta import theta as scheme_theta
-from litholab.validation import check_choice, check_finite, check_increasing, check_positive, check_shape
+from litholab.validation import check_finite, check_increasing, check_positive, check_shape
 
 from .exhumation import ExhumationRate, mean_stage_velocity, stage_weights
 from .thermal import (
-    ADVECTION_SCHEMES,
-    BASE_CONDITIONS,
     ZERO_CELSIUS,
     explicit_dt_limit,
     explicit_limit_scalar,
@@ -165,8 +163,8 @@ class Column:
         self.materials = materials
         self.theta = scheme_theta(thermal, "thermal")
         self.thermal = thermal
-        self.advection = check_choice("advection", advection, ADVECTION_SCHEMES)
-        self.base = check_choice("base", base, BASE_CONDITIONS)
+        self.advection = registry.check_name("column_heat_advection", advection, "advection")
+        self.base = registry.check_name("column_base", base, "base")
         self._stages = stage_weights(tableau_named(integrator, "integrator"))
         self.integrator = integrator
         transport_class = None if transport is None else registry.get("transport", transport)

@@ -67,13 +67,20 @@ from numba import njit, prange
 
 from litholab import ZERO_CELSIUS
 from litholab.parallel import DEFAULT, ParallelPolicy
+from litholab.registry import check_name, names, register
 from litholab.theta import theta as scheme_theta
-from litholab.validation import check_choice, check_finite, check_positive, check_shape
+from litholab.validation import check_finite, check_positive, check_shape
 
-#: Discretisations of the advection term ``v dT/dz``.
-ADVECTION_SCHEMES = ("centred", "upwind")
-#: Kinds of base boundary condition.
-BASE_CONDITIONS = ("temperature", "heat_flux")
+register("column_heat_advection", "centred", "centred",
+         description="centred differences of v dT/dz: second order, may oscillate at a cell Peclet number > 2")
+register("column_heat_advection", "upwind", "upwind",
+         description="upwind differences of v dT/dz: first order, bounded with the implicit scheme at any rate")
+register("column_base", "temperature", "temperature", description="a fixed temperature at the column base (K)")
+register("column_base", "heat_flux", "heat_flux", description="a fixed heat flux into the column base (W/m^2)")
+#: Discretisations of the advection term ``v dT/dz`` (family ``column_heat_advection``).
+ADVECTION_SCHEMES = names("column_heat_advection")
+#: Kinds of base boundary condition (family ``column_base``).
+BASE_CONDITIONS = names("column_base")
 
 
 def stability_numbers(dt: float, dz: float, diffusivity, velocity) -> dict[str, float]:
@@ -678,8 +685,8 @@ def thermal_step(temperature, conductivity, rho_c, dt: float, dz: float, velocit
     ValueError: explicit thermal scheme: time step dt = 1e+10 s exceeds its stability limit dt_max = 5e+09 s (kappa...
     """
     theta = scheme_theta(scheme, "scheme")
-    check_choice("advection", advection, ADVECTION_SCHEMES)
-    check_choice("base", base, BASE_CONDITIONS)
+    check_name("column_heat_advection", advection, "advection")
+    check_name("column_base", base, "base")
     temperature = check_finite("temperature", np.atleast_2d(temperature), "K")
     if temperature.shape[1] < 3:
         raise ValueError(f"temperature must have at least 3 levels, got shape {temperature.shape}")

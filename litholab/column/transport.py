@@ -26,7 +26,7 @@ registered here, are
   :mod:`litholab.column.interface`.
 
 A user registers another subclass of :class:`Transport` with
-``litholab.registry.register("transport", name, cls)`` and names it in
+``litholab.registry.register("transport", name, cls, description=...)`` and names it in
 ``Column(transport=name)``.
 """
 
@@ -270,9 +270,11 @@ class InterfaceTransport(Transport):
         return self.interfaces.material_at(depth)
 
 
-register("transport", "markers", MarkerTransport)
-register("transport", "upwind", UpwindTransport)
-register("transport", "interface", InterfaceTransport)
+register("transport", "markers", MarkerTransport, description="Lagrangian markers moved with the rock")
+register("transport", "upwind", UpwindTransport,
+         description="first-order upwind finite differences of the fractions (smears an interface)")
+register("transport", "interface", InterfaceTransport,
+         description="interface tracking: layer boundaries as depths, exact for layered stacks")
 
 
 #: Node properties derived from material fractions, and their units.

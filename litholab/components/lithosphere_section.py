@@ -222,9 +222,10 @@ class LithosphereSection(Component):
         None (default): one solve per step.
     max_picard : int, optional
         Most Stokes solves per step of the Picard iterations (default 25).
-    picard_acceleration : {None, "anderson"}, optional
-        Anderson mixing of the Picard iterates
-        (:class:`~litholab.model.StokesFlow`); None (default): plain Picard.
+    picard_acceleration : str, optional
+        A member of the family ``picard_acceleration``: ``"anderson"`` mixes
+        the Picard iterates (:class:`~litholab.model.StokesFlow`); ``"none"``
+        (default): plain Picard.
     material_transport : {"markers", "upwind"}, optional
         What carries the rock type: the markers (default) or the Eulerian
         foil of cell fractions advected by donor-cell upwind
@@ -377,7 +378,7 @@ class LithosphereSection(Component):
         viscosity_mean: str = "geometric",
         nonlinear_tolerance: float | None = None,
         max_picard: int = 25,
-        picard_acceleration: str | None = None,
+        picard_acceleration: str = "none",
         material_transport: str = "markers",
         kinematic_velocity: Callable | None = None,
         rock_uplift_rate: float = 0.0,

@@ -35,7 +35,8 @@ numpy, once per marker and once per node, around the one weighted arithmetic
 scatter. A user registers another transform pair without editing litholab:
 
 >>> from litholab.registry import register, unregister
->>> rms = register("marker_mean", "doctest-rms", MarkerMean("doctest-rms", np.square, np.sqrt))
+>>> rms = register("marker_mean", "doctest-rms", MarkerMean("doctest-rms", np.square, np.sqrt),
+...                description="root mean square, for a doctest")
 >>> g = StaggeredGrid(2, 2, width=1.0, height=1.0)
 >>> f, _ = markers_to_grid(g, "pressure", [0.25, 0.25], [0.25, 0.25], [3.0, 4.0], mean="doctest-rms", fill=0.0)
 >>> round(float(f[0, 0] ** 2), 12)  # (3^2 + 4^2) / 2
@@ -103,9 +104,16 @@ class MarkerMean:
                                  f"got {fn!r}")
 
 
-register("marker_mean", "arithmetic", MarkerMean("arithmetic"), replace=True)
-register("marker_mean", "geometric", MarkerMean("geometric", np.log, np.exp, positive=True), replace=True)
-register("marker_mean", "harmonic", MarkerMean("harmonic", np.reciprocal, np.reciprocal, positive=True), replace=True)
+register("marker_mean", "arithmetic", MarkerMean("arithmetic"),
+         description="weighted arithmetic mean (density, heat capacity; an upper bound of a mixture's viscosity)")
+register("marker_mean", "geometric", MarkerMean("geometric", np.log, np.exp, positive=True),
+         description="weighted geometric mean, of the logarithms (viscosity between the two bounds)")
+register("marker_mean", "harmonic", MarkerMean("harmonic", np.reciprocal, np.reciprocal, positive=True),
+         description="weighted harmonic mean (layers in series; a lower bound of a mixture's viscosity)")
+register("viscosity_stencil", "bilinear", False,
+         description="the markers of the four cells around a node, with bilinear weights")
+register("viscosity_stencil", "local", True,
+         description="only the markers nearest to the node (one-cell averaging): a viscosity jump stays sharper")
 
 #: The built-in mean names (:func:`litholab.registry.names` lists the registered ones).
 MEANS = names("marker_mean")

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..grid import StaggeredGrid
+from ..registry import names, register
 from ..validation import check_finite
 from .locate import cell_order, check_positions
 
@@ -42,14 +43,19 @@ class PropertySpec:
 
     def __post_init__(self):
         if isinstance(self.new_value, str):
-            if self.new_value not in NEW_VALUE_POLICIES:
-                raise ValueError(f"new_value must be 'nearest', 'grid' or a float, got {self.new_value!r}")
+            if self.new_value not in names("marker_new_value"):
+                raise ValueError(f"new_value must be one of {', '.join(map(repr, names('marker_new_value')))} "
+                                 f"or a float, got {self.new_value!r}")
         else:
             check_finite("new_value", self.new_value, self.units)
 
 
 #: Names of the new-marker policies besides a fixed float value.
-NEW_VALUE_POLICIES = ("nearest", "grid")
+register("marker_new_value", "nearest", "nearest",
+         description="the value of the nearest marker present before the injection")
+register("marker_new_value", "grid", "grid",
+         description="interpolated from the grid field of the property (e.g. temperature)")
+NEW_VALUE_POLICIES = names("marker_new_value")
 
 #: Schema entries of the built-in arrays.
 BASE_VARIABLES = {

@@ -21,7 +21,8 @@ Every scheme is such a blend, a :class:`VelocityInterpolation` with its weight
 litholab:
 
 >>> from litholab.registry import register, unregister
->>> half = register("velocity_interpolation", "doctest-half", VelocityInterpolation("doctest-half", 0.5))
+>>> half = register("velocity_interpolation", "doctest-half", VelocityInterpolation("doctest-half", 0.5),
+...                 description="an even blend, for a doctest")
 >>> g = StaggeredGrid(4, 4, width=1.0, height=1.0)
 >>> u, v = marker_velocity(g, np.ones((4, 5)), np.zeros((5, 4)), [0.3], [0.6], scheme="doctest-half")
 >>> float(u[0]), float(v[0])
@@ -71,8 +72,10 @@ class VelocityInterpolation:
         object.__setattr__(self, "staggered_weight", float(w))
 
 
-register("velocity_interpolation", "bilinear", VelocityInterpolation("bilinear", 1.0), replace=True)
-register("velocity_interpolation", "conservative", VelocityInterpolation("conservative", BLEND_WEIGHT), replace=True)
+register("velocity_interpolation", "bilinear", VelocityInterpolation("bilinear", 1.0),
+         description="bilinear from the vx and vy nodes")
+register("velocity_interpolation", "conservative", VelocityInterpolation("conservative", BLEND_WEIGHT),
+         description="blend of the staggered-node and cell-centre interpolations, A = 2/3 (Gerya 2019, ch. 8)")
 
 #: The built-in velocity interpolation names (:func:`litholab.registry.names` lists the registered ones).
 VELOCITY_SCHEMES = names("velocity_interpolation")

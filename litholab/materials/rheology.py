@@ -26,7 +26,7 @@ Stokes system solvable. A user registers another law from their own module:
 
 >>> from dataclasses import dataclass
 >>> from litholab.registry import register, unregister
->>> @register("rheology", "doctest-linear-in-T")
+>>> @register("rheology", "doctest-linear-in-T", description="viscosity linear in T, for a doctest")
 ... @dataclass(frozen=True)
 ... class LinearInT(RheologyLaw):
 ...     eta0: float = 1e21
@@ -151,7 +151,7 @@ class RheologyLaw:
         return np.clip(eta, self.eta_min, self.eta_max)
 
 
-@register("rheology", "constant")
+@register("rheology", "constant", description="a constant viscosity eta0")
 @dataclass(frozen=True)
 class Constant(RheologyLaw):
     """A constant viscosity ``eta0`` (Pa s).
@@ -170,7 +170,8 @@ class Constant(RheologyLaw):
         return self.eta0
 
 
-@register("rheology", "arrhenius")
+@register("rheology", "arrhenius",
+          description="temperature- and pressure-activated creep eta0 exp((E + P V) / (R T) - E / (R T0))")
 @dataclass(frozen=True)
 class Arrhenius(RheologyLaw):
     """``eta0 exp((E + P V) / (R T) - E / (R T0))`` (T, T0 in K).
@@ -218,7 +219,7 @@ class Arrhenius(RheologyLaw):
                                   - self.activation_energy / (GAS_CONSTANT * self.reference_temperature))
 
 
-@register("rheology", "frank-kamenetskii")
+@register("rheology", "frank-kamenetskii", description="the linearised Arrhenius law eta0 exp(-gamma (T - T0))")
 @dataclass(frozen=True)
 class FrankKamenetskii(RheologyLaw):
     """``eta0 exp(-gamma (T - T0))``.
@@ -284,7 +285,7 @@ def _creep_needs(energy, volume, *extra):
     return tuple(needs)
 
 
-@register("rheology", "power-law")
+@register("rheology", "power-law", description="dislocation creep, stress exponent n (strain-rate dependent)")
 @dataclass(frozen=True)
 class PowerLaw(RheologyLaw):
     """Dislocation (power-law) creep.
@@ -340,7 +341,7 @@ class PowerLaw(RheologyLaw):
                 * _thermal_factor(inputs, self.activation_energy, self.activation_volume, n, "power-law"))
 
 
-@register("rheology", "diffusion-creep")
+@register("rheology", "diffusion-creep", description="diffusion creep, linear in stress and grain-size sensitive")
 @dataclass(frozen=True)
 class DiffusionCreep(RheologyLaw):
     """Diffusion (linear, grain-size sensitive) creep.
@@ -386,7 +387,8 @@ class DiffusionCreep(RheologyLaw):
                 * _thermal_factor(inputs, self.activation_energy, self.activation_volume, 1.0, "diffusion-creep"))
 
 
-@register("rheology", "drucker-prager")
+@register("rheology", "drucker-prager",
+          description="Drucker-Prager plastic yield (plane strain) with linear strain softening")
 @dataclass(frozen=True)
 class DruckerPrager(RheologyLaw):
     """Drucker-Prager plasticity in 2D (plane strain), dilation angle 0, with linear strain softening.
@@ -513,10 +515,6 @@ class DruckerPrager(RheologyLaw):
         return np.broadcast_to(eta <= self.eta_max, (size,)).astype(float)
 
 
-#: How a composite law combines its creep viscosity with the plastic one.
-YIELD_COMBINATIONS = ("minimum", "harmonic")
-
-
 class _Members(tuple):
     """The member laws of a composite law (formats as their descriptions)."""
 
@@ -524,7 +522,8 @@ class _Members(tuple):
         return "[" + "; ".join(format(m, spec) for m in self) + "]"
 
 
-@register("rheology", "composite")
+@register("rheology", "composite",
+          description="creep mechanisms in series, capped by a yield member, within viscosity limits")
 @dataclass(frozen=True)
 class Composite(RheologyLaw):
     """Creep mechanisms combined, capped by yield, within viscosity limits.

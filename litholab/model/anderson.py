@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..registry import register
+
 
 class AndersonMixer:
     """The Anderson update of a fixed-point iteration, kept between the iterations of one solve.
@@ -66,3 +68,8 @@ class AndersonMixer:
 
 
 __all__ = ["AndersonMixer"]
+
+
+register("picard_acceleration", "none", None, description="plain Picard: each iterate is the last Stokes solve")
+register("picard_acceleration", "anderson", AndersonMixer,
+         description="Anderson mixing of the last anderson_depth iterates (Walker & Ni 2011)")

@@ -51,13 +51,17 @@ import numpy as np
 from ..eulerian import upwind_dt_limit, upwind_step
 from ..grid import StaggeredGrid
 from ..markers.locate import cell_ids, check_positions, markers_per_cell
+from ..registry import check_name, names, register
 from ..validation import check_finite
 
 __all__ = ["INTERPOLATIONS", "UpwindComposition", "cell_fraction_from_markers", "layer_metrics",
            "material_fractions", "transfer_fractions"]
 
-#: How fractions on cell centres are read at a marker.
-INTERPOLATIONS = ("cell", "bilinear")
+register("fraction_interpolation", "cell", "cell", description="the fractions of the cell the marker lies in")
+register("fraction_interpolation", "bilinear", "bilinear",
+         description="bilinear from the four nearest cell centres")
+#: How fractions on cell centres are read at a marker (family ``fraction_interpolation``).
+INTERPOLATIONS = names("fraction_interpolation")
 
 
 @dataclass(frozen=True)
@@ -104,9 +108,7 @@ class UpwindComposition:
                 or not 0.0 < float(c) <= 1.0:
             raise ValueError(f"courant must be in (0, 1] (fraction of the upwind stability limit), got {c!r}")
         object.__setattr__(self, "courant", float(c))
-        if self.interpolation not in INTERPOLATIONS:
-            raise ValueError(f"interpolation must be one of {', '.join(map(repr, INTERPOLATIONS))}, "
-                             f"got {self.interpolation!r}")
+        check_name("fraction_interpolation", self.interpolation, "interpolation")
         if self.inflow_fraction is not None:
             f = np.asarray(self.inflow_fraction, dtype=float)
             if f.ndim != 1 or f.size == 0:
@@ -399,3 +401,9 @@ def transfer_fractions(grid: StaggeredGrid, fraction, x, y, index, old, new) -> 
     result = flat + delta.reshape(nm, nc)
     _normalise(result)
     return result.reshape(f.shape)
+
+
+register("material_transport", "markers", None,
+         description="the markers carry the rock type: no numerical diffusion (Gerya 2019, ch. 8)")
+register("material_transport", "upwind", UpwindComposition,
+         description="cell fractions advected by donor-cell upwind: the Eulerian foil, which smears thin layers")

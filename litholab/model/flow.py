@@ -18,7 +18,7 @@ import numpy as np
 
 from ..linalg import SolverWorkspace
 from ..markers import grid_to_markers, markers_to_grid
-from ..registry import check_name
+from ..registry import check_name, choose, names, register
 from ..stokes import BoundaryConditions, solve_stokes
 from ..stokes.friction import friction_drag, lithostatic_pressure, relaxed_drag
 from ..thermal.coupling import boussinesq_force, thermal_density
@@ -27,8 +27,8 @@ from ..validation import check_finite, check_positive, check_shape
 from .anderson import AndersonMixer
 from .state import FlowSolution, ModelState
 
-#: Marker -> node stencils of the viscosity averaging.
-VISCOSITY_STENCILS = ("bilinear", "local")
+#: Marker -> node stencils of the viscosity averaging (family ``viscosity_stencil``).
+VISCOSITY_STENCILS = names("viscosity_stencil")
 
 
 def strain_rate_invariant(grid, vx, vy) -> np.ndarray:
@@ -116,8 +116,9 @@ class StokesFlow:
         (default): one solve per step with the previous step's state.
     max_picard : int, optional
         Most Stokes solves per step of the Picard iterations (>= 1).
-    picard_acceleration : {None, "anderson"}, optional
-        None (default): plain Picard, each iterate the last solve. "anderson":
+    picard_acceleration : str, optional
+        A member of the family ``picard_acceleration``: ``"none"`` (default):
+        plain Picard, each iterate the last solve. ``"anderson"``:
         Anderson mixing of the last ``anderson_depth`` iterates
         (:class:`~litholab.model.anderson.AndersonMixer`), whose residual is
         the velocity change; the pressure follows with the same weights. The
@@ -160,16 +161,14 @@ class StokesFlow:
     reuse_solver: bool = True
     nonlinear_tolerance: float | None = None
     max_picard: int = 25
-    picard_acceleration: str | None = None
+    picard_acceleration: str = "none"
     anderson_depth: int = 5
     picard_strict: bool = False
     _workspace: object = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         check_name("marker_mean", self.viscosity_mean, "viscosity_mean")
-        if self.viscosity_stencil not in VISCOSITY_STENCILS:
-            raise ValueError(f"viscosity_stencil must be one of {', '.join(map(repr, VISCOSITY_STENCILS))}, "
-                             f"got {self.viscosity_stencil!r}")
+        check_name("viscosity_stencil", self.viscosity_stencil, "viscosity_stencil")
         check_positive("gravity", self.gravity, "m s-2", allow_zero=True)
         if self.rayleigh is not None:
             check_positive("rayleigh", self.rayleigh)
@@ -183,9 +182,7 @@ class StokesFlow:
         if isinstance(self.max_picard, bool) or not isinstance(self.max_picard, (int, np.integer)) \
                 or self.max_picard < 1:
             raise ValueError(f"max_picard must be an integer >= 1, got {self.max_picard!r}")
-        if self.picard_acceleration is not None and self.picard_acceleration not in PICARD_ACCELERATIONS:
-            raise ValueError(f"picard_acceleration must be None or one of "
-                             f"{', '.join(map(repr, PICARD_ACCELERATIONS))}, got {self.picard_acceleration!r}")
+        check_name("picard_acceleration", self.picard_acceleration, "picard_acceleration")
         AndersonMixer(self.anderson_depth)  # checks the depth
         if self.fssa is not None:
             if not 0.0 < float(check_finite("fssa", self.fssa)) <= 1.0:
@@ -242,8 +239,9 @@ class StokesFlow:
         picard = {}
         if self._iterates(needs):
             residuals = []
-            mixer = (AndersonMixer(self.anderson_depth, slice(0, sol.vx.size + sol.vy.size))
-                     if self.picard_acceleration == "anderson" else None)
+            accelerator = choose("picard_acceleration", self.picard_acceleration)
+            mixer = (None if accelerator is None
+                     else accelerator(self.anderson_depth, slice(0, sol.vx.size + sol.vy.size)))
             x = sol
             while len(residuals) + 1 < self.max_picard:
                 t1 = time.perf_counter()
@@ -301,14 +299,10 @@ class StokesFlow:
         """Marker viscosity from the laws, averaged to the basic and pressure nodes (Pa s)."""
         grid, swarm = state.grid, state.markers
         eta_m = state.marker_viscosity(inputs, self.viscosity_mean)
-        local = self.viscosity_stencil == "local"
+        local = choose("viscosity_stencil", self.viscosity_stencil)
         eta_b, _ = markers_to_grid(grid, "basic", swarm.x, swarm.y, eta_m, mean=self.viscosity_mean, local=local)
         eta_p, _ = markers_to_grid(grid, "pressure", swarm.x, swarm.y, eta_m, mean=self.viscosity_mean, local=local)
         return eta_b, eta_p
-
-
-#: Accelerations of the Picard iterations (``StokesFlow(picard_acceleration=...)``).
-PICARD_ACCELERATIONS = ("anderson",)
 
 
 def _mixed(mixer: AndersonMixer, x, g) -> SimpleNamespace:
@@ -353,3 +347,8 @@ class PrescribedFlow:
         check_finite("vx", check_shape("vx", self.vx, state.grid.shape("vx")), "m s-1")
         check_finite("vy", check_shape("vy", self.vy, state.grid.shape("vy")), "m s-1")
         return FlowSolution(self.vx, self.vy)
+
+
+register("flow", "stokes", StokesFlow,
+         description="Stokes flow from the markers' density and each material's rheology law")
+register("flow", "kinematic", PrescribedFlow, description="a prescribed, steady velocity field (m/s)")

@@ -127,7 +127,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "stokes": {"fssa": Key("any", 0.5), "viscosity_mean": String("geometric", family="marker_mean"),
                "gravity": Number(9.81, "m s-2", ge=0), "nonlinear_tolerance": Key("any", 1.0e-2),
                "max_picard": Integer(8, ge=1),
-               "picard_acceleration": String("none", choices=("none", "anderson"))},
+               "picard_acceleration": String("none", family="picard_acceleration")},
     "time": {"dt": Number(25.0e3, "yr", gt=0), "duration": Number(3.0e6, "yr", gt=0),
              "output_interval": Number(None, "yr", gt=0)},
     "output": {"png": Boolean(True)},
@@ -235,7 +235,7 @@ def parse(scene: Mapping) -> FoldThrustBeltScene:
     tol = None if tol is False else check_value("stokes", "nonlinear_tolerance", tol, Number(gt=0, lt=1))
     section.update(flow="stokes", fssa=fssa, viscosity_mean=st["viscosity_mean"], gravity=st["gravity"],
                    nonlinear_tolerance=tol, max_picard=st["max_picard"],
-                   picard_acceleration=None if st["picard_acceleration"] == "none" else st["picard_acceleration"])
+                   picard_acceleration=st["picard_acceleration"])
 
     k = v["kinematics"]
     names = [name for name, _ in layers]

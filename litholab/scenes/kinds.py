@@ -16,12 +16,13 @@ A user adds a kind from their own module, without editing litholab:
 >>> from litholab.registry import register, names, unregister
 >>> def run_hello(scene, out_dir, *, progress):
 ...     return []
->>> _ = register("scene_kind", "doctest-hello", run_hello)
+>>> _ = register("scene_kind", "doctest-hello", run_hello, description="writes nothing, for a doctest")
 >>> names("scene_kind")
 ('column', 'landscape', 'section', 'fold_thrust_belt', 'doctest-hello')
 >>> unregister("scene_kind", "doctest-hello")
 
-or lazily, by module path: ``register("scene_kind", "mine", ModuleKind("mine", "my_package.my_scene"))``.
+or lazily, by module path:
+``register("scene_kind", "mine", ModuleKind("mine", "my_package.my_scene"), description="...")``.
 
 A kind may also declare the per-run summary variables of a parameter sweep
 (:mod:`litholab.sweep`): a function ``summary(out_dir, scene) -> dict`` beside
@@ -124,16 +125,17 @@ def kind_summary(kind: str):
     return func if callable(func) else None
 
 
-#: Built-in scene kinds and the module that runs each.
-BUILTIN_KINDS: dict[str, str] = {
-    "column": "litholab.scenes.column",
-    "landscape": "litholab.scenes.landscape",
-    "section": "litholab.scenes.section",
-    "fold_thrust_belt": "litholab.scenes.fold_thrust_belt",
+#: Built-in scene kinds: the module that runs each, and what it is.
+BUILTIN_KINDS: dict[str, tuple[str, str]] = {
+    "column": ("litholab.scenes.column", "a batch of 1D exhuming columns (heat and rock type)"),
+    "landscape": ("litholab.scenes.landscape", "Landlab eroders over a 1D lithosphere column under every node"),
+    "section": ("litholab.scenes.section", "a 2D lithosphere section shortened under a Landlab landscape"),
+    "fold_thrust_belt": ("litholab.scenes.fold_thrust_belt",
+                         "a cover over a weak detachment, shortened: markers and upwind side by side"),
 }
 
-for _name, _module in BUILTIN_KINDS.items():
-    register("scene_kind", _name, ModuleKind(_name, _module))
-del _name, _module
+for _name, (_module, _description) in BUILTIN_KINDS.items():
+    register("scene_kind", _name, ModuleKind(_name, _module), description=_description)
+del _name, _module, _description
 
 __all__ = ["BUILTIN_KINDS", "ModuleKind", "kind_summary"]

@@ -22,14 +22,23 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..grid import StaggeredGrid
-from ..validation import check_choice, check_finite, check_positive
+from ..registry import check_name, names, register
+from ..validation import check_finite, check_positive
 
-#: Tangential boundary-condition kinds.
-SIDE_KINDS = ("free_slip", "no_slip", "friction")
+register("velocity_boundary", "free_slip", "free_slip",
+         description="impermeable or prescribed normal velocity, zero tangential shear strain rate")
+register("velocity_boundary", "no_slip", "no_slip",
+         description="prescribed tangential velocity (zero: a fixed wall; else a moving wall or belt)")
+register("velocity_boundary", "friction", "friction",
+         description="Coulomb friction: slides where the shear stress reaches C + tan(phi) sigma_n, sticks below")
+register("pressure_fix", "mean", "mean", description="the mean pressure over the cells is pressure_value")
+register("pressure_fix", "point", "point", description="the pressure of one cell (pressure_cell) is pressure_value")
+#: Tangential boundary-condition kinds (family ``velocity_boundary``).
+SIDE_KINDS = names("velocity_boundary")
 #: Names of the four sides.
 SIDES = ("left", "right", "bottom", "top")
-#: How the pressure constant is fixed.
-PRESSURE_FIX = ("mean", "point")
+#: How the pressure constant is fixed (family ``pressure_fix``).
+PRESSURE_FIX = names("pressure_fix")
 
 
 @dataclass(frozen=True)
@@ -87,7 +96,7 @@ class Side:
     min_slip_velocity: float | None = None
 
     def __post_init__(self):
-        check_choice("kind", self.kind, SIDE_KINDS)
+        check_name("velocity_boundary", self.kind, "kind")
         check_finite("normal_velocity", self.normal_velocity, "m/s")
         tang = check_finite("tangential_velocity", self.tangential_velocity, "m/s")
         if self.kind == "free_slip" and np.any(tang != 0):
@@ -118,7 +127,7 @@ def _as_side(name: str, value) -> Side:
     if isinstance(value, Side):
         return value
     if isinstance(value, str):
-        check_choice(name, value, SIDE_KINDS)
+        check_name("velocity_boundary", value, name)
         return Side(value)
     raise TypeError(f"{name} must be a Side or one of {SIDE_KINDS}, got {value!r}")
 
@@ -165,7 +174,7 @@ class BoundaryConditions:
                  pressure="mean", pressure_value=0.0, pressure_cell=(-1, 0), mass_balance_rtol=1e-10):
         for name, value in (("left", left), ("right", right), ("bottom", bottom), ("top", top)):
             object.__setattr__(self, name, _as_side(name, value))
-        check_choice("pressure", pressure, PRESSURE_FIX)
+        check_name("pressure_fix", pressure, "pressure")
         object.__setattr__(self, "pressure", pressure)
         object.__setattr__(self, "pressure_value", float(check_finite("pressure_value", pressure_value, "Pa")))
         object.__setattr__(self, "pressure_cell", tuple(int(i) for i in pressure_cell))

@@ -17,12 +17,16 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from litholab.grid import StaggeredGrid
+from litholab.registry import check_name, names, register
 from litholab.validation import check_choice, check_finite
 
 #: Sides of the box, in the order used everywhere in this package.
 SIDES = ("left", "right", "bottom", "top")
-#: Kinds of thermal boundary condition.
-KINDS = ("temperature", "flux", "insulating")
+register("thermal_boundary", "temperature", "temperature", description="a fixed temperature (Dirichlet)")
+register("thermal_boundary", "flux", "flux", description="a fixed heat flux into the domain (Neumann, W/m^2)")
+register("thermal_boundary", "insulating", "insulating", description="no heat flux through the side")
+#: Kinds of thermal boundary condition (family ``thermal_boundary``).
+KINDS = names("thermal_boundary")
 
 
 @dataclass(frozen=True)
@@ -51,7 +55,7 @@ class SideBC:
     value: float | np.ndarray = 0.0
 
     def __post_init__(self):
-        check_choice("thermal boundary kind", self.kind, KINDS)
+        check_name("thermal_boundary", self.kind, "thermal boundary kind")
         units = "W m-2" if self.kind == "flux" else "K"
         value = check_finite(f"thermal boundary {self.kind} value", self.value, units)
         object.__setattr__(self, "value", float(value) if value.ndim == 0 else value)

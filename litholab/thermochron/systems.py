@@ -154,19 +154,21 @@ class FissionTrackSystem:
         return self.ages_and_lengths(time, temperature, rmr0=rmr0, parallel=parallel)[0]
 
 
-register("thermochronometer", "ahe", DiffusionSystem(
-    "ahe", "apatite (U-Th)/He", 138.0e3, 50.0e-4, 60.0e-6, "sphere", "apatite_he__age",
-    "Farley (2000), JGR 105, 2903: Ea = 138 kJ/mol, D0 = 50 cm^2/s"))
-register("thermochronometer", "zhe", DiffusionSystem(
-    "zhe", "zircon (U-Th)/He", 169.0e3, 0.46e-4, 60.0e-6, "sphere", "zircon_he__age",
-    "Reiners et al. (2004), GCA 68, 1857: Ea = 169 kJ/mol, D0 = 0.46 cm^2/s"))
-register("thermochronometer", "mar", DiffusionSystem(
-    "mar", "muscovite 40Ar/39Ar", 63.0e3 * CALORIE, 2.3e-4, 100.0e-6, "cylinder", "muscovite_ar__age",
-    "Harrison et al. (2009), GCA 73, 1039: Ea = 63 kcal/mol, D0 = 2.3 cm^2/s at 10 kbar, cylinder"))
-register("thermochronometer", "aft", FissionTrackSystem(
-    "aft", "apatite fission track", DEFAULT_RMR0, INITIAL_LENGTH_UM, 1.0, "apatite_ft__age",
-    "apatite_ft__mean_track_length",
-    "Ketcham et al. (2007), Am. Mineral. 92, 799: simultaneous-fit fanning-curvilinear model"))
+AHE = DiffusionSystem("ahe", "apatite (U-Th)/He", 138.0e3, 50.0e-4, 60.0e-6, "sphere", "apatite_he__age",
+                      "Farley (2000), JGR 105, 2903: Ea = 138 kJ/mol, D0 = 50 cm^2/s")
+ZHE = DiffusionSystem("zhe", "zircon (U-Th)/He", 169.0e3, 0.46e-4, 60.0e-6, "sphere", "zircon_he__age",
+                      "Reiners et al. (2004), GCA 68, 1857: Ea = 169 kJ/mol, D0 = 0.46 cm^2/s")
+MAR = DiffusionSystem("mar", "muscovite 40Ar/39Ar", 63.0e3 * CALORIE, 2.3e-4, 100.0e-6, "cylinder",
+                      "muscovite_ar__age",
+                      "Harrison et al. (2009), GCA 73, 1039: Ea = 63 kcal/mol, D0 = 2.3 cm^2/s at 10 kbar, cylinder")
+AFT = FissionTrackSystem("aft", "apatite fission track", DEFAULT_RMR0, INITIAL_LENGTH_UM, 1.0, "apatite_ft__age",
+                         "apatite_ft__mean_track_length",
+                         "Ketcham et al. (2007), Am. Mineral. 92, 799: simultaneous-fit fanning-curvilinear model")
+register("thermochronometer", "ahe", AHE, description="apatite (U-Th)/He, Farley (2000) diffusion in a sphere")
+register("thermochronometer", "zhe", ZHE, description="zircon (U-Th)/He, Reiners et al. (2004) diffusion in a sphere")
+register("thermochronometer", "mar", MAR,
+         description="muscovite 40Ar/39Ar, Harrison et al. (2009) diffusion in a cylinder")
+register("thermochronometer", "aft", AFT, description="apatite fission track, Ketcham et al. (2007) annealing")
 
 
 def system(name: str, parameter: str = "system"):

@@ -398,7 +398,7 @@ def spiegelman_2016(quick: bool) -> list[Record]:
 
 
 #: Nonlinear solvers of ``spiegelman_2016``: record method name and ``StokesFlow.picard_acceleration``.
-SPIEGELMAN_METHODS = (("picard", None), ("anderson", "anderson"))
+SPIEGELMAN_METHODS = (("picard", "none"), ("anderson", "anderson"))
 
 
 def _spiegelman_record(state, stokes, sol, wall, method, eta1, u0, shape, cap, r1, p) -> Record:

@@ -160,7 +160,7 @@ def test_user_registered_heun_integrator_is_second_order_in_the_column():
     from litholab.registry import register, unregister
 
     register("integrator", "test-heun", ButcherTableau("test-heun", a=[[0.0, 0.0], [1.0, 0.0]], b=[0.5, 0.5],
-                                                       order=2))
+                                                       order=2), description="a test member")
     try:
         # linear rate v0 t / T: Heun (trapezoid in time) is exact, like rk2
         v0, T = 10 * MM_PER_YR, 1 * MYR
@@ -193,7 +193,7 @@ def test_user_registered_transport_is_built_stepped_and_limited_by_its_courant_n
     class CautiousUpwind(UpwindTransport):
         courant_limit = 0.5
 
-    register("transport", "test-cautious", CautiousUpwind)
+    register("transport", "test-cautious", CautiousUpwind, description="a test member")
     try:
         col = two_layer("test-cautious")
         assert isinstance(col.rock_transport, CautiousUpwind) and isinstance(col.rock_transport, Transport)

@@ -25,7 +25,7 @@ USER_TABLEAUX = {
 @pytest.fixture(scope="module")
 def user_tableaux():
     for name, tableau in USER_TABLEAUX.items():
-        register("integrator", name, tableau)
+        register("integrator", name, tableau, description="a test member")
     yield USER_TABLEAUX
     for name in USER_TABLEAUX:
         unregister("integrator", name)

@@ -148,7 +148,8 @@ def test_user_registered_power_mean():
     g = StaggeredGrid(6, 6, width=6.0, height=6.0)
     s = MarkerSwarm.regular(g, 16, jitter=0.0)
     eta = np.where((np.floor(s.x).astype(int) + np.floor(s.y).astype(int)) % 2 == 0, 1.0, 1e3)
-    register("marker_mean", "test-cube-root", MarkerMean("test-cube-root", np.cbrt, lambda m: m ** 3, positive=True))
+    register("marker_mean", "test-cube-root", MarkerMean("test-cube-root", np.cbrt, lambda m: m ** 3, positive=True),
+             description="a test member")
     try:
         f, den = markers_to_grid(g, "basic", s.x, s.y, eta, mean="test-cube-root", fill=np.nan)
         with pytest.raises(ValueError, match=r"values must be > 0 \(for the test-cube-root mean\)"):

@@ -28,7 +28,7 @@ def test_bad_inputs():
         MarkerSwarm([0.0], [0.0], [-1])
     with pytest.raises(ValueError, match="need a PropertySpec"):
         MarkerSwarm([0.0], [0.0], 0, properties={"strain": [0.0]})
-    with pytest.raises(ValueError, match="new_value must be 'nearest', 'grid' or a float"):
+    with pytest.raises(ValueError, match="new_value must be one of 'nearest', 'grid' or a float"):
         PropertySpec("K", "temperature", "closest")
     s = MarkerSwarm([0.0], [0.0])
     with pytest.raises(ValueError, match="one value per marker"):

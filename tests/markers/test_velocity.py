@@ -84,7 +84,8 @@ def test_user_registered_blend_weight():
     g = StaggeredGrid(12, 12, width=1.0, height=1.0)
     vx, vy = cellular_flow(g)
     s = MarkerSwarm.random(g, 6, seed=7)
-    register("velocity_interpolation", "test-quarter", VelocityInterpolation("test-quarter", 0.25))
+    register("velocity_interpolation", "test-quarter", VelocityInterpolation("test-quarter", 0.25),
+             description="a test member")
     try:
         uq, vq = marker_velocity(g, vx, vy, s.x, s.y, scheme="test-quarter")
     finally:

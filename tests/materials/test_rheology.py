@@ -76,7 +76,7 @@ class ExponentialInDepth(RheologyLaw):
 
 
 def test_user_registered_law_runs_in_a_2d_model():
-    register("rheology", "test-exponential", ExponentialInDepth)
+    register("rheology", "test-exponential", ExponentialInDepth, description="a test member")
     try:
         g = StaggeredGrid(8, 8, 80e3, 80e3)
         s = MarkerSwarm.regular(g, 16, seed=3)

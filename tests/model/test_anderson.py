@@ -46,7 +46,7 @@ def test_bad_depth_is_rejected(depth):
 
 
 def test_unknown_acceleration_is_rejected():
-    with pytest.raises(ValueError, match="picard_acceleration must be None or one of 'anderson', got 'newton'"):
+    with pytest.raises(ValueError, match="picard_acceleration must be one of 'none', 'anderson', got 'newton'"):
         StokesFlow(nonlinear_tolerance=1e-6, picard_acceleration="newton")
 
 
@@ -56,14 +56,14 @@ def test_spiegelman_case_converges_to_the_same_solution_in_fewer_solves():
     f = first.solve(first_state)
     r_first = momentum_residual(first_state, first, f.vx, f.vy, f.fields["pressure"])
     out = {}
-    for acceleration in (None, "anderson"):
+    for acceleration in ("none", "anderson"):
         state, stokes = spiegelman_setup(1e23, 2.5, 48, 12, 60)
         stokes.nonlinear_tolerance, stokes.picard_acceleration = 1e-8, acceleration
         sol = stokes.solve(state)
         assert sol.info["picard_converged"]
         out[acceleration] = (sol, sol.info["picard_iterations"],
                              momentum_residual(state, stokes, sol.vx, sol.vy, sol.fields["pressure"]))
-    (plain, n_plain, r_plain), (mixed, n_mixed, r_mixed) = out[None], out["anderson"]
+    (plain, n_plain, r_plain), (mixed, n_mixed, r_mixed) = out["none"], out["anderson"]
     assert n_mixed < n_plain
     scale = np.abs(plain.vx).max()
     np.testing.assert_allclose(mixed.vx, plain.vx, rtol=0, atol=1e-6 * scale)

@@ -38,7 +38,7 @@ def test_user_registered_integrator_runs_a_2d_model_with_its_order():
     # Ralston's third-order method, registered from this test module
     ralston = ButcherTableau("test-ralston3", a=[[0, 0, 0], [0.5, 0, 0], [0, 0.75, 0]],
                              b=[2 / 9, 1 / 3, 4 / 9], order=3)
-    register("integrator", "test-ralston3", ralston)
+    register("integrator", "test-ralston3", ralston, description="a test member")
     try:
         errors = []
         for nsteps in (48, 96):

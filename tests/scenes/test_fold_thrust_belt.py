@@ -77,7 +77,7 @@ def test_builtin_scene_parses_to_the_stated_set_up():
     assert spec.methods == ("markers", "upwind") and spec.layer == "evaporite"
     assert (spec.section["number_of_columns"], spec.section["number_of_rows"]) == (120, 30)
     assert spec.section["thermal"] is False and spec.section["nonlinear_tolerance"] == 1e-2
-    assert spec.section["picard_acceleration"] is None
+    assert spec.section["picard_acceleration"] == "none"
     scene = copy.deepcopy(load_scene("fold_thrust_belt"))
     scene["stokes"]["picard_acceleration"] = "anderson"
     assert kind.parse(scene).section["picard_acceleration"] == "anderson"
@@ -180,7 +180,7 @@ def test_section_refuses_an_unknown_transport_and_builds_strain_only_for_softeni
     assert [type(u).__name__ for u in soft.model.marker_updates] == ["AccumulatedStrain"]
     assert soft.model.marker_updates[0].plastic and "accumulated_strain" in soft.markers.properties
     assert (soft.model.stokes.nonlinear_tolerance, soft.model.stokes.max_picard) == (1e-3, 3)
-    assert soft.model.stokes.picard_acceleration is None
+    assert soft.model.stokes.picard_acceleration == "none"
     assert _section(nonlinear_tolerance=1e-3, picard_acceleration="anderson").model.stokes.picard_acceleration \
         == "anderson"
 

@@ -147,7 +147,7 @@ def test_auto_drops_a_failing_back_end_once(monkeypatch):
     if not pardiso_available():
         pytest.fail("pypardiso is part of this environment and must be importable")
     original = registry.get("linear_solver", "pardiso")
-    registry.register("linear_solver", "pardiso", _Failing, replace=True)
+    registry.register("linear_solver", "pardiso", _Failing, replace=True, description="a test member")
     try:
         _Failing.calls = 0
         g = StaggeredGrid(10, 10, width=1.0, height=1.0)
@@ -156,7 +156,7 @@ def test_auto_drops_a_failing_back_end_once(monkeypatch):
         first = solve_stokes(g, eb, ep, density_vy=rho, gravity=1.0, solver=ws)
         second = solve_stokes(g, eb, ep, density_vy=rho, gravity=1.0, solver=ws)
     finally:
-        registry.register("linear_solver", "pardiso", original, replace=True)
+        registry.register("linear_solver", "pardiso", original, replace=True, description="a test member")
     assert _Failing.calls == 1
     assert first.info["backend"] == second.info["backend"] == "superlu"
     assert "pardiso failed (synthetic failure)" in first.info["fallback"]
@@ -165,7 +165,7 @@ def test_auto_drops_a_failing_back_end_once(monkeypatch):
 
 
 def test_explicit_failing_back_end_raises(monkeypatch):
-    registry.register("linear_solver", "always_fails", _Failing)
+    registry.register("linear_solver", "always_fails", _Failing, description="a test member")
     try:
         A = sp.csr_matrix(np.array([[2.0, 1.0], [1.0, 2.0]]))
         with pytest.raises(SolverError, match="synthetic failure"):

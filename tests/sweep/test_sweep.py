@@ -110,7 +110,7 @@ class FailingKind:
 
 
 def test_a_member_that_raises_is_a_failed_record_not_an_exception(tmp_path):
-    register("scene_kind", "test-sweep-failing", FailingKind())
+    register("scene_kind", "test-sweep-failing", FailingKind(), description="a test member")
     try:
         scene = {"name": "f", "model": {"kind": "test-sweep-failing"}, "grid": {"step": 3}}
         record = sweep.run_member({"scene": scene, "dir": str(tmp_path / "m"), "key": "m",
@@ -261,7 +261,7 @@ def test_a_kind_registered_in_the_client_runs_on_the_workers_with_its_summary(tm
 
     module = sys.modules[SquareKind.__module__]
     cloudpickle.register_pickle_by_value(module)  # the test module is not importable on the workers
-    register("scene_kind", "test-sweep-square", SquareKind())
+    register("scene_kind", "test-sweep-square", SquareKind(), description="a test member")
     try:
         ds = sweep.run({"name": "sq", "model": {"kind": "test-sweep-square"}, "grid": {"n": 1}},
                        {"grid.n": [2, 3]}, out=tmp_path / "s", scheduler=client, progress=False)
