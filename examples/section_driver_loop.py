@@ -3,8 +3,8 @@
 The section (``LithosphereSection``: crust and mantle lithosphere under sticky
 air, Stokes flow, heat) lies under row 2 of a 5-row raster. Both plates
 converge at 1 cm/yr over a basal velocity discontinuity at x = 100 km
-(``litholab.scenes.section.boundary_conditions`` builds those Stokes boundary
-conditions); the section applies rock uplift and horizontal advection to
+(``litholab.scenes.kinematics.plate_boundaries`` makes those Stokes boundary
+conditions on the grid the section builds); the section applies rock uplift and horizontal advection to
 ``topographic__elevation`` itself, so the loop only erodes::
 
     python examples/section_driver_loop.py
@@ -17,7 +17,7 @@ from landlab import RasterModelGrid
 from landlab.components import FastscapeEroder, FlowAccumulator, LinearDiffuser
 
 from litholab.components.lithosphere_section import LithosphereSection
-from litholab.scenes.section import boundary_conditions, section_grid_of
+from litholab.scenes.kinematics import plate_boundaries
 
 # the map: 5 rows x 81 columns at 2.5 km; rivers drain to the open left and right edges (base level 0 m)
 grid = RasterModelGrid((5, 81), xy_spacing=2500.0)
@@ -29,8 +29,7 @@ grid.set_closed_boundaries_at_grid_edges(right_is_closed=False, top_is_closed=Tr
 # the section: 80 x 28 cells, 100 km of lithosphere under 20 km of sticky air (above the profile's highest node)
 shape = {"profile_row": 2, "surface": "row", "depth": 100.0e3, "air_thickness": 20.0e3, "number_of_columns": 80,
          "number_of_rows": 28}
-bc = boundary_conditions(section_grid_of(grid, shape),   # the section's own grid, before it is built
-                         {"kind": "basal_discontinuity", "convergence_rate": 0.02, "s_point": 100.0e3})
+bc = plate_boundaries({"kind": "basal_discontinuity", "convergence_rate": 0.02, "s_point": 100.0e3})
 section = LithosphereSection(grid, **shape, layers=[("basement", 20.0e3), ("lower_crust", 35.0e3), ("mantle", None)],
                              material_overrides={"mantle": {"viscosity": 1.0e22}}, boundary_conditions=bc,
                              inflow=[], basal_temperature=1200.0)

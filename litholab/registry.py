@@ -122,10 +122,21 @@ FAMILIES: dict[str, Family] = {
     "flow": Family(
         "the velocity of a 2D section",
         "a flow process class: solve(state, dt, temperature) -> FlowSolution", "litholab.model.flow"),
+    "surface_profile": Family(
+        "the map profile a 2D section lies under",
+        "a callable (node values as raster rows, profile row) -> values along the profile",
+        "litholab.components.profile"),
+    "age_update": Family(
+        "when a component recomputes its thermochronometer age fields",
+        "a bool: True to recompute at every temperature record", "litholab.components.ages"),
     "scene_kind": Family(
         "a kind of scene, [model] kind in a scene file",
         "run(scene, out_dir, *, progress) -> files; optionally validate(scene) and summary(out_dir, scene)",
         "litholab.scenes.kinds"),
+    "section_kinematics": Family(
+        "the kinematic boundary that shortens a section scene, [kinematics] kind",
+        "a litholab.scenes.kinematics.Kinematics: conditions(grid, kinematics, surface) and plate_share",
+        "litholab.scenes.kinematics"),
     "sweep_seed": Family(
         "how the members of a parameter sweep are seeded",
         "a str naming the rule of litholab.sweep", "litholab.sweep"),

@@ -45,3 +45,19 @@ SURFACE_FIELDS = {
         "Cumulative exhumation: cumulative rock uplift minus surface elevation change (negative: net deposition)",
         "m"),
 }
+
+
+#: What :class:`~litholab.components.LithosphereSection` writes besides the surface state.
+SECTION_FIELDS = {
+    "surface__heat_flux": {**SURFACE_FIELDS["surface__heat_flux"], "optional": True},  # with thermal only
+    "rock__exhumation_rate": node_field(
+        "Erosion rate of the rock surface over the last step (negative: deposition)", "m/yr"),
+    "rock__uplift_rate": node_field("Vertical velocity of the rock at the deformed land surface (positive up)",
+                                    "m/yr"),
+    "rock__horizontal_velocity": node_field(
+        "Velocity of the rock at the deformed land surface along the grid's x axis", "m/yr"),
+    "topographic__tectonic_change": node_field(
+        "Change of the land surface at fixed x due to rock uplift and horizontal advection over the last step",
+        "m"),
+    "advection__velocity": node_field("Link-parallel advection velocity magnitude", "m/y", mapping="link"),
+}

@@ -42,6 +42,7 @@ from litholab.io.landscape import (
     raster_coords,
     udunits,
 )
+from litholab.model.composition import node_material
 
 #: ``(units, long_name)`` of the cumulative budget entries (per unit width along y).
 BUDGET_ATTRS = {
@@ -196,47 +197,6 @@ def section_dataset(section_grid, fields: Mapping[str, tuple], *, materials=None
             attrs["standard_name"] = STANDARD_NAMES[name]
         data[name] = (("depth", x_dim), arr, attrs)
     return xr.Dataset(data, coords=coords)
-
-
-def node_material(section_grid, x, y, material, n_materials: int) -> np.ndarray:
-    """The most common marker material around each basic node (``-1`` where no marker is near).
-
-    Each marker counts for the basic node nearest to it (its quarter-cell
-    neighbourhood); ties go to the lower id.
-
-    Parameters
-    ----------
-    section_grid : StaggeredGrid
-        The section.
-    x, y : array_like
-        Marker positions (m).
-    material : array_like of int
-        Marker material ids, in ``[0, n_materials)``.
-    n_materials : int
-        Number of materials.
-
-    Returns
-    -------
-    ndarray of int32, shape ``(ny + 1, nx + 1)`` (rows upward)
-
-    Examples
-    --------
-    >>> from litholab.grid import StaggeredGrid
-    >>> g = StaggeredGrid(2, 2, 2.0, 2.0)
-    >>> node_material(g, [0.1, 0.2, 0.1, 1.9], [0.1, 0.1, 0.2, 1.9], [1, 1, 0, 2], 3)
-    array([[ 1, -1, -1],
-           [-1, -1, -1],
-           [-1, -1,  2]], dtype=int32)
-    """
-    rows, cols = section_grid.shape("basic")
-    ix = np.clip(np.rint((np.asarray(x) - section_grid.x0) / section_grid.dx).astype(np.intp), 0, cols - 1)
-    iy = np.clip(np.rint((np.asarray(y) - section_grid.y0) / section_grid.dy).astype(np.intp), 0, rows - 1)
-    mat = np.asarray(material, dtype=np.intp)
-    counts = np.bincount((iy * cols + ix) * n_materials + mat, minlength=rows * cols * n_materials)
-    counts = counts.reshape(rows * cols, n_materials)
-    out = np.argmax(counts, axis=1).astype(np.int32)
-    out[counts.sum(axis=1) == 0] = -1
-    return out.reshape(rows, cols)
 
 
 #: ``(units, long_name)`` of the fields :func:`model_section_fields` derives once the model has stepped.

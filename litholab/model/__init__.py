@@ -37,10 +37,10 @@ from .composition import UpwindComposition, cell_fraction_from_markers, layer_me
 from .core import Model
 from .flow import PrescribedFlow, StokesFlow, rheology_inputs, strain_rate_invariant
 from .heat import Thermal, ThermalGrid
-from .state import PHASES, FlowSolution, HeatChange, ModelState, StepReport
+from .state import PHASES, FlowSolution, HeatChange, ModelState, StepReport, summed_timings
 
 __all__ = [
     "PHASES", "AccumulatedStrain", "FlowSolution", "HeatChange", "MarkerAdvection", "MaterialChange", "Model",
     "ModelState", "PrescribedFlow", "StepReport", "StokesFlow", "Thermal", "ThermalGrid", "UpwindComposition",
-    "cell_fraction_from_markers", "layer_metrics", "rheology_inputs", "strain_rate_invariant",
+    "cell_fraction_from_markers", "layer_metrics", "rheology_inputs", "strain_rate_invariant", "summed_timings",
 ]

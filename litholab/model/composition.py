@@ -55,7 +55,7 @@ from ..registry import check_name, names, register
 from ..validation import check_finite
 
 __all__ = ["INTERPOLATIONS", "UpwindComposition", "cell_fraction_from_markers", "layer_metrics",
-           "material_fractions", "transfer_fractions"]
+           "material_fractions", "node_material", "transfer_fractions"]
 
 register("fraction_interpolation", "cell", "cell", description="the fractions of the cell the marker lies in")
 register("fraction_interpolation", "bilinear", "bilinear",
@@ -401,6 +401,47 @@ def transfer_fractions(grid: StaggeredGrid, fraction, x, y, index, old, new) -> 
     result = flat + delta.reshape(nm, nc)
     _normalise(result)
     return result.reshape(f.shape)
+
+
+def node_material(section_grid, x, y, material, n_materials: int) -> np.ndarray:
+    """The most common marker material around each basic node (``-1`` where no marker is near).
+
+    Each marker counts for the basic node nearest to it (its quarter-cell
+    neighbourhood); ties go to the lower id.
+
+    Parameters
+    ----------
+    section_grid : StaggeredGrid
+        The section.
+    x, y : array_like
+        Marker positions (m).
+    material : array_like of int
+        Marker material ids, in ``[0, n_materials)``.
+    n_materials : int
+        Number of materials.
+
+    Returns
+    -------
+    ndarray of int32, shape ``(ny + 1, nx + 1)`` (rows upward)
+
+    Examples
+    --------
+    >>> from litholab.grid import StaggeredGrid
+    >>> g = StaggeredGrid(2, 2, 2.0, 2.0)
+    >>> node_material(g, [0.1, 0.2, 0.1, 1.9], [0.1, 0.1, 0.2, 1.9], [1, 1, 0, 2], 3)
+    array([[ 1, -1, -1],
+           [-1, -1, -1],
+           [-1, -1,  2]], dtype=int32)
+    """
+    rows, cols = section_grid.shape("basic")
+    ix = np.clip(np.rint((np.asarray(x) - section_grid.x0) / section_grid.dx).astype(np.intp), 0, cols - 1)
+    iy = np.clip(np.rint((np.asarray(y) - section_grid.y0) / section_grid.dy).astype(np.intp), 0, rows - 1)
+    mat = np.asarray(material, dtype=np.intp)
+    counts = np.bincount((iy * cols + ix) * n_materials + mat, minlength=rows * cols * n_materials)
+    counts = counts.reshape(rows * cols, n_materials)
+    out = np.argmax(counts, axis=1).astype(np.int32)
+    out[counts.sum(axis=1) == 0] = -1
+    return out.reshape(rows, cols)
 
 
 register("material_transport", "markers", None,

@@ -209,3 +209,12 @@ class StepReport:
     time: float
     timings: dict
     info: dict = field(default_factory=dict)
+
+
+def summed_timings(reports) -> dict[str, float]:
+    """Wall seconds of every phase of :data:`PHASES` summed over the ``reports`` of several steps (s)."""
+    timings = dict.fromkeys(PHASES, 0.0)
+    for report in reports:
+        for phase, seconds in report.timings.items():
+            timings[phase] = timings.get(phase, 0.0) + seconds
+    return timings

@@ -267,14 +267,45 @@ class SurfaceErosion:
         cells = cell_ids(grid, sw.x, sw.y)
         return grid.dx * grid.dy / counts[cells]
 
-    def surface_material(self, grid: StaggeredGrid, sw, x=None, *, band: float | None = None,
-                         default: int = 0) -> np.ndarray:
-        """Material id of the topmost non-air marker under the surface near each sample.
+    def surface_markers(self, grid: StaggeredGrid, sw, x=None, *, band: float | None = None) -> np.ndarray:
+        """Index of the topmost rock marker under the surface near each sample, the surface rock's one rule.
 
         Each non-air marker within ``band`` (m, default two cell heights) below
         the surface is assigned to its nearest sample; a sample takes the
-        material of the marker with the smallest depth; a sample without such
-        markers takes its nearest sample's value (``default`` when none has).
+        marker of the smallest depth; a sample without such markers takes its
+        nearest sample's (:func:`nearest_found`).
+
+        Parameters
+        ----------
+        grid : StaggeredGrid
+        sw : MarkerSwarm
+        x : array_like, optional
+            Sample positions (m), default :attr:`x`.
+        band : float, optional
+            Depth range searched (m).
+
+        Returns
+        -------
+        ndarray of int
+            A marker index per sample; all -1 when no sample has a marker.
+        """
+        xs = self.x if x is None else np.asarray(x, dtype=float)
+        band = 2.0 * grid.dy if band is None else float(band)
+        depth = self.depth_below_surface(sw)
+        sel = np.flatnonzero((sw.material != self.air) & (depth >= -1e-9 * grid.dy) & (depth <= band))
+        out = np.full(xs.size, -1, dtype=np.int64)
+        if sel.size:
+            bins = np.searchsorted(0.5 * (xs[1:] + xs[:-1]), sw.x[sel])
+            order = np.lexsort((depth[sel], bins))
+            b_sorted = bins[order]
+            first = np.flatnonzero(np.r_[True, b_sorted[1:] != b_sorted[:-1]])
+            out[b_sorted[first]] = sel[order[first]]
+        found = out >= 0
+        return out[nearest_found(xs, found)] if found.any() else out
+
+    def surface_material(self, grid: StaggeredGrid, sw, x=None, *, band: float | None = None,
+                         default: int = 0) -> np.ndarray:
+        """Material id of the surface rock near each sample (:meth:`surface_markers`); ``default`` where none.
 
         Parameters
         ----------
@@ -287,25 +318,34 @@ class SurfaceErosion:
         default : int, optional
             Material id when no marker is found at all.
         """
-        xs = self.x if x is None else np.asarray(x, dtype=float)
-        band = 2.0 * grid.dy if band is None else float(band)
-        h = np.interp(sw.x, self.chain.x, self.chain.y)
-        depth = h - sw.y
-        sel = np.flatnonzero((sw.material != self.air) & (depth >= -1e-9 * grid.dy) & (depth <= band))
-        out = np.full(xs.size, -1, dtype=np.int64)
-        if sel.size:
-            mid = 0.5 * (xs[1:] + xs[:-1])
-            bins = np.searchsorted(mid, sw.x[sel])
-            order = np.lexsort((depth[sel], bins))
-            b_sorted = bins[order]
-            first = np.flatnonzero(np.r_[True, b_sorted[1:] != b_sorted[:-1]])
-            out[b_sorted[first]] = sw.material[sel[order[first]]]
-        have = np.flatnonzero(out >= 0)
-        if have.size == 0:
-            return np.full(xs.size, default, dtype=np.int64)
-        if have.size < xs.size:
-            nearest = have[np.clip(np.searchsorted(xs[have], xs), 0, have.size - 1)]
-            left = have[np.clip(np.searchsorted(xs[have], xs) - 1, 0, have.size - 1)]
-            use_left = np.abs(xs[left] - xs) <= np.abs(xs[nearest] - xs)
-            out = out[np.where(use_left, left, nearest)]
-        return out
+        index = self.surface_markers(grid, sw, x, band=band)
+        if np.all(index < 0):
+            return np.full(index.size, default, dtype=np.int64)
+        return sw.material[index].astype(np.int64)
+
+    def depth_below_surface(self, sw) -> np.ndarray:
+        """Depth of every marker below the rock surface (m; negative above it)."""
+        return np.interp(sw.x, self.chain.x, self.chain.y) - sw.y
+
+
+def nearest_found(x, found) -> np.ndarray:
+    """For every sample, the index of the nearest sample where ``found`` (the left one on a tie).
+
+    Parameters
+    ----------
+    x : array_like
+        Increasing sample positions (m).
+    found : array_like of bool
+        Where a value exists; at least one.
+
+    Examples
+    --------
+    >>> nearest_found(np.array([0.0, 1.0, 2.0, 3.0]), np.array([False, True, False, True])).tolist()
+    [1, 1, 1, 3]
+    """
+    x = np.asarray(x, dtype=float)
+    have = np.flatnonzero(found)
+    at = np.searchsorted(x[have], x)
+    right = have[np.clip(at, 0, have.size - 1)]
+    left = have[np.clip(at - 1, 0, have.size - 1)]
+    return np.where(np.abs(x[left] - x) <= np.abs(x[right] - x), left, right)

@@ -471,13 +471,17 @@ class MarkerHistory:
         self._times.append(t)
         self._values.append(record)
 
-    def paths(self, ids):
+    def paths(self, ids, current=None):
         """Recorded paths of the markers ``ids``.
 
         Parameters
         ----------
         ids : array_like of int, shape (n,)
             Marker ids, each recorded at least once.
+        current : (float, array_like), optional
+            ``(time, values)``: the markers' state now (Myr, one value per
+            id), added as the paths' last point when it is after the last
+            record (not stored).
 
         Returns
         -------
@@ -505,7 +509,11 @@ class MarkerHistory:
                 need = (s >= 0) & (self._first[np.maximum(s, 0)] > j)
             ok = s >= 0
             out[ok, j] = record[s[ok]]
-        return self.time, out
+        time = self.time
+        if current is not None and time.size and current[0] > time[-1] * (1.0 + 1e-12) + 1e-12:
+            time = np.append(time, float(current[0]))
+            out = np.concatenate([out, np.asarray(current[1], dtype=float)[:, None]], axis=1)
+        return time, out
 
 
 __all__ = ["ColumnHistory", "MarkerHistory", "age_fields", "check_systems", "path_ages", "surface_sample_paths"]

@@ -184,7 +184,8 @@ def _relaxation_run(nx: int, ny: int, per_cell: int) -> dict:
     grid = _map(nx + 2, dx, x0=-0.5 * dx, closed=True, z=lambda x: p["amplitude"] * np.cos(k * x))
     rock = {"density": p["density"], "viscosity": p["viscosity"]}
     sec = _section(grid, x_extent=(0.0, lam), depth=lam, air_thickness=p["air"], number_of_columns=nx,
-                   number_of_rows=ny, layers=(("mantle", None),), thermal=False, gravity=p["gravity"], fssa=0.5,
+                   number_of_rows=ny, layers=(("mantle", None),), thermal=False,
+                   stokes={"gravity": p["gravity"], "fssa": 0.5},
                    markers_per_cell=per_cell,
                    boundary_conditions=BoundaryConditions("free_slip", "free_slip", "no_slip", "free_slip"),
                    material_overrides={"mantle": rock, "sediment": rock,

@@ -246,7 +246,7 @@ def test_section_ages_at_the_surface_after_erosion():
     # extruded along y like the rock type: every node of a map column has its nearest sample's age
     field = grid.at_node["apatite_he__age"].reshape(grid.shape)
     np.testing.assert_array_equal(field[0], field[2])
-    np.testing.assert_allclose(field[1], ahe[sec._col_sample])
+    np.testing.assert_allclose(field[1], ahe[sec.profile.column_sample])
     # each sample's age is the age of its marker's recorded path
     ids = sec.surface_marker_ids
     t, T = sec.marker_paths(ids)

@@ -8,6 +8,7 @@ documented contract (``_name``, ``_cite_as``, a default for every parameter,
 """
 
 import inspect
+import re
 
 import numpy as np
 import pytest
@@ -126,8 +127,13 @@ def test_every_parameter_is_documented(Comp):
     doc = Comp.__doc__
     assert "**Required Software Citation(s) Specific to this Component**" in doc  # Landlab's References layout
     assert "Examples\n    --------\n    " in doc and ">>> " in doc
+    parameters = doc.split("    Parameters\n    ----------\n")[1]
+    parameters = parameters.split("\n\n    Attributes")[0].split("\n    References")[0]
+    documented = set()
+    for entry in re.findall(r"^    (\w[\w, ]*) :", parameters, flags=re.M):   # numpydoc: "a, b : type" documents both
+        documented.update(name.strip() for name in entry.split(","))
     for name in list(inspect.signature(Comp.__init__).parameters)[1:]:
-        assert f"{name} :" in doc, f"parameter {name} missing from the docstring"
+        assert name in documented, f"parameter {name} missing from the docstring"
 
 
 def test_missing_required_field_raises_field_error(Comp):

@@ -217,7 +217,7 @@ def test_a_section_run_resumes_bit_for_bit_with_a_fresh_stokes_factorisation_eac
 
     def deterministic(spec):
         built = build(spec)
-        built.section._model.stokes.reuse_solver = False
+        built.section.model.stokes.reuse_solver = False
         return built
     monkeypatch.setattr(kind, "build", deterministic)
     ref, out = run_interrupted_and_resume(monkeypatch, tiny_section_scene(steps=4, png=False), tmp_path, 3)

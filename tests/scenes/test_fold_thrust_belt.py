@@ -19,6 +19,7 @@ from litholab import SECONDS_PER_YEAR
 from litholab.grid import StaggeredGrid
 from litholab.scenes import fold_thrust_belt as kind
 from litholab.scenes import load_scene, run_scene
+from litholab.scenes.kinematics import cover_push
 
 try:
     import cf_units
@@ -50,7 +51,8 @@ def tiny(duration: float = 0.25e6) -> dict:
     ("stokes", "max_picard", 0, ValueError, r"\[stokes\] max_picard must be an integer >= 1"),
     ("stokes", "picard_acceleration", "newton", ValueError,
      r"\[stokes\] picard_acceleration must be one of 'none', 'anderson', got 'newton'"),
-    ("kinematics", "kind", "bulldozer", ValueError, r"\[kinematics\] kind must be one of 'cover_push'"),
+    ("kinematics", "kind", "bulldozer", ValueError,
+     r"\[kinematics\] kind must be one of 'basal_discontinuity', 'side_inflow', 'cover_push'"),
     ("kinematics", "push_depth", 20.0e3, ValueError, r"\[kinematics\] push_depth must lie above the base"),
     ("time", "output_interval", 0.31e6, ValueError, r"\[time\] output_interval .* whole number of steps"),
 ])
@@ -76,11 +78,11 @@ def test_builtin_scene_parses_to_the_stated_set_up():
     spec = kind.parse(load_scene("fold_thrust_belt"))
     assert spec.methods == ("markers", "upwind") and spec.layer == "evaporite"
     assert (spec.section["number_of_columns"], spec.section["number_of_rows"]) == (120, 30)
-    assert spec.section["thermal"] is False and spec.section["nonlinear_tolerance"] == 1e-2
-    assert spec.section["picard_acceleration"] == "none"
+    assert spec.section["thermal"] is False and spec.section["stokes"]["nonlinear_tolerance"] == 1e-2
+    assert spec.section["stokes"]["picard_acceleration"] == "none"
     scene = copy.deepcopy(load_scene("fold_thrust_belt"))
     scene["stokes"]["picard_acceleration"] = "anderson"
-    assert kind.parse(scene).section["picard_acceleration"] == "anderson"
+    assert kind.parse(scene).section["stokes"]["picard_acceleration"] == "anderson"
     assert spec.kinematics["push_depth"] == dict(spec.section["layers"])["sandstone"] == 4.0e3
     assert spec.time["steps"] == 120 and spec.time["every"] == 10
     # 30 km of shortening: 3 Myr at 1 cm/yr
@@ -92,7 +94,7 @@ def test_cover_push_balances_and_pushes_only_the_cover():
     from litholab.stokes.boundary import resolve
 
     g = StaggeredGrid(10, 12, 50.0e3, 12.0e3, y0=-9.0e3)
-    bc = kind.cover_push_conditions(g, {"convergence_rate": 0.02, "push_depth": 4.0e3})
+    bc = cover_push(g, {"convergence_rate": 0.02, "push_depth": 4.0e3})
     v = resolve(bc, g)                          # raises if the box does not balance
     rate = 0.02 / SECONDS_PER_YEAR
     np.testing.assert_allclose(v.vx_left, np.where((g.y_centres < 0) & (g.y_centres > -4.0e3), rate, 0.0))
@@ -176,13 +178,13 @@ def test_section_refuses_an_unknown_transport_and_builds_strain_only_for_softeni
     assert plain.model.composition is None and plain.material_transport == "markers"
     soft = _section(material_overrides={"sediment": {"rheology": {
         "law": "drucker-prager", "cohesion": 1e7, "cohesion_softened": 1e6, "eta_max": 1e23}}},
-        nonlinear_tolerance=1e-3, max_picard=3)
+        stokes={"nonlinear_tolerance": 1e-3, "max_picard": 3})
     assert [type(u).__name__ for u in soft.model.marker_updates] == ["AccumulatedStrain"]
     assert soft.model.marker_updates[0].plastic and "accumulated_strain" in soft.markers.properties
     assert (soft.model.stokes.nonlinear_tolerance, soft.model.stokes.max_picard) == (1e-3, 3)
     assert soft.model.stokes.picard_acceleration == "none"
-    assert _section(nonlinear_tolerance=1e-3, picard_acceleration="anderson").model.stokes.picard_acceleration \
-        == "anderson"
+    anderson = _section(stokes={"nonlinear_tolerance": 1e-3, "picard_acceleration": "anderson"})
+    assert anderson.model.stokes.picard_acceleration == "anderson"
 
 
 def test_upwind_section_takes_rock_type_from_the_fractions():

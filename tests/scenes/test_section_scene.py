@@ -16,6 +16,7 @@ from litholab.markers import MarkerSwarm
 from litholab.materials import load_materials
 from litholab.scenes import load_scene
 from litholab.scenes import section as kind
+from litholab.scenes.kinematics import boundary_conditions
 from litholab.scenes.section_plots import plot_profile, plot_section
 
 
@@ -72,7 +73,7 @@ def test_boundary_conditions_balance_and_converge_at_the_s_point():
     from litholab.stokes.boundary import resolve
 
     g = StaggeredGrid(8, 4, 80.0e3, 40.0e3, y0=-30.0e3)
-    bc = kind.boundary_conditions(g, {"kind": "basal_discontinuity", "convergence_rate": 0.02, "s_point": 40.0e3})
+    bc = boundary_conditions(g, {"kind": "basal_discontinuity", "convergence_rate": 0.02, "s_point": 40.0e3})
     v = resolve(bc, g)      # raises if the box does not balance
     half = 0.01 / SECONDS_PER_YEAR
     np.testing.assert_allclose(v.vx_left, np.where(g.y_centres < 0, half, 0.0))

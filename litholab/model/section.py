@@ -1,0 +1,394 @@
+"""A layered 2D lithosphere section under sticky air, built as a :class:`~litholab.model.Model` without Landlab.
+
+:func:`build_section` composes what :class:`~litholab.components.LithosphereSection`
+runs, from a rock surface given at sample points: a staggered grid from
+``depth`` below elevation 0 to ``air_thickness`` above the highest initial
+surface (:func:`section_grid`), markers of the layers (rock types by depth
+below the initial surface, :func:`layer_materials`) with sticky air above, the
+flow the caller names (Stokes, or a prescribed velocity), heat on markers and
+grid from a linear initial geotherm, population control with inflow through
+the sides, and the surface process
+:class:`~litholab.surface.erosion.SurfaceErosion` that turns erosion and
+deposition into marker material changes. What is not named is not built. A
+scene or a verification case that needs a section calls this directly; the
+component adds only the exchange with a Landlab grid.
+
+Units are the core's: m, s, K (the component converts from years and degC).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, fields, replace
+
+import numpy as np
+
+from ..grid import StaggeredGrid
+from ..markers import Inflow, MarkerSwarm, PopulationControl, grid_to_markers, marker_velocity
+from ..materials import MaterialTable
+from ..registry import check_name, choose
+from ..stokes import BoundaryConditions
+from ..surface.erosion import SurfaceErosion, nearest_found
+from ..thermal.boundary import ThermalBC
+from ..thermal.transfer import temperature_to_grid
+from ..validation import check_finite
+from .advection import AccumulatedStrain
+from .composition import cell_fraction_from_markers, material_fractions, node_material
+from .core import Model
+from .flow import PrescribedFlow, StokesFlow
+from .heat import Thermal
+
+#: Stokes options a section takes unless its caller says otherwise: a free surface needs the
+#: stabilisation of Kaus et al. (2010) at the time steps a coupled section takes.
+SECTION_STOKES_DEFAULTS: dict = {"fssa": 0.5}
+
+
+@dataclass
+class Section:
+    """A built section: the model, its surface process and the ids it needs.
+
+    Attributes
+    ----------
+    model : Model
+        The composed model (markers, flow, heat, population, surface).
+    surface : SurfaceErosion
+        The rock surface and its erosion/deposition bookkeeping.
+    materials : MaterialTable
+        The rock types; marker material ids index it.
+    air : int
+        Material id of the sticky air.
+    sediment : int or None
+        Material id of deposited markers (None: deposition is refused).
+    """
+
+    model: Model
+    surface: SurfaceErosion
+    materials: MaterialTable
+    air: int
+    sediment: int | None
+
+    @property
+    def grid(self) -> StaggeredGrid:
+        """The section's staggered grid."""
+        return self.model.grid
+
+    @property
+    def upwind(self) -> bool:
+        """True when cell fractions (an Eulerian composition), not the markers, carry the rock type."""
+        return self.model.composition is not None
+
+    def cell_fractions(self) -> np.ndarray:
+        """Fraction of every material in each cell, shape ``(n_materials, ny, nx)`` (dimensionless).
+
+        The advected fractions with an Eulerian composition; else the share of
+        each cell's markers of each material (0 in a cell without markers).
+        """
+        if self.upwind:
+            return np.array(self.model.fields["material_fraction"], dtype=float)
+        return material_fractions(self.grid, self.model.markers, len(self.materials))
+
+    def material_fraction(self, material: int) -> np.ndarray:
+        """Fraction of material id ``material`` in each cell, shape ``(ny, nx)`` (see :meth:`cell_fractions`)."""
+        if self.upwind:
+            return np.array(self.model.fields["material_fraction"][material], dtype=float)
+        return cell_fraction_from_markers(self.grid, self.model.markers, material)
+
+    def node_material(self) -> np.ndarray:
+        """Dominant material id at every basic node, shape ``(ny + 1, nx + 1)``.
+
+        From the markers (each counted at its nearest node, -1 at a node
+        without markers, :func:`~litholab.model.composition.node_material`),
+        or the largest of the cell fractions averaged to the node.
+        """
+        if self.upwind:
+            f = np.asarray(self.model.fields["material_fraction"], dtype=float)
+            padded = np.pad(f, ((0, 0), (1, 1), (1, 1)), mode="edge")
+            nodes = 0.25 * (padded[:, :-1, :-1] + padded[:, 1:, :-1] + padded[:, :-1, 1:] + padded[:, 1:, 1:])
+            return nodes.argmax(axis=0)
+        sw = self.model.markers
+        return node_material(self.grid, sw.x, sw.y, sw.material, len(self.materials))
+
+    def surface_rock(self) -> np.ndarray:
+        """Material id of the rock at the surface at every sample of the surface process.
+
+        From the markers, the one rule of
+        :meth:`~litholab.surface.erosion.SurfaceErosion.surface_material`; from
+        cell fractions, the dominant rock fraction of the first cell down
+        (within three cells) that holds rock, filled from the nearest sample.
+        """
+        sw = self.model.markers
+        if not self.upwind:
+            return self.surface.surface_material(self.grid, sw, default=int(sw.material[0]))
+        g = self.grid
+        f = np.array(self.model.fields["material_fraction"], dtype=float)
+        f[self.air] = 0.0
+        xs = self.surface.x
+        ix = np.clip(((xs - g.x0) / g.dx).astype(np.int64), 0, g.nx - 1)
+        h = np.clip(self.surface.height, g.y0, g.y1)
+        out = np.zeros(ix.size, dtype=np.int64)
+        found = np.zeros(ix.size, dtype=bool)
+        for below in (0.5, 1.5, 2.5):
+            iy = np.clip(((h - below * g.dy - g.y0) / g.dy).astype(np.int64), 0, g.ny - 1)
+            cell = f[:, iy, ix]
+            take = ~found & (cell.sum(axis=0) > 1e-6)
+            out[take] = cell[:, take].argmax(axis=0)
+            found |= take
+        if not found.any():
+            return np.full(ix.size, int(sw.material[0]), dtype=np.int64)
+        return out[nearest_found(xs, found)]
+
+    def surface_velocity(self) -> tuple[np.ndarray, np.ndarray]:
+        """Velocity ``(vx, vy)`` (m/s) of the last flow at the rock surface at every sample (bilinear)."""
+        g, fields = self.grid, self.model.fields
+        h = np.clip(self.surface.height, g.y0, g.y1)
+        return marker_velocity(g, fields["vx"], fields["vy"], self.surface.x, h)
+
+    def surface_heat_flow(self, rock, temperature=None) -> np.ndarray:
+        """``k (T(h - dy) - T(h)) / dy`` at every sample (W/m^2, positive up), k of the surface ``rock`` ids.
+
+        ``temperature`` on the basic nodes (K) defaults to the model's.
+        """
+        g = self.grid
+        T = self.model.fields["temperature"] if temperature is None else temperature
+        h = np.clip(self.surface.height, g.y0 + g.dy, g.y1)
+        t_top = grid_to_markers(g, "basic", T, self.surface.x, h)
+        t_below = grid_to_markers(g, "basic", T, self.surface.x, h - g.dy)
+        return self.materials.values("thermal_conductivity")[rock] * (t_below - t_top) / g.dy
+
+    def grid_temperature(self) -> np.ndarray:
+        """Marker temperature on the basic nodes (K), weighted by ``rho c`` (by the fractions with a composition)."""
+        state, sw = self.model.state, self.model.markers
+        mats = self.materials
+        rho_c = state.marker_values(mats.values("density") * mats.values("heat_capacity"))
+        return temperature_to_grid(self.grid, sw.x, sw.y, sw["temperature"], rho_c)
+
+
+def section_grid(x, surface, *, depth: float, air_thickness: float, number_of_columns: int,
+                 number_of_rows: int) -> StaggeredGrid:
+    """The grid of a section from ``depth`` below 0 to ``air_thickness`` above the highest of ``surface``.
+
+    Parameters
+    ----------
+    x : array_like
+        Increasing sample positions of the rock surface (m); the grid spans
+        ``x[0]`` to ``x[-1]``.
+    surface : array_like
+        Initial rock-surface height at ``x`` (m).
+    depth, air_thickness : float
+        Depth of the base below elevation 0 and sticky air above the highest
+        surface (m, > 0).
+    number_of_columns, number_of_rows : int
+        Cells in x and in y.
+
+    Examples
+    --------
+    >>> g = section_grid([0.0, 10e3], [500.0, 0.0], depth=5e3, air_thickness=1e3, number_of_columns=10,
+    ...                  number_of_rows=13)
+    >>> g.y0, g.y1, g.dx
+    (-5000.0, 1500.0, 1000.0)
+    """
+    x = np.asarray(x, dtype=float)
+    top = float(np.max(surface)) + float(air_thickness)
+    return StaggeredGrid(int(number_of_columns), int(number_of_rows), width=float(x[-1] - x[0]),
+                         height=top + float(depth), x0=float(x[0]), y0=-float(depth))
+
+
+def layer_materials(below, layers: Sequence[tuple[str, float | None]], materials: MaterialTable,
+                    air: int) -> np.ndarray:
+    """Material ids of the layering at depths ``below`` the initial surface (m; negative: air).
+
+    ``layers`` are ``(material name, bottom depth in m)`` top to bottom; the
+    last layer (bottom None) reaches the base.
+
+    Examples
+    --------
+    >>> from litholab.materials import load_materials
+    >>> t = load_materials(["basement", "mantle", "sticky_air"])
+    >>> layer_materials(np.array([-1.0, 10.0, 50e3]), [("basement", 30e3), ("mantle", None)], t, 2).tolist()
+    [2, 0, 1]
+    """
+    names = [name for name, _ in layers]
+    bottoms = [float(bottom) for _, bottom in layers[:-1]]
+    material = np.full(np.shape(below), materials.id(names[-1]), dtype=np.int32)
+    for name, bottom in zip(names[-2::-1], bottoms[::-1]):
+        material[below < bottom] = materials.id(name)
+    material[below < 0.0] = air
+    return material
+
+
+def linear_geotherm(below, surface, depth: float, surface_temperature: float,
+                    basal_temperature: float) -> np.ndarray:
+    """Temperature (K) linear in depth ``below`` the rock surface ``surface`` (m) down to the base at ``-depth``."""
+    frac = np.clip(below / np.maximum(surface + depth, 1e-30), 0, 1)
+    return surface_temperature + (basal_temperature - surface_temperature) * frac
+
+
+def stokes_flow(stokes, boundary_conditions, grid: StaggeredGrid) -> StokesFlow:
+    """The section's :class:`StokesFlow` from its options and boundary conditions.
+
+    Parameters
+    ----------
+    stokes : StokesFlow or mapping or None
+        A flow as it is, or :class:`StokesFlow` options (``gravity``,
+        ``fssa``, ``viscosity_mean``, ``nonlinear_tolerance``, ...) over
+        :data:`SECTION_STOKES_DEFAULTS`.
+    boundary_conditions : BoundaryConditions or callable or None
+        The velocity conditions, or a function of the section grid that makes
+        them; None: those of ``stokes`` or free slip on every side.
+    grid : StaggeredGrid
+        The section grid.
+
+    Raises
+    ------
+    ValueError
+        For an option that :class:`StokesFlow` does not take (listing those it
+        does), or boundary conditions given twice.
+    """
+    bc = boundary_conditions(grid) if callable(boundary_conditions) else boundary_conditions
+    if bc is not None and not isinstance(bc, BoundaryConditions):
+        raise TypeError(f"boundary_conditions must be a BoundaryConditions or a function of the section grid "
+                        f"returning one, got {type(bc).__name__}")
+    if isinstance(stokes, StokesFlow):
+        if bc is not None and stokes.bc is not None:
+            raise ValueError("boundary_conditions are given twice: as boundary_conditions and as stokes.bc")
+        return replace(stokes, bc=bc or stokes.bc or BoundaryConditions())
+    if stokes is not None and not isinstance(stokes, Mapping):
+        raise TypeError(f"stokes must be a StokesFlow, a mapping of its options or None, got {type(stokes).__name__}")
+    options = {**SECTION_STOKES_DEFAULTS, **(stokes or {})}
+    allowed = [f.name for f in fields(StokesFlow) if f.init and f.name != "bc"]
+    unknown = sorted(set(options) - set(allowed))
+    if unknown:
+        raise ValueError(f"stokes: unknown option(s) {unknown}; StokesFlow takes {', '.join(allowed)} "
+                         "(the boundary conditions are boundary_conditions)")
+    return StokesFlow(bc=bc or BoundaryConditions(), **options)
+
+
+def prescribed_flow(velocity: Callable, grid: StaggeredGrid) -> PrescribedFlow:
+    """A :class:`PrescribedFlow` from ``velocity(x, y) -> (vx, vy)`` (m/s) on the staggered velocity nodes."""
+    Xx, Yx = grid.family("vx").meshgrid()
+    Xy, Yy = grid.family("vy").meshgrid()
+    return PrescribedFlow(np.broadcast_to(velocity(Xx, Yx)[0], Xx.shape), np.broadcast_to(velocity(Xy, Yy)[1],
+                                                                                           Xy.shape))
+
+
+def _populated(swarm: MarkerSwarm, below, surface, layers, table: MaterialTable, air: int, *, thermal: bool,
+               depth: float, temperatures: tuple[float, float], initial_temperature) -> None:
+    """Give the swarm its materials, deposition time and (with heat) temperature, in place."""
+    swarm.material = layer_materials(below, layers, table, air)
+    swarm.add_property("deposition_time", -1.0, units="s",
+                       long_name="model time at which the marker became sediment (-1: not deposited)")
+    if thermal:
+        surface_t, base_t = temperatures
+        if initial_temperature is None:
+            T = linear_geotherm(below, surface, depth, surface_t, base_t)
+        else:
+            T = np.broadcast_to(initial_temperature(swarm.x, swarm.y), swarm.x.shape).copy()
+        T[swarm.material == air] = surface_t
+        swarm.add_property("temperature", T, units="K", long_name="temperature", new_value="grid")
+
+
+def build_section(x, surface, *, depth: float = 100.0e3, air_thickness: float = 20.0e3,
+                  number_of_columns: int, number_of_rows: int = 40, layers: Sequence = (("basement", None),),
+                  materials: MaterialTable, air: str = "sticky_air", sediment: str | None = "sediment",
+                  flow: str = "stokes", stokes=None, boundary_conditions=None,
+                  kinematic_velocity: Callable | None = None, material_transport: str = "markers",
+                  thermal: bool = True, surface_temperature: float = 273.15, basal_temperature: float = 1573.15,
+                  initial_temperature: Callable | None = None, thermal_scheme: str = "implicit",
+                  markers_per_cell: int = 16, inflow: Sequence | None = None, advection: str = "rk4",
+                  courant: float = 0.5, seed: int = 0) -> Section:
+    """Build a layered section under sticky air as a model (module notes).
+
+    Parameters
+    ----------
+    x, surface : array_like
+        Sample positions (m, increasing) and initial rock-surface height there (m).
+    depth, air_thickness : float, optional
+        Base below elevation 0 and sticky air above the highest surface (m).
+    number_of_columns, number_of_rows : int
+        Cells in x and in y.
+    layers : sequence of (str, float or None), optional
+        Material and bottom depth below the initial surface (m), top to bottom.
+    materials : MaterialTable
+        Holds every layer, ``air`` and ``sediment``.
+    air, sediment : str, optional
+        Names of the sticky air and of deposited markers (None: no deposition).
+    flow : str, optional
+        Member of the family ``flow``: ``"stokes"`` (options ``stokes``,
+        :func:`stokes_flow`) or ``"kinematic"`` (``kinematic_velocity``).
+    stokes : StokesFlow or mapping, optional
+        See :func:`stokes_flow`.
+    boundary_conditions : BoundaryConditions or callable, optional
+        See :func:`stokes_flow`.
+    kinematic_velocity : callable, optional
+        ``f(x, y) -> (vx, vy)`` in m/s for ``flow="kinematic"`` (default at rest).
+    material_transport : str, optional
+        Member of the family ``material_transport`` (``"markers"``, ``"upwind"``).
+    thermal : bool, optional
+        Heat on markers and grid: top and base at fixed temperature, sides insulated.
+    surface_temperature, basal_temperature : float, optional
+        Temperature of the air and the top, and of the base (K).
+    initial_temperature : callable, optional
+        ``f(x, y) -> T`` (K) on the markers; default linear in depth below the surface.
+    thermal_scheme : str, optional
+        Member of the family ``thermal_scheme``.
+    markers_per_cell : int, optional
+        Initial markers per cell and refill count (refill below a quarter of it).
+    inflow : sequence or callable, optional
+        :class:`~litholab.markers.Inflow` objects or ``(side, material name)``
+        pairs, or a function of the section grid and ``materials`` returning
+        them; default the deepest layer through the bottom.
+    advection : str, optional
+        Member of the family ``integrator``.
+    courant : float, optional
+        Marker Courant number of the model's steps.
+    seed : int, optional
+        Seed of the marker layout and of population control.
+
+    Returns
+    -------
+    Section
+    """
+    check_name("flow", flow, "flow")
+    x = np.asarray(x, dtype=float)
+    h0 = np.asarray(surface, dtype=float)
+    grid = section_grid(x, h0, depth=depth, air_thickness=air_thickness, number_of_columns=number_of_columns,
+                        number_of_rows=number_of_rows)
+    air_id = materials.id(air)
+    swarm = MarkerSwarm.regular(grid, markers_per_cell, seed=seed)
+    surface_at_markers = np.interp(swarm.x, x, h0)
+    _populated(swarm, surface_at_markers - swarm.y, surface_at_markers, list(layers), materials, air_id,
+               thermal=thermal, depth=depth, temperatures=(surface_temperature, basal_temperature),
+               initial_temperature=initial_temperature)
+    heat = None
+    if thermal:
+        heat = Thermal(bc=ThermalBC(top=("temperature", surface_temperature),
+                                    bottom=("temperature", basal_temperature)), scheme=thermal_scheme)
+    if flow == "stokes":
+        motion = stokes_flow(stokes, boundary_conditions, grid)
+    else:
+        motion = prescribed_flow(kinematic_velocity or (lambda x, y: (np.zeros_like(x), np.zeros_like(y))), grid)
+        check_finite("kinematic_velocity vx", motion.vx, "m/s")
+        check_finite("kinematic_velocity vy", motion.vy, "m/s")
+    if callable(inflow):
+        inflow = inflow(grid, materials)
+    sides = [side if isinstance(side, Inflow) else Inflow(side[0], materials.id(side[1]))
+             for side in ([("bottom", list(layers)[-1][0])] if inflow is None else inflow)]
+    per_cell = int(markers_per_cell)
+    population = PopulationControl(min_per_cell=max(1, per_cell // 4), per_cell=per_cell, inflow=sides, seed=seed)
+    sediment_id = materials.id(sediment) if sediment else None
+    process = SurfaceErosion(x, h0, air=air_id, sediment=sediment_id,
+                             air_temperature=surface_temperature if thermal else None,
+                             deposition_time="deposition_time")
+    extra = {}
+    if "accumulated_strain" in materials.needs():
+        extra["marker_updates"] = [AccumulatedStrain(plastic=True)]
+    transport = choose("material_transport", material_transport, "material_transport")
+    if transport is not None:
+        extra["composition"] = transport()
+    model = Model(grid, swarm, materials, stokes=motion, thermal=heat, population=population,
+                  advection=advection, courant=courant, surface=process, **extra)
+    return Section(model, process, materials, air_id, sediment_id)
+
+
+__all__ = ["SECTION_STOKES_DEFAULTS", "Section", "build_section", "layer_materials", "linear_geotherm",
+           "prescribed_flow", "section_grid", "stokes_flow"]

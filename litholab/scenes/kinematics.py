@@ -1,0 +1,187 @@
+"""The kinematic boundaries that shorten a section scene: the registry family ``section_kinematics``.
+
+``[kinematics] kind`` of the ``section`` and ``fold_thrust_belt`` scenes names
+one of these. A member is a :class:`Kinematics`: the velocity boundary
+conditions it puts on the section grid (the plates are the rock below the
+initial ``surface``; they cross the sides, the sticky air above does not) and
+the share of ``convergence_rate`` at which its faster plate moves (for the
+Courant check of a scene's time step). Velocities are m/s on the grid, rates
+m/yr in the scene.
+
+* ``basal_discontinuity`` (Willett 1999): both plates converge at half the
+  rate through the sides, the base moves with them (no slip) with the
+  velocity discontinuity at ``s_point``; the inflow leaves through the base.
+* ``side_inflow``: the left plate moves in at the rate against a fixed right
+  side over a free-slip base, through which the inflow leaves.
+* ``cover_push``: the rock above ``push_depth`` enters through the left side
+  over a fixed basement and against a fixed right side, on a free-slip base;
+  as much sticky air leaves through the top.
+
+The box of the first two has no isostatic compensation: what flows in leaves
+through the base uniformly.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from litholab import SECONDS_PER_YEAR
+from litholab.markers import Inflow, Stratigraphy
+from litholab.registry import choose, register
+from litholab.stokes import BoundaryConditions, Side
+
+
+@dataclass(frozen=True)
+class Kinematics:
+    """A member of ``section_kinematics``.
+
+    Attributes
+    ----------
+    conditions : callable
+        ``(section grid, kinematics, surface) -> BoundaryConditions``;
+        ``kinematics`` is the checked ``[kinematics]`` table (``convergence_rate``
+        m/yr, ``s_point`` m, ``push_depth`` m), ``surface`` the initial rock
+        surface's elevation at the sides (m).
+    plate_share : float
+        The faster plate's speed as a share of ``convergence_rate``.
+    """
+
+    conditions: Callable
+    plate_share: float
+
+
+def _plates(sgrid, kinematics: Mapping, surface: float, left_share: float, right_share: float):
+    """Normal velocity (m/s) of the rock below ``surface`` on the left and right sides, and their net inflow (m^2/s)."""
+    rate = kinematics["convergence_rate"] / SECONDS_PER_YEAR
+    rock = sgrid.y_centres < surface
+    vx_left = np.where(rock, left_share * rate, 0.0)
+    vx_right = np.where(rock, right_share * rate, 0.0)
+    return vx_left, vx_right, (vx_left.sum() - vx_right.sum()) * sgrid.dy
+
+
+def basal_discontinuity(sgrid, kinematics: Mapping, surface: float = 0.0) -> BoundaryConditions:
+    """Both plates converge at half ``convergence_rate`` over a no-slip base that jumps at ``s_point``."""
+    rate = kinematics["convergence_rate"] / SECONDS_PER_YEAR
+    vx_left, vx_right, inflow = _plates(sgrid, kinematics, surface, 0.5, -0.5)
+    base = np.where(sgrid.x_nodes < kinematics["s_point"], 0.5 * rate, -0.5 * rate)
+    base[np.isclose(sgrid.x_nodes, kinematics["s_point"])] = 0.0
+    return BoundaryConditions(left=Side("free_slip", normal_velocity=vx_left),
+                              right=Side("free_slip", normal_velocity=vx_right),
+                              bottom=Side("no_slip", normal_velocity=np.full(sgrid.nx, -inflow / sgrid.width),
+                                          tangential_velocity=base),
+                              top="free_slip")
+
+
+def side_inflow(sgrid, kinematics: Mapping, surface: float = 0.0) -> BoundaryConditions:
+    """The left plate moves in at ``convergence_rate`` against a fixed right side, over a free-slip base."""
+    vx_left, vx_right, inflow = _plates(sgrid, kinematics, surface, 1.0, 0.0)
+    return BoundaryConditions(left=Side("free_slip", normal_velocity=vx_left),
+                              right=Side("free_slip", normal_velocity=vx_right),
+                              bottom=Side("free_slip", normal_velocity=np.full(sgrid.nx, -inflow / sgrid.width),
+                                          tangential_velocity=0.0),
+                              top="free_slip")
+
+
+def cover_push(sgrid, kinematics: Mapping, surface: float = 0.0) -> BoundaryConditions:
+    """The rock above ``push_depth`` enters through the left side; sticky air leaves through the top.
+
+    The cell rows whose centres lie between ``surface - push_depth`` and
+    ``surface`` (m) move in at ``convergence_rate``; the left side below
+    them, the right side and the base are fixed free-slip walls.
+
+    Examples
+    --------
+    >>> from litholab.grid import StaggeredGrid
+    >>> from litholab.stokes.boundary import resolve
+    >>> g = StaggeredGrid(4, 4, 40.0e3, 8.0e3, y0=-6.0e3)
+    >>> v = resolve(cover_push(g, {"convergence_rate": 0.01, "push_depth": 2.0e3}), g)    # the box balances
+    >>> (v.vx_left * SECONDS_PER_YEAR).round(6).tolist()
+    [0.0, 0.0, 0.01, 0.0]
+    """
+    rate = kinematics["convergence_rate"] / SECONDS_PER_YEAR
+    y = sgrid.y_centres
+    vx_left = np.where((y < surface) & (y > surface - kinematics["push_depth"]), rate, 0.0)
+    vy_top = np.full(sgrid.nx, vx_left.sum() * sgrid.dy / sgrid.width)
+    return BoundaryConditions(left=Side("free_slip", normal_velocity=vx_left), right="free_slip",
+                              bottom="free_slip", top=Side("free_slip", normal_velocity=vy_top))
+
+
+register("section_kinematics", "basal_discontinuity", Kinematics(basal_discontinuity, 0.5),
+         description="plates converge through both sides over a basal velocity discontinuity (Willett 1999)")
+register("section_kinematics", "side_inflow", Kinematics(side_inflow, 1.0),
+         description="the left plate moves in against a fixed right side over a free-slip base")
+register("section_kinematics", "cover_push", Kinematics(cover_push, 1.0),
+         description="the rock above push_depth enters from the left over a fixed basement; air leaves the top")
+
+
+def boundary_conditions(sgrid, kinematics: Mapping, surface: float = 0.0) -> BoundaryConditions:
+    """The velocity boundary conditions of ``[kinematics]`` (its ``kind``) on the section grid ``sgrid``.
+
+    Parameters
+    ----------
+    sgrid : StaggeredGrid
+        The section's grid.
+    kinematics : mapping
+        ``kind`` (a member of ``section_kinematics``), ``convergence_rate``
+        (m/yr) and what the kind reads (``s_point``, ``push_depth``, m).
+    surface : float, optional
+        Elevation of the initial rock surface at the sides (m).
+    """
+    return choose("section_kinematics", kinematics["kind"], "[kinematics] kind").conditions(sgrid, kinematics,
+                                                                                          surface)
+
+
+def plate_boundaries(kinematics: Mapping, surface: float = 0.0) -> Callable:
+    """:func:`boundary_conditions` as a function of the section grid.
+
+    For ``LithosphereSection(boundary_conditions=plate_boundaries({...}))``:
+    the component calls it with the grid it builds.
+    """
+    kinematics = dict(kinematics)
+    return lambda sgrid: boundary_conditions(sgrid, kinematics, surface)
+
+
+def plate_speed(kinematics: Mapping) -> float:
+    """Speed of the faster plate (m/yr) of ``[kinematics]``."""
+    return kinematics["convergence_rate"] * choose("section_kinematics", kinematics["kind"]).plate_share
+
+
+def stratigraphy_inflow(bc: BoundaryConditions, sgrid, layers, materials, air: int, surfaces=(0.0, 0.0)):
+    """Population-control inflows through the left and right sides that carry the initial layering in.
+
+    Every rock marker in the cells along a side where the velocity points
+    inward takes the layer of its depth below that side's initial surface
+    (``surfaces``, m, left and right); the air is kept
+    (:class:`~litholab.markers.Stratigraphy`).
+
+    Parameters
+    ----------
+    bc : BoundaryConditions
+        The section's velocity conditions (their normal velocities mark the inflow rows).
+    sgrid : StaggeredGrid
+        The section grid.
+    layers : sequence of (str, float or None)
+        The initial layers, top to bottom, with bottom depths (m).
+    materials : MaterialTable
+        Their ids.
+    air : int
+        The sticky air's id.
+    surfaces : (float, float), optional
+        The initial rock surface at the left and right sides (m).
+    """
+    ids = tuple(materials.id(name) for name, _ in layers)
+    bottoms = tuple(float(b) for _, b in layers[:-1])
+    left = np.broadcast_to(np.asarray(bc.left.normal_velocity, dtype=float), (sgrid.ny,))
+    right = np.broadcast_to(np.asarray(bc.right.normal_velocity, dtype=float), (sgrid.ny,))
+    out = []
+    for side, rows, surface in (("left", left > 0.0, surfaces[0]), ("right", right < 0.0, surfaces[1])):
+        if rows.any():
+            out.append(Inflow(side, stratigraphy=Stratigraphy(surface, ids, bottoms, keep=(air,)), rows=rows))
+    return out
+
+
+__all__ = ["Kinematics", "basal_discontinuity", "boundary_conditions", "cover_push", "plate_boundaries",
+           "plate_speed", "side_inflow", "stratigraphy_inflow"]
