@@ -89,6 +89,7 @@ from datetime import UTC, datetime
 from pathlib import Path
 
 from litholab.registry import check_name, names, register
+from litholab.scenes.summary import summarise_maps
 
 #: Environment of the worker processes of the LocalCluster that :func:`run` starts: one thread per
 #: worker for BLAS, OpenMP (Landlab's kernels) and numba, so that workers do not compete for the cores.
@@ -650,81 +651,6 @@ def _member_summary(member_dir: Path, scene: Mapping) -> dict:
     for name, value in dict(func(member_dir, dict(scene))).items():
         attrs = dict(getattr(value, "attrs", {}) or {})
         out[str(name)] = {"value": float(value), "attrs": {k: str(v) for k, v in attrs.items()}}
-    return out
-
-
-def map_summary(out_dir: str | Path, scene: Mapping) -> dict:
-    """Summary variables of a finished landscape or section run of ``scene`` in ``out_dir``.
-
-    The ``summary`` of those scene kinds: :func:`summarise_maps` of the last
-    snapshot of ``<name>.nc`` (``name`` the scene's, default its kind):
-    ``mean_elevation``, ``max_elevation``, ``relief`` and ``mean_exhumation``,
-    ``max_exhumation`` over the nodes with a column (m), ``mean_<age field>``
-    per thermochronometer (Myr) and the snapshot's model time ``final_time`` (yr).
-
-    Returns
-    -------
-    dict of str to xarray.DataArray
-        0-d arrays with ``units`` and ``long_name``.
-    """
-    name = scene.get("name", scene.get("model", {}).get("kind"))
-    return summarise_maps(Path(out_dir) / f"{name}.nc")
-
-
-def summarise_maps(path: str | Path, *, mask_field: str = "rock__cumulative_exhumation") -> dict:
-    """Summary variables of the last snapshot of a map NetCDF file (landscape and section scenes).
-
-    Parameters
-    ----------
-    path : str or pathlib.Path
-        The run's NetCDF file, with node fields on ``(time, y, x)``.
-    mask_field : str, optional
-        Means and extremes are taken over the nodes where this field is not
-        NaN (the nodes with a lithosphere column), when the file has it;
-        otherwise over the nodes where the elevation is not NaN.
-
-    Returns
-    -------
-    dict of str to xarray.DataArray
-        0-d arrays with ``units`` and ``long_name``: ``mean_elevation``,
-        ``max_elevation``, ``relief`` (max - min elevation), m;
-        ``mean_exhumation``, ``max_exhumation`` (cumulative exhumation), m;
-        ``mean_<age field>`` (Myr) for each surface age field in the file;
-        ``final_time``, the model time of the snapshot (yr). Only what the file holds.
-    """
-    import numpy as np
-    import xarray as xr
-
-    def scalar(value, units, long_name):
-        return xr.DataArray(float(value), attrs={"units": units, "long_name": long_name})
-
-    out = {}
-    with xr.open_dataset(path) as ds:
-        last = ds.isel(time=-1)
-        mask = None
-        if mask_field in last:
-            mask = np.isfinite(last[mask_field].values)
-        if "topographic__elevation" in last:
-            z = last["topographic__elevation"].values
-            zm = z[np.isfinite(z) if mask is None else mask & np.isfinite(z)]
-            if zm.size:
-                out["mean_elevation"] = scalar(zm.mean(), "m", "final mean surface elevation")
-                out["max_elevation"] = scalar(zm.max(), "m", "final maximum surface elevation")
-                out["relief"] = scalar(zm.max() - zm.min(), "m", "final relief (maximum minus minimum elevation)")
-        if "rock__cumulative_exhumation" in last:
-            e = last["rock__cumulative_exhumation"].values
-            e = e[np.isfinite(e)]
-            if e.size:
-                out["mean_exhumation"] = scalar(e.mean(), "m", "final mean cumulative exhumation")
-                out["max_exhumation"] = scalar(e.max(), "m", "final maximum cumulative exhumation")
-        for name, var in last.data_vars.items():
-            if name.endswith("__age") and var.attrs.get("units") == "Myr":
-                a = var.values[np.isfinite(var.values)]
-                if a.size:
-                    long_name = var.attrs.get("long_name", name)
-                    out[f"mean_{name}"] = scalar(a.mean(), "Myr", f"final mean of: {long_name}")
-        out["final_time"] = scalar(last["time"].values, ds["time"].attrs.get("units", "yr"),
-                                   "model time of the summary")
     return out
 
 

@@ -64,6 +64,7 @@ from litholab.scenes.schema import (
     section_table,
     time_steps,
 )
+from litholab.scenes.summary import column_summary
 
 #: The keys of each section of a column scene, with their types, defaults, units and ranges.
 SCHEMA: dict[str, dict[str, Key]] = {
@@ -369,30 +370,4 @@ def plot_profiles(profiles, column: Column, path: Path, title: str) -> Path:
     return save_png(fig, path)
 
 
-def summary(out_dir: Path, scene: Mapping) -> dict:
-    """Summary variables of a finished column run of ``scene`` in ``out_dir``, for a parameter sweep.
-
-    Read from the last snapshot of ``<name>.nc``: ``mean_temperature`` (K,
-    over the nodes, which are evenly spaced), ``surface_gradient`` (K km-1,
-    the temperature difference of the two top nodes over their spacing) and
-    the snapshot's model time ``final_time`` (yr).
-
-    Returns
-    -------
-    dict of str to xarray.DataArray
-        0-d arrays with ``units`` and ``long_name``.
-    """
-    import xarray as xr
-
-    with xr.open_dataset(Path(out_dir) / f"{scene.get('name', 'column')}.nc") as ds:
-        last = ds.isel(time=-1)
-        temp = np.asarray(last["temperature"].values, dtype=float).reshape(-1, ds["depth"].size)[0]
-        depth = np.asarray(ds["depth"].values, dtype=float)
-        return {
-            "mean_temperature": xr.DataArray(float(temp.mean()), attrs={
-                "units": "K", "long_name": "final mean temperature of the column"}),
-            "surface_gradient": xr.DataArray(float((temp[1] - temp[0]) / (depth[1] - depth[0]) * 1e3), attrs={
-                "units": "K km-1", "long_name": "final temperature gradient at the surface (top two nodes)"}),
-            "final_time": xr.DataArray(float(last["time"].values), attrs={
-                "units": ds["time"].attrs.get("units", "yr"), "long_name": "model time of the summary"}),
-        }
+summary = column_summary  # the per-run summary of a sweep (litholab.scenes.summary.column_summary)

@@ -70,7 +70,7 @@ from litholab.scenes.schema import (
     section_table,
     time_steps,
 )
-from litholab.sweep import map_summary
+from litholab.scenes.summary import map_summary
 from litholab.thermochron.tracking import age_fields, check_systems
 from litholab.validation import check_positive
 
@@ -427,4 +427,4 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
         return out.commit()
 
 
-summary = map_summary  # the sweep's summary of a finished run (litholab.sweep.map_summary)
+summary = map_summary  # the per-run summary of a sweep (litholab.scenes.summary.map_summary)

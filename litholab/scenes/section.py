@@ -108,7 +108,7 @@ from litholab.scenes.schema import (
     section_table,
     time_steps,
 )
-from litholab.sweep import map_summary
+from litholab.scenes.summary import map_summary
 from litholab.thermochron.tracking import age_fields, check_systems
 
 #: Kinematic boundaries of ``[kinematics] kind``.
@@ -658,4 +658,4 @@ __all__ = ["DEFAULT_MAPS", "KINEMATICS", "SCHEMA", "SECTIONS", "SectionRun", "Se
            "section_grid_of", "time_table", "validate"]
 
 
-summary = map_summary  # the sweep's summary of a finished run (litholab.sweep.map_summary)
+summary = map_summary  # the per-run summary of a sweep (litholab.scenes.summary.map_summary)
