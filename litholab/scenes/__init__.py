@@ -4,9 +4,11 @@ A scene names its model kind in ``[model] kind = "..."`` and the processes and
 methods it uses; what it does not name is neither built, nor computed, nor
 written. Each kind is a member of the registry family ``scene_kind``
 (:mod:`litholab.scenes.kinds`: ``column``, ``landscape``, ``section``, and any
-kind a user registers): a runner
+kind a user registers) providing what :class:`~litholab.scenes.kinds.SceneKind`
+states: a runner
 ``run(scene: dict, out_dir: pathlib.Path, *, progress: bool) -> list[pathlib.Path]``
-that validates the scene, runs it and returns the files it wrote.
+that validates the scene, runs it and returns the files it wrote, and
+optionally ``validate`` and ``summary``.
 :func:`run_scene` runs it inside a :class:`~litholab.io.output.RunOutput`
 (lock, temporary names, refusal of earlier outputs), so that Python users get
 the protection of ``litholab run``; the built-in runners write a checkpoint at
@@ -33,8 +35,8 @@ from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 
-from litholab.registry import check_name, get, names
-from litholab.scenes.kinds import ModuleKind
+from litholab.registry import check_name
+from litholab.scenes.kinds import kind_runner, kind_validator
 
 #: The built-in scene that ``default`` (and ``make demo``) runs.
 DEFAULT_SCENE = "section"
@@ -110,12 +112,8 @@ def validate_scene(scene: Mapping) -> None:
     kind = model.get("kind")
     if kind is not None and not isinstance(kind, str):
         raise TypeError(f"scene [model] kind must be a string, got {kind!r} ({type(kind).__name__})")
-    if kind not in names("scene_kind"):
-        return
-    runner = get("scene_kind", kind)
-    module = runner.load() if isinstance(runner, ModuleKind) else runner
-    check = getattr(module, "validate", None)
-    if callable(check):
+    check = kind_validator(kind)
+    if check is not None:
         check(scene)
 
 
@@ -169,11 +167,7 @@ def run_scene(scene: Mapping, out_dir: str | Path, *, progress: bool = True, ove
     from litholab.io.restart import check_scene
 
     kind = check_name("scene_kind", scene.get("model", {}).get("kind"), "scene [model] kind")
-    runner = get("scene_kind", kind)
-    run = getattr(runner, "run", runner)
-    if not callable(run):
-        raise TypeError(f"scene kind {kind!r} must be registered as a callable or an object with run(), "
-                        f"got {runner!r}")
+    run = kind_runner(kind)
     out_dir = Path(out_dir)
     name = scene.get("name") or kind
     with RunOutput(out_dir, name, overwrite=overwrite, resume=resume, keep_checkpoint=keep_checkpoint) as out:

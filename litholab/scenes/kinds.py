@@ -24,21 +24,88 @@ A user adds a kind from their own module, without editing litholab:
 or lazily, by module path:
 ``register("scene_kind", "mine", ModuleKind("mine", "my_package.my_scene"), description="...")``.
 
-A kind may also declare the per-run summary variables of a parameter sweep
-(:mod:`litholab.sweep`): a function ``summary(out_dir, scene) -> dict`` beside
-``run`` (in the runner module, or as an attribute of the runner object) that
-reads the finished run's files in ``out_dir`` and returns
-``{name: value}``, each value a float or a 0-d ``xarray.DataArray`` with
-``units`` and ``long_name`` attributes; :func:`kind_summary` finds it.
+What a kind provides is :class:`SceneKind`, stated once here: ``run``
+(required) and, optionally, ``validate``, ``summary`` and ``SCHEMA``. The
+dispatcher (:mod:`litholab.scenes`) and the parameter sweep
+(:mod:`litholab.sweep`) look them up only through :func:`kind_runner`,
+:func:`kind_validator`, :func:`kind_summary` and :func:`kind_schema`.
 """
 
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable, Mapping
 from pathlib import Path
 from types import ModuleType
+from typing import Any, Protocol
 
-from litholab.registry import register
+from litholab.registry import check_name, get, names, register
+
+
+class SceneKind(Protocol):
+    """What a scene kind provides: ``run``, and optionally ``validate``, ``summary`` and ``SCHEMA``.
+
+    A kind is registered in the family ``scene_kind`` as a module (by
+    :class:`ModuleKind`), an object with these attributes, or a bare callable
+    with the signature of :meth:`run`. Only :meth:`run` is required; a kind
+    without one of the optional members (:data:`OPTIONAL`) simply does not
+    offer it: :func:`kind_validator` and :func:`kind_summary` then return
+    None and :func:`kind_schema` an empty mapping.
+
+    Attributes
+    ----------
+    SCHEMA : mapping, optional
+        ``{section: {key: litholab.scenes.schema.Key}}``, the keys of the
+        kind's scenes with their types, defaults and units. A parameter sweep
+        reads from it the units of a swept key and the keys named ``seed``
+        that it seeds per member.
+    """
+
+    SCHEMA: Mapping[str, Mapping[str, Any]]
+
+    def run(self, scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
+        """Run ``scene`` into the folder ``out_dir``; return the files written (required).
+
+        Parameters
+        ----------
+        scene : dict
+            The loaded scene; its ``name`` (default: the kind) names the files.
+        out_dir : pathlib.Path
+            The output folder; the run is already inside a
+            :class:`~litholab.io.output.RunOutput` there (lock, temporary
+            names, refusal of earlier outputs).
+        progress : bool
+            Whether to report progress (:func:`litholab.scenes.progress_bar`).
+
+        Returns
+        -------
+        list of pathlib.Path
+            The files the run wrote.
+        """
+
+    def validate(self, scene: Mapping) -> None:
+        """Check every section, key and value of ``scene`` without building anything (optional).
+
+        Raises
+        ------
+        ValueError, TypeError
+            Naming the key as the scene writes it, the value and its unit.
+        """
+
+    def summary(self, out_dir: Path, scene: Mapping) -> Mapping[str, Any]:
+        """Summary variables of the finished run of ``scene`` in ``out_dir``, for a sweep (optional).
+
+        Returns
+        -------
+        mapping of str to float or xarray.DataArray
+            ``{name: value}``, each value a float or a 0-d DataArray with
+            ``units`` and ``long_name`` attributes
+            (:mod:`litholab.scenes.summary`).
+        """
+
+
+#: The members of :class:`SceneKind` that a kind may leave out.
+OPTIONAL: tuple[str, ...] = ("validate", "summary", "SCHEMA")
 
 
 class ModuleKind:
@@ -100,7 +167,65 @@ class ModuleKind:
         return self.load().run(scene, out_dir, progress=progress)
 
 
-def kind_summary(kind: str):
+def kind_provider(kind: str):
+    """Return what provides the members of :class:`SceneKind` for the registered scene kind ``kind``.
+
+    The runner module of a :class:`ModuleKind` (imported now), else the
+    registered object itself.
+
+    Raises
+    ------
+    ValueError
+        If ``kind`` is not a registered scene kind (the message lists them).
+    ImportError
+        If the runner module of a :class:`ModuleKind` cannot be imported.
+    """
+    kind = check_name("scene_kind", kind, "scene [model] kind")
+    entry = get("scene_kind", kind)
+    return entry.load() if isinstance(entry, ModuleKind) else entry
+
+
+def _optional(kind, member: str):
+    """The optional ``member`` of scene kind ``kind``; None if it has none or ``kind`` is not registered."""
+    if kind not in names("scene_kind"):
+        return None
+    return getattr(kind_provider(kind), member, None)
+
+
+def kind_runner(kind: str) -> Callable[..., list[Path]]:
+    """Return ``run(scene, out_dir, *, progress) -> list[Path]`` of scene kind ``kind``.
+
+    The ``run`` attribute of the registered entry (a :class:`ModuleKind`
+    imports its module only when it runs), or the entry itself when it is a
+    bare callable.
+
+    Raises
+    ------
+    ValueError
+        If ``kind`` is not a registered scene kind (the message lists them).
+    TypeError
+        If the entry is neither callable nor has a callable ``run``.
+    """
+    kind = check_name("scene_kind", kind, "scene [model] kind")
+    entry = get("scene_kind", kind)
+    run = getattr(entry, "run", entry)
+    if not callable(run):
+        raise TypeError(f"scene kind {kind!r} must be registered as a callable or an object with run(), "
+                        f"got {entry!r}")
+    return run
+
+
+def kind_validator(kind) -> Callable[[Mapping], None] | None:
+    """Return ``validate(scene)`` of scene kind ``kind``, or None if it has none or ``kind`` is not registered.
+
+    An unregistered kind is left to :func:`kind_runner`, which names the
+    registered ones.
+    """
+    check = _optional(kind, "validate")
+    return check if callable(check) else None
+
+
+def kind_summary(kind: str) -> Callable[[Path, Mapping], Mapping] | None:
     """Return the ``summary(out_dir, scene) -> dict`` function of scene kind ``kind``, or None if it has none.
 
     A :class:`ModuleKind` is imported to look for a module-level ``summary``;
@@ -116,13 +241,23 @@ def kind_summary(kind: str):
     >>> kind_summary("landscape").__name__
     'map_summary'
     """
-    from litholab.registry import check_name, get
-
-    kind = check_name("scene_kind", kind, "scene [model] kind")
-    runner = get("scene_kind", kind)
-    source = runner.load() if isinstance(runner, ModuleKind) else runner
-    func = getattr(source, "summary", None)
+    func = getattr(kind_provider(kind), "summary", None)
     return func if callable(func) else None
+
+
+def kind_schema(kind) -> Mapping[str, Mapping[str, Any]]:
+    """Return the ``SCHEMA`` of scene kind ``kind``: ``{section: {key: Key}}``, empty if it has none.
+
+    An unregistered kind (or None) has an empty schema.
+
+    Examples
+    --------
+    >>> kind_schema("landscape")["uplift"]["rate"].units
+    'm/yr'
+    >>> kind_schema("no-such-kind")
+    {}
+    """
+    return _optional(kind, "SCHEMA") or {}
 
 
 #: Built-in scene kinds: the module that runs each, and what it is.
@@ -138,4 +273,5 @@ for _name, (_module, _description) in BUILTIN_KINDS.items():
     register("scene_kind", _name, ModuleKind(_name, _module), description=_description)
 del _name, _module, _description
 
-__all__ = ["BUILTIN_KINDS", "ModuleKind", "kind_summary"]
+__all__ = ["BUILTIN_KINDS", "OPTIONAL", "ModuleKind", "SceneKind", "kind_provider", "kind_runner", "kind_schema",
+           "kind_summary", "kind_validator"]
