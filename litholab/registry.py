@@ -124,11 +124,12 @@ FAMILIES: dict[str, Family] = {
         "a flow process class: solve(state, dt, temperature) -> FlowSolution", "litholab.model.flow"),
     "scene_kind": Family(
         "a kind of scene, [model] kind in a scene file",
-        "run(scene, out_dir, *, progress) -> files; optionally validate(scene) and summary(out_dir, scene)",
+        "litholab.scenes.kinds.SceneKind: run(scene, out_dir, *, progress) -> files; optionally "
+        "validate(scene), summary(out_dir, scene) and SCHEMA",
         "litholab.scenes.kinds"),
     "sweep_seed": Family(
         "how the members of a parameter sweep are seeded",
-        "a str naming the rule of litholab.sweep", "litholab.sweep"),
+        "a str naming the rule of litholab.sweep.members", "litholab.sweep.members"),
     "thermochronometer": Family(
         "a thermochronometric system whose ages are computed from T-t paths",
         "an object with name, field_name and ages(time, temperature, ...) -> ages (Myr)",

@@ -167,7 +167,7 @@ def test_cli_sweep_2x2_writes_four_members_and_a_summary_and_a_rerun_runs_nothin
     def no_cluster(*args, **kwargs):
         raise AssertionError("a rerun with nothing left to run started a cluster")
 
-    monkeypatch.setattr(sweep, "local_cluster", no_cluster)
+    monkeypatch.setattr(sweep.execution, "local_cluster", no_cluster)
     assert main(args) == 0
     assert "4 members: 4 complete, 0 failed; 0 run now" in capsys.readouterr().out
     assert {p: p.read_text() for p in out.glob("members/*/landscape.run.json")} == manifests
@@ -280,11 +280,11 @@ def test_a_lock_left_by_a_dead_worker_on_another_host_is_taken_over(tmp_path, cl
     lock = member / "x.lock"
     host, pid = next(iter(client.run(lambda: (socket.gethostname(), os.getpid())).values()))
     lock.write_text(json.dumps({"pid": pid, "host": host}))
-    assert not sweep._take_lock_of_dead_worker(member, "x") and lock.exists()   # same host: io.output judges it
+    assert not sweep.execution._take_lock_of_dead_worker(member, "x") and lock.exists()   # same host: io.output judges it
     monkeypatch.setattr(socket, "gethostname", lambda: "the-client-host")      # the workers are elsewhere now
-    assert not sweep._take_lock_of_dead_worker(member, "x") and lock.exists()   # a live worker holds it
+    assert not sweep.execution._take_lock_of_dead_worker(member, "x") and lock.exists()   # a live worker holds it
     lock.write_text(json.dumps({"pid": 2**22 + 12345, "host": host}))             # no live worker has this pid
-    assert sweep._take_lock_of_dead_worker(member, "x") and not lock.exists()
+    assert sweep.execution._take_lock_of_dead_worker(member, "x") and not lock.exists()
 
 
 def test_a_complete_member_of_another_scene_is_refused_and_overwrite_reruns(tmp_path, client):
