@@ -34,7 +34,9 @@ import uuid
 from collections.abc import Mapping
 from pathlib import Path
 
+from litholab.io.restart import checkpoint_name
 from litholab.registry import describe, get, names, register
+from litholab.scenes import run_scene
 from litholab.scenes.kinds import BUILTIN_KINDS, kind_summary
 from litholab.sweep.records import RECORD, error_text, now, read_json, run_complete, write_json
 
@@ -246,11 +248,10 @@ def _take_lock_of_dead_worker(member_dir: Path, name: str) -> bool:
 
 def _run_once(scene: dict, member_dir: Path, name: str, same_scene: bool, overwrite: bool) -> list[Path]:
     """Run the member's scene, continuing or replacing what an earlier attempt left; return its files."""
-    from litholab.scenes import run_scene
-
     if not overwrite and same_scene and run_complete(member_dir, name):
         return [member_dir / f for f in read_json(member_dir / f"{name}.run.json")["files"]]
-    resume = not overwrite and same_scene and (member_dir / f"{name}.checkpoint.pkl").is_file()
+    # what an interrupted attempt left to continue from: the restart file named by litholab.io.restart
+    resume = not overwrite and same_scene and (member_dir / checkpoint_name(name)).is_file()
     # The member folder belongs to the sweep: what is not resumed is replaced.
     return run_scene(scene, member_dir, progress=False, overwrite=not resume, resume=resume)
 
