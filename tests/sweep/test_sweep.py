@@ -16,6 +16,7 @@ from litholab import sweep
 from litholab.cli import environment_kept, main
 from litholab.registry import register, unregister
 from litholab.scenes import load_scene, run_scene
+from litholab.sweep.execution import _take_lock_of_dead_worker
 
 #: A landscape scene small enough to run in about a second: 12 x 16 nodes, 40 steps of 2.5 kyr.
 TINY = {"grid.shape": [12, 16], "time.duration": 1.0e5, "time.output_interval": 5.0e4, "output.png": False,
@@ -280,11 +281,11 @@ def test_a_lock_left_by_a_dead_worker_on_another_host_is_taken_over(tmp_path, cl
     lock = member / "x.lock"
     host, pid = next(iter(client.run(lambda: (socket.gethostname(), os.getpid())).values()))
     lock.write_text(json.dumps({"pid": pid, "host": host}))
-    assert not sweep.execution._take_lock_of_dead_worker(member, "x") and lock.exists()   # same host: io.output judges it
+    assert not _take_lock_of_dead_worker(member, "x") and lock.exists()   # same host: io.output judges it
     monkeypatch.setattr(socket, "gethostname", lambda: "the-client-host")      # the workers are elsewhere now
-    assert not sweep.execution._take_lock_of_dead_worker(member, "x") and lock.exists()   # a live worker holds it
+    assert not _take_lock_of_dead_worker(member, "x") and lock.exists()   # a live worker holds it
     lock.write_text(json.dumps({"pid": 2**22 + 12345, "host": host}))             # no live worker has this pid
-    assert sweep.execution._take_lock_of_dead_worker(member, "x") and not lock.exists()
+    assert _take_lock_of_dead_worker(member, "x") and not lock.exists()
 
 
 def test_a_complete_member_of_another_scene_is_refused_and_overwrite_reruns(tmp_path, client):
