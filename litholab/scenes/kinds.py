@@ -26,8 +26,8 @@ or lazily, by module path:
 
 What a kind provides is :class:`SceneKind`, stated once here: ``run``
 (required) and, optionally, ``validate``, ``summary`` and ``SCHEMA``. The
-dispatcher (:mod:`litholab.scenes`) and the parameter sweep
-(:mod:`litholab.sweep`) look them up only through :func:`kind_runner`,
+dispatcher (:mod:`litholab.scenes`) and the parameter sweep (the ``sweep``
+package, a layer above this one) look them up only through :func:`kind_runner`,
 :func:`kind_validator`, :func:`kind_summary` and :func:`kind_schema`.
 """
 

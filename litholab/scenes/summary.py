@@ -2,7 +2,7 @@
 
 A scene kind offers its summary as ``summary(out_dir, scene) -> dict``
 (:class:`litholab.scenes.kinds.SceneKind`); a parameter sweep
-(:mod:`litholab.sweep`) calls it once per member and gathers the values
+(the ``sweep`` command and package, a layer above) calls it once per member and gathers the values
 over the swept dimensions. The built-in kinds take theirs from here:
 
 * :func:`map_summary` (``landscape``, ``section``): the last snapshot of the
