@@ -90,7 +90,7 @@ from litholab.scenes.schema import (
     section_table,
     time_steps,
 )
-from litholab.sweep import map_summary
+from litholab.scenes.summary import map_summary
 from litholab.thermochron.tracking import age_fields, check_systems
 
 #: Map fields written by default.
@@ -491,7 +491,7 @@ def _plots(nc_path, files, stem: str, spec: SectionScene, section) -> None:
             plot_ages(ds, files.file(f"{stem}_ages.png"), ages, row=row)
 
 
-#: The sweep's summary of a finished run.
+#: The per-run summary of a sweep (:func:`litholab.scenes.summary.map_summary`).
 summary = map_summary
 
 __all__ = ["DEFAULT_LAYERS", "DEFAULT_MAPS", "FAMILY_SCHEMA", "SCHEMA", "SECTIONS", "SectionRun", "SectionScene",
