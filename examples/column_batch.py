@@ -9,8 +9,8 @@ Run: ``.venv/bin/python examples/column_batch.py``.
 
 import numpy as np
 
-from litholab import SECONDS_PER_YEAR
-from litholab.column import MM_PER_YR, ZERO_CELSIUS, Column
+from litholab import SECONDS_PER_YEAR, ZERO_CELSIUS
+from litholab.column import MM_PER_YR, Column
 from litholab.materials import load_materials
 
 YR = SECONDS_PER_YEAR

@@ -10,8 +10,8 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-from litholab import SECONDS_PER_YEAR
-from litholab.column import MM_PER_YR, ZERO_CELSIUS, Column, interface_width
+from litholab import SECONDS_PER_YEAR, ZERO_CELSIUS
+from litholab.column import MM_PER_YR, Column, interface_width
 from litholab.materials import load_materials
 
 MYR = 1e6 * SECONDS_PER_YEAR

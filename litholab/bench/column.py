@@ -25,8 +25,8 @@ from pathlib import Path
 
 import numpy as np
 
-from litholab import SECONDS_PER_YEAR
-from litholab.column import MM_PER_YR, ZERO_CELSIUS, Column
+from litholab import SECONDS_PER_YEAR, ZERO_CELSIUS
+from litholab.column import MM_PER_YR, Column
 from litholab.column.thermal import solve_tridiagonal, solve_tridiagonal_banded
 from litholab.materials import load_materials
 from litholab.registry import names

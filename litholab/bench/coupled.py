@@ -38,8 +38,8 @@ def _coupled_model(shape, levels, **options):
     z = grid.add_zeros("topographic__elevation", at="node")
     z += 10.0 * np.random.default_rng(0).random(z.size)
     grid.set_closed_boundaries_at_grid_edges(True, True, True, False)
-    columns = LithosphereColumns(grid, layers=[("weak_cover", 300.0), ("basement", None)],
-                                 number_of_levels=levels, rock_uplift_rate=1e-3, **options)
+    columns = LithosphereColumns(grid, layers=[("weak_cover", 300.0), ("basement", None)], number_of_levels=levels,
+                                 rock_uplift_rate=1e-3, thermal_scheme="crank-nicolson", **options)
     flow = FlowAccumulator(grid, flow_director="D8")
     fluvial = FastscapeEroder(grid, K_sp="rock__erodibility", m_sp=0.5, n_sp=1.0)
     hillslope = LinearDiffuser(grid, linear_diffusivity=0.05)

@@ -10,7 +10,7 @@ sediment material enters at the surface at the surface temperature and rock
 leaves through the base. Temperatures are in **kelvin** (K) throughout the
 core, as in the 2D core; the Landlab component
 :class:`~litholab.components.LithosphereColumns` and the column scene take and
-give degC and convert once, by :data:`ZERO_CELSIUS` (273.15 K). Every array
+give degC and convert once, by :data:`litholab.ZERO_CELSIUS` (273.15 K). Every array
 has a leading column axis, shape ``(ncol, nlev)``; a single column is
 ``ncol = 1``; the rate may differ per column and per step.
 
@@ -106,7 +106,6 @@ from .model import Column
 from .thermal import (
     ADVECTION_SCHEMES,
     BASE_CONDITIONS,
-    ZERO_CELSIUS,
     check_cell_peclet,
     explicit_dt_limit,
     solve_tridiagonal,
@@ -120,7 +119,7 @@ from .transport import ColumnLayout, PropertyMixer, Transport, dominant_material
 
 __all__ = [
     "ADVECTION_SCHEMES", "BASE_CONDITIONS", "Column", "ColumnLayout", "ColumnMarkers", "ExhumationRate",
-    "InterfaceTracker", "MM_PER_YR", "PropertyMixer", "Transport", "ZERO_CELSIUS", "check_cell_peclet",
+    "InterfaceTracker", "MM_PER_YR", "PropertyMixer", "Transport", "check_cell_peclet",
     "dominant_material", "explicit_dt_limit", "interface_width", "solve_tridiagonal", "stability_numbers",
     "stage_velocity", "steady_geotherm", "theta_step", "theta_update", "thermal_step", "thermal_work",
     "transient_exhumation", "upwind_fractions",

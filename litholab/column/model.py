@@ -19,7 +19,7 @@ from contextlib import contextmanager
 import numba
 import numpy as np
 
-from litholab import registry
+from litholab import ZERO_CELSIUS, registry
 from litholab.integrators import integrator as tableau_named
 from litholab.materials import MaterialTable
 from litholab.parallel import DEFAULT, ParallelPolicy
@@ -28,7 +28,6 @@ from litholab.validation import check_finite, check_increasing, check_positive, 
 
 from .exhumation import ExhumationRate, mean_stage_velocity, stage_weights
 from .thermal import (
-    ZERO_CELSIUS,
     explicit_dt_limit,
     explicit_limit_scalar,
     refuse_explicit_step,

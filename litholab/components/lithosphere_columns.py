@@ -14,40 +14,20 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from landlab import Component
 
-from litholab import SECONDS_PER_YEAR
-from litholab.column import ADVECTION_SCHEMES, ZERO_CELSIUS, Column
-from litholab.materials import MaterialTable, load_materials
-from litholab.registry import check_name, names
-from litholab.thermochron.tracking import ColumnHistory, age_fields, check_systems, path_ages
+from litholab import SECONDS_PER_YEAR, ZERO_CELSIUS
+from litholab.column import Column
+from litholab.materials import MaterialTable
+from litholab.registry import check_name
+from litholab.thermochron.tracking import ColumnHistory
 from litholab.theta import theta
-from litholab.validation import check_choice, check_finite, check_positive, check_shape
+from litholab.validation import check_finite, check_positive, check_shape
 
-from .fields import GERYA_2019_BIBTEX as _BIBTEX
-from .fields import SURFACE_FIELDS, node_field
-
-
-def _age_info() -> dict:
-    """Optional ``_info`` entries of the age fields of every registered thermochronometer."""
-    info = {}
-    for field, (_, units, long_name) in age_fields(names("thermochronometer")).items():
-        info[field] = node_field(long_name[0].upper() + long_name[1:], units,
-                                 optional=True)
-    return info
+from .ages import AgeRecords, SurfaceAges, age_info
+from .fields import GERYA_2019_BIBTEX, SURFACE_FIELDS, node_field
+from .parameters import kelvin, layer_names, material_table
 
 
-#: When the age fields are recomputed.
-AGE_UPDATES = ("record", "request")
-
-
-def _kelvin(name: str, celsius) -> np.ndarray:
-    """``celsius`` (degC, finite, above absolute zero) in K; errors name the parameter ``name``."""
-    value = check_finite(name, celsius, "degC")
-    if np.any(value <= -ZERO_CELSIUS):
-        raise ValueError(f"{name} must be > -{ZERO_CELSIUS} degC (absolute zero), got {celsius!r}")
-    return ZERO_CELSIUS + value
-
-
-class LithosphereColumns(Component):
+class LithosphereColumns(AgeRecords, Component):
     """A 1D lithosphere column (rock type and temperature) under every core node.
 
     Each core node carries a column of ``number_of_levels`` nodes from the
@@ -64,11 +44,11 @@ class LithosphereColumns(Component):
     K_sp="rock__erodibility")``: the eroder holds the field by reference, and
     the component updates it in place.
 
-    Rock uplift: with ``apply_uplift=True`` (default) the component itself adds
+    Rock uplift: with ``apply_tectonics=True`` (default) the component itself adds
     ``rock_uplift_rate * dt`` to ``topographic__elevation`` at the core nodes at
     the end of :meth:`run_one_step`, so a driver calls the flow router and
     eroders first and this component last, and never uplifts the surface
-    itself. With ``apply_uplift=False`` the driver raises the surface and must
+    itself. With ``apply_tectonics=False`` the driver raises the surface and must
     tell the component the same ``rock_uplift_rate``. Either way the
     bookkeeping is exact to round-off: ``rock__cumulative_exhumation =
     cumulative rock uplift - (topographic__elevation - initial elevation)``.
@@ -131,9 +111,10 @@ class LithosphereColumns(Component):
     ----------
     grid : landlab.ModelGrid
         A grid with cells (raster, hex, ...); every core node gets a column.
-    materials : MaterialTable or sequence of str, optional
-        The rock types. Default: the materials named in ``layers`` and
-        ``sediment``, loaded from litholab's built-in table.
+    materials : MaterialTable or sequence of str or None, optional
+        The rock types (:func:`~litholab.components.parameters.material_table`):
+        a table, names of the built-in table, or None (default): the
+        materials named in ``layers`` and ``sediment``.
     material_overrides : mapping, optional
         ``{name: {property: value}}`` applied to the built-in table (SI units;
         erodibility in m^(1-2m)/yr). Only when ``materials`` is not a table.
@@ -164,8 +145,9 @@ class LithosphereColumns(Component):
         (number_of_core_nodes, number_of_levels); default linear.
     thermal_scheme : str, optional
         Time scheme of the heat equation, a member of the registry family
-        ``thermal_scheme`` (``"crank-nicolson"``, the default, ``"implicit"``,
-        ``"explicit"``).
+        ``thermal_scheme``: ``"implicit"`` (default, as in
+        :class:`LithosphereSection`: L-stable, no oscillation at any step),
+        ``"crank-nicolson"`` (second order in time) or ``"explicit"``.
     advection : {"centred", "upwind"}, optional
         Discretisation of heat advection (default centred, second order).
         Centred advection warns when the cell Peclet number ``|v| dz / kappa``
@@ -182,7 +164,7 @@ class LithosphereColumns(Component):
     rock_uplift_rate : float, array_like or str, optional
         Rock uplift rate (m/yr): a scalar, one value per node, or the name of
         a node field (read at every call). Default 0.
-    apply_uplift : bool, optional
+    apply_tectonics : bool, optional
         Whether the component adds the rock uplift to
         ``topographic__elevation`` (default True).
     temperature_depth : float, optional
@@ -277,44 +259,26 @@ class LithosphereColumns(Component):
 
     _unit_agnostic = False
 
-    _cite_as = _BIBTEX
+    _cite_as = GERYA_2019_BIBTEX
 
     _info = {
         **SURFACE_FIELDS,
         "rock__temperature_at_depth": node_field(
             "Rock temperature at the component's temperature_depth below the land surface", "degC"),
-        **_age_info(),
+        **age_info(),
     }
 
-    def __init__(
-        self,
-        grid,
-        materials: MaterialTable | Sequence[str] | None = None,
-        material_overrides: Mapping[str, Mapping[str, float]] | None = None,
-        layers: Sequence = (("weak_cover", 500.0), ("basement", None)),
-        sediment: str | None = "sediment",
-        column_depth: float = 30.0e3,
-        number_of_levels: int = 61,
-        surface_temperature: float = 0.0,
-        basal_temperature: float | None = None,
-        basal_heat_flux: float | None = None,
-        heat_production: bool = False,
-        initial_temperature=None,
-        thermal_scheme: str = "crank-nicolson",
-        advection: str = "centred",
-        rock_transport: str = "interface",
-        markers_per_cell: int = 40,
-        rock_uplift_rate=0.0,
-        apply_uplift: bool = True,
-        temperature_depth: float = 1000.0,
-        thermal_timestep: float | None = None,
-        threads: int | None = 1,
-        thermochronometers: Sequence[str] = (),
-        age_interval: float = 1.0e5,
-        age_spinup: float = 0.0,
-        age_update: str = "record",
-        age_options: Mapping[str, Mapping] | None = None,
-    ):
+    def __init__(self, grid, *, materials: MaterialTable | Sequence[str] | None = None,
+                 material_overrides: Mapping[str, Mapping[str, float]] | None = None,
+                 layers: Sequence = (("weak_cover", 500.0), ("basement", None)), sediment: str | None = "sediment",
+                 column_depth: float = 30.0e3, number_of_levels: int = 61, surface_temperature: float = 0.0,
+                 basal_temperature: float | None = None, basal_heat_flux: float | None = None,
+                 heat_production: bool = False, initial_temperature=None, thermal_scheme: str = "implicit",
+                 advection: str = "centred", rock_transport: str = "interface", markers_per_cell: int = 40,
+                 rock_uplift_rate=0.0, apply_tectonics: bool = True, temperature_depth: float = 1000.0,
+                 thermal_timestep: float | None = None, threads: int | None = 1,
+                 thermochronometers: Sequence[str] = (), age_interval: float = 1.0e5, age_spinup: float = 0.0,
+                 age_update: str = "record", age_options: Mapping[str, Mapping] | None = None):
         number_of_cells = getattr(grid, "number_of_cells", 0)
         if not number_of_cells:
             raise ValueError(
@@ -327,14 +291,10 @@ class LithosphereColumns(Component):
                              f"{grid.number_of_nodes} nodes are all boundary nodes")
         if isinstance(number_of_levels, bool) or int(number_of_levels) != number_of_levels or number_of_levels < 3:
             raise ValueError(f"number_of_levels must be an integer >= 3, got {number_of_levels!r}")
-
         theta(thermal_scheme, "thermal_scheme")
-        self._systems = check_systems(thermochronometers, "thermochronometers")
-        age_interval = float(check_positive("age_interval", age_interval, "yr"))
+        ages = SurfaceAges(thermochronometers, interval=age_interval, update=age_update, options=age_options)
         age_spinup = float(check_positive("age_spinup", age_spinup, "yr", allow_zero=True))
-        check_choice("age_update", age_update, AGE_UPDATES)
-        self._age_options = self._parse_age_options(age_options, self._systems)
-        check_choice("advection", advection, ADVECTION_SCHEMES)
+        check_name("column_heat_advection", advection, "advection")
         check_name("transport", rock_transport, "rock_transport")
         column_depth = float(check_positive("column_depth", column_depth, "m"))
         temperature_depth = float(check_finite("temperature_depth", temperature_depth, "m"))
@@ -342,33 +302,23 @@ class LithosphereColumns(Component):
             raise ValueError(
                 f"temperature_depth must lie in [0, column_depth = {column_depth:g}] m, got {temperature_depth!r}"
             )
-        if basal_heat_flux is not None and basal_temperature is not None:
-            raise ValueError(
-                f"give basal_temperature or basal_heat_flux, not both; got basal_temperature={basal_temperature!r} "
-                f"and basal_heat_flux={basal_heat_flux!r}"
-            )
-
         self._nodes = np.asarray(grid.core_nodes)
-        self._apply_uplift = bool(apply_uplift)
+        self._apply_tectonics = bool(apply_tectonics)
         self._sediment = sediment
         self._uplift_rate = self._parse_uplift(rock_uplift_rate)
         names, interfaces = self._parse_layers(layers, column_depth)
-        self._materials = self._build_materials(materials, material_overrides, names, sediment)
-        # degC at this boundary -> K in the column core
-        if basal_heat_flux is not None:
-            base, base_value = "heat_flux", check_finite("basal_heat_flux", basal_heat_flux, "W/m^2")
-        else:
-            base = "temperature"
-            base_value = _kelvin("basal_temperature", 600.0 if basal_temperature is None else basal_temperature)
-        surface_kelvin = _kelvin("surface_temperature", surface_temperature)
+        self._materials = material_table(materials, material_overrides, [*names, sediment],
+                                         named_by="layers/sediment")
+        base, base_value = self._base(basal_temperature, basal_heat_flux)
         if initial_temperature is not None:
-            initial_temperature = _kelvin("initial_temperature", initial_temperature)
+            initial_temperature = kelvin("initial_temperature", initial_temperature)
         layout = dict(thickness=column_depth, nodes=number_of_levels, layers=names, interfaces=interfaces,
                       ncol=self._nodes.size, sediment=sediment, markers_per_cell=markers_per_cell)
         self._column = Column(
             self._materials, **layout, thermal=thermal_scheme, advection=advection, transport=rock_transport,
-            top_temperature=surface_kelvin, base=base, base_value=base_value, heat_production=heat_production,
-            substep=True, initial_temperature=initial_temperature, threads=threads,
+            top_temperature=kelvin("surface_temperature", surface_temperature), base=base, base_value=base_value,
+            heat_production=heat_production, substep=True, initial_temperature=initial_temperature,
+            threads=threads,
         )
         self._erodibility = self._materials.values("erodibility")
         level = temperature_depth / self._column.dz
@@ -378,43 +328,51 @@ class LithosphereColumns(Component):
                                   float(check_positive("thermal_timestep", thermal_timestep, "yr")))
         self._pending_exhumation = np.zeros(self._nodes.size)
         self._pending_time = 0.0
-
         z = grid.at_node["topographic__elevation"]
         check_finite("topographic__elevation", z[self._nodes], "m")
         self._last_elevation = z[self._nodes].copy()
         self._cumulative_uplift = np.zeros(grid.number_of_nodes)
+        self._time = 0.0                              # yr since construction
+        self._advance_time = 0.0                      # yr of the columns' last advance
+        self._record_exhumation = np.zeros(self._nodes.size)
+        self._start_fields()
+        self._ages = ages
+        if ages:
+            self._start_ages(age_spinup)
 
+    def _start_fields(self) -> None:
+        """The out fields at construction; boundary nodes (no column) keep the first column's initial state."""
         self.initialize_output_fields()
         self._fields = {name: self.grid.at_node[name] for name, meta in self._info.items() if not meta["optional"]}
         self._fields["rock__cumulative_exhumation"].fill(0.0)
-        # boundary nodes (no column) keep the initial state of the first column
         for name, values in {**self._surface_state(), **self._thermal_state()}.items():
             field = self._fields[name]
             field[:] = values[0] if values.size else 0
             field[self._nodes] = values
 
-        # thermochronometer records and age fields (only for the named systems)
-        self._history = None
-        self._age_fields = age_fields(self._systems)
-        self._age_interval = age_interval / 1.0e6     # Myr
-        self._age_update = age_update
-        self._time = 0.0                              # yr since construction
-        self._advance_time = 0.0                      # yr of the columns' last advance
-        self._record_exhumation = np.zeros(self._nodes.size)
-        self._ages_time = None
-        if self._systems:
-            spin_rate = self.uplift_rate() * 1.0e6    # m/Myr
-            self._history = ColumnHistory(self._column.depth, self._nodes.size, spinup=age_spinup / 1.0e6,
-                                          spinup_rate=spin_rate)
-            self._history.append(0.0, self._column.temperature, 0.0)
-            for field, (_, units, _) in self._age_fields.items():
-                if field in grid.at_node:
-                    grid.at_node[field].fill(np.nan)
-                else:
-                    grid.add_field(field, np.full(grid.number_of_nodes, np.nan), at="node", units=units)
-                self._fields[field] = grid.at_node[field]
-            if age_spinup > 0.0:
-                self.update_ages()
+    def _start_ages(self, spinup: float) -> None:
+        """The first record (the initial state), the age fields and, with a spin-up, their first values."""
+        ages = self._ages
+        ages.history = ColumnHistory(self._column.depth, self._nodes.size, spinup=spinup / 1.0e6,
+                                     spinup_rate=self.uplift_rate() * 1.0e6)     # m/Myr
+        ages.history.append(0.0, self._column.temperature, 0.0)
+        ages.add_fields(self.grid)
+        for name in ages.fields:
+            self._fields[name] = self.grid.at_node[name]
+        if spinup > 0.0:
+            self.update_ages()
+
+    @staticmethod
+    def _base(basal_temperature, basal_heat_flux) -> tuple[str, np.ndarray]:
+        """The column's base condition and value (K or W/m^2) from the two parameters, one of which may be given."""
+        if basal_heat_flux is not None and basal_temperature is not None:
+            raise ValueError(
+                f"give basal_temperature or basal_heat_flux, not both; got basal_temperature={basal_temperature!r} "
+                f"and basal_heat_flux={basal_heat_flux!r}"
+            )
+        if basal_heat_flux is not None:
+            return "heat_flux", check_finite("basal_heat_flux", basal_heat_flux, "W/m^2")
+        return "temperature", kelvin("basal_temperature", 600.0 if basal_temperature is None else basal_temperature)
 
     # -- set-up ------------------------------------------------------------
     def _parse_uplift(self, rate):
@@ -432,14 +390,10 @@ class LithosphereColumns(Component):
         return arr[self._nodes]  # a copy, at the core nodes
 
     def _parse_layers(self, layers, column_depth):
-        layers = [tuple(layer) for layer in layers]
-        if not layers or any(len(layer) != 2 or not isinstance(layer[0], str) for layer in layers):
-            raise ValueError(
-                f"layers must be a non-empty sequence of (material name, bottom depth in m) pairs, got {layers!r}"
-            )
-        names = [name for name, _ in layers]
+        """Names and the bottom depths (m) of all but the last layer, one value per column."""
+        names, depths = layer_names(layers)
         bottoms = []
-        for name, bottom in layers[:-1]:
+        for name, bottom in zip(names, depths):
             b = check_finite(f"layers: bottom depth of {name!r}", bottom, "m")
             if b.ndim:
                 b = check_shape(f"layers: bottom depth of {name!r}", b, (self.grid.number_of_nodes,))[self._nodes]
@@ -451,37 +405,6 @@ class LithosphereColumns(Component):
                 f"got values in [{interfaces.min():g}, {interfaces.max():g}]"
             )
         return names, interfaces
-
-    @staticmethod
-    def _parse_age_options(options, systems):
-        if options is None:
-            return {}
-        if not isinstance(options, Mapping) or not all(isinstance(v, Mapping) for v in options.values()):
-            raise TypeError(f"age_options must map system names to option mappings, got {options!r}")
-        extra = [name for name in options if name not in systems]
-        if extra:
-            raise ValueError(f"age_options names systems {extra} that thermochronometers does not name "
-                             f"({list(systems)})")
-        return {name: dict(v) for name, v in options.items()}
-
-    @staticmethod
-    def _build_materials(materials, overrides, names, sediment):
-        if isinstance(materials, MaterialTable):
-            if overrides:
-                raise ValueError("material_overrides apply to the built-in table; pass them to load_materials "
-                                 f"instead of with a MaterialTable, got {sorted(overrides)}")
-            table = materials
-        else:
-            wanted = list(materials) if materials is not None else list(dict.fromkeys(
-                names + ([sediment] if sediment else [])))
-            try:
-                table = load_materials(wanted, overrides)
-            except KeyError as err:
-                raise ValueError(f"materials: {err.args[0]}") from None
-        missing = [n for n in names + ([sediment] if sediment else []) if n not in table.names]
-        if missing:
-            raise ValueError(f"layers/sediment name materials {missing} missing from materials {table.names}")
-        return table
 
     # -- properties --------------------------------------------------------
     @property
@@ -517,22 +440,6 @@ class LithosphereColumns(Component):
         """Rock uplift accumulated at every node since the component was built (m)."""
         return self._cumulative_uplift
 
-    @property
-    def thermochronometers(self) -> tuple[str, ...]:
-        """The systems whose ages the component computes."""
-        return self._systems
-
-    @property
-    def age_history(self) -> ColumnHistory | None:
-        """The temperature records (:class:`~litholab.thermochron.tracking.ColumnHistory`, time in Myr since
-        construction); None without thermochronometers."""
-        return self._history
-
-    @property
-    def ages_time(self) -> float | None:
-        """Time (yr since construction) the age fields refer to; None before they are first computed."""
-        return self._ages_time
-
     def sample_paths(self, *, current: bool = False):
         """T-t paths of the rock at the surface of every column.
 
@@ -556,14 +463,13 @@ class LithosphereColumns(Component):
             Without ``thermochronometers``, or before there are two records
             (and no spin-up).
         """
-        if self._history is None:
-            raise RuntimeError("the component keeps no temperature records: pass thermochronometers=[...]")
+        history = self._require_history()
         extra = None
-        last = float(self._history.time[-1])
+        last = float(history.time[-1])
         if current and self._advance_time / 1.0e6 > last * (1.0 + 1e-12) + 1e-12:
             extra = (self._advance_time / 1.0e6, self._column.temperature, self._record_exhumation)
         try:
-            time, depth, temp, _ = self._history.surface_paths(extra)
+            time, depth, temp, _ = history.surface_paths(extra)
         except ValueError as err:
             raise RuntimeError(f"no ages yet: {err}") from None
         return time, depth, temp
@@ -580,24 +486,23 @@ class LithosphereColumns(Component):
             ``{field name: values at the core nodes}`` (ages in Myr, AFT mean
             track length in um); empty before there are two records.
         """
-        if self._history is None:
-            raise RuntimeError("the component computes no ages: pass thermochronometers=[...]")
+        self._require_history()
         try:
             time, _, temp = self.sample_paths(current=True)
         except RuntimeError:
             return {}
-        values = path_ages(self._systems, time, temp, options=self._age_options)
+        values = self._ages.ages(time, temp)
         self._write(values)
-        self._ages_time = self._advance_time
+        self._ages.time = self._advance_time
         return values
 
     def _record(self) -> None:
         """Record the columns' state if ``age_interval`` has passed since the last record (at an advance)."""
         t = self._advance_time / 1.0e6
-        if t - float(self._history.time[-1]) >= self._age_interval * (1.0 - 1e-9):
-            self._history.append(t, self._column.temperature, self._record_exhumation)
+        if self._ages.due(t):
+            self._ages.history.append(t, self._column.temperature, self._record_exhumation)
             self._record_exhumation[:] = 0.0
-            if self._age_update == "record":
+            if self._ages.at_record:
                 self.update_ages()
 
     def uplift_rate(self) -> np.ndarray:
@@ -642,7 +547,7 @@ class LithosphereColumns(Component):
         nodes = self._nodes
         z = self._fields["topographic__elevation"]
         uplift = self.uplift_rate() * dt
-        surface = z[nodes] + uplift if self._apply_uplift else z[nodes].copy()
+        surface = z[nodes] + uplift if self._apply_tectonics else z[nodes].copy()
         check_finite("topographic__elevation", surface, "m")
         exhumation = uplift - (surface - self._last_elevation)
         if self._sediment is None and np.any(exhumation < 0.0):
@@ -661,7 +566,7 @@ class LithosphereColumns(Component):
             self._pending_exhumation[:] = 0.0
             self._pending_time = 0.0
             self._write(self._thermal_state())
-            if self._history is not None:
+            if self._ages:
                 self._record()
         self._time += dt
         z[nodes] = surface

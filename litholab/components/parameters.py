@@ -58,7 +58,8 @@ def increasing_depths(names: Sequence[str], bottoms: Sequence) -> list[float]:
     return depths
 
 
-def material_table(materials, overrides: Mapping | None, required: Sequence[str]) -> MaterialTable:
+def material_table(materials, overrides: Mapping | None, required: Sequence[str], *,
+                   named_by: str = "layers/sediment/air") -> MaterialTable:
     """The rock types of a component: a table as given, or the built-in table's entries.
 
     Parameters
@@ -71,6 +72,8 @@ def material_table(materials, overrides: Mapping | None, required: Sequence[str]
         not with a table.
     required : sequence of str
         The names the component uses (layers, sediment, air), which the table must hold.
+    named_by : str, optional
+        The parameters that name ``required``, for the messages.
 
     Raises
     ------
@@ -91,14 +94,13 @@ def material_table(materials, overrides: Mapping | None, required: Sequence[str]
         try:
             table = load_materials(wanted, overrides)
         except KeyError as err:
-            named_by = "layers/sediment/air" if materials is None else "materials"
-            raise ValueError(f"{named_by}: {err.args[0]}") from None
+            raise ValueError(f"{named_by if materials is None else 'materials'}: {err.args[0]}") from None
     else:
         raise TypeError(f"materials must be a MaterialTable, a sequence of built-in material names or None, "
                         f"got {type(materials).__name__}")
     missing = [n for n in required if n not in table.names]
     if missing:
-        raise ValueError(f"layers/sediment/air name materials {missing} missing from materials {table.names}")
+        raise ValueError(f"{named_by} name materials {missing} missing from materials {table.names}")
     return table
 
 

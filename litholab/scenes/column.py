@@ -40,8 +40,8 @@ from pathlib import Path
 
 import numpy as np
 
-from litholab import SECONDS_PER_YEAR
-from litholab.column import MM_PER_YR, ZERO_CELSIUS, Column, ExhumationRate
+from litholab import SECONDS_PER_YEAR, ZERO_CELSIUS
+from litholab.column import MM_PER_YR, Column, ExhumationRate
 from litholab.column.thermal import ADVECTION_SCHEMES
 from litholab.io import MarkerWriter, SnapshotWriter, scene_attrs
 from litholab.io.column import MARKER_VARIABLES, column_marker_snapshot, column_snapshot

@@ -19,11 +19,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from litholab import SECONDS_PER_YEAR
+from litholab import SECONDS_PER_YEAR, ZERO_CELSIUS
 from litholab.column import (
     ADVECTION_SCHEMES,
     MM_PER_YR,
-    ZERO_CELSIUS,
     Column,
     interface_width,
     steady_geotherm,

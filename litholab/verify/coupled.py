@@ -98,7 +98,8 @@ def run_steady_uplift(levels: int, *, thermal_scheme: str = "crank-nicolson", ad
         ``erosion_misfit`` (max |erosion rate - U| over the core nodes in the
         last step, m/yr).
     """
-    from litholab.column import ZERO_CELSIUS, Column, steady_geotherm
+    from litholab import ZERO_CELSIUS
+    from litholab.column import Column, steady_geotherm
     from litholab.components import LithosphereColumns
     from litholab.materials import load_materials
 
@@ -211,7 +212,8 @@ def run_bookkeeping(rock_transport: str = "interface", *, setup: dict | None = N
     erode = _eroders(grid, s["K_sp"], s["diffusivity"])
     cols = LithosphereColumns(grid, layers=[("weak_cover", s["cover"]), ("basement", None)],
                               rock_transport=rock_transport, rock_uplift_rate=rate, column_depth=10e3,
-                              number_of_levels=41, basal_temperature=300.0, markers_per_cell=10)
+                              number_of_levels=41, basal_temperature=300.0, markers_per_cell=10,
+                              thermal_scheme="crank-nicolson")
     z = grid.at_node["topographic__elevation"]
     z0 = z.copy()
     core = grid.core_nodes

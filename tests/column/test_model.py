@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from litholab.column import MM_PER_YR, ZERO_CELSIUS, Column, ExhumationRate
+from litholab import ZERO_CELSIUS
+from litholab.column import MM_PER_YR, Column, ExhumationRate
 from litholab.io.column import column_marker_snapshot, column_snapshot
 from litholab.materials import load_materials
 

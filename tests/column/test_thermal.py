@@ -5,9 +5,9 @@ import math
 import numpy as np
 import pytest
 
+from litholab import ZERO_CELSIUS
 from litholab.column import (
     MM_PER_YR,
-    ZERO_CELSIUS,
     Column,
     explicit_dt_limit,
     solve_tridiagonal,

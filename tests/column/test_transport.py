@@ -3,7 +3,8 @@
 import numpy as np
 import pytest
 
-from litholab.column import MM_PER_YR, ZERO_CELSIUS, Column, ExhumationRate, stage_velocity
+from litholab import ZERO_CELSIUS
+from litholab.column import MM_PER_YR, Column, ExhumationRate, stage_velocity
 from litholab.column.analytic import upwind_interface_width
 from litholab.materials import load_materials
 from litholab.verify.column import MYR, interface_run

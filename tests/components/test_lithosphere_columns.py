@@ -5,8 +5,8 @@ import pytest
 from landlab import HexModelGrid, NetworkModelGrid, RasterModelGrid
 from landlab.components import FastscapeEroder, FlowAccumulator
 
-from litholab import SECONDS_PER_YEAR
-from litholab.column import ZERO_CELSIUS, Column
+from litholab import SECONDS_PER_YEAR, ZERO_CELSIUS
+from litholab.column import Column
 from litholab.components import LithosphereColumns
 
 SMALL = dict(column_depth=5e3, number_of_levels=11)
@@ -61,7 +61,7 @@ def test_driver_applied_uplift_matches_component_applied_uplift():
     rate = np.linspace(0.0, 2e-3, 20)
     a, b = raster(), raster()
     ca = LithosphereColumns(a, rock_uplift_rate=rate, **SMALL)
-    cb = LithosphereColumns(b, rock_uplift_rate=rate, apply_uplift=False, **SMALL)
+    cb = LithosphereColumns(b, rock_uplift_rate=rate, apply_tectonics=False, **SMALL)
     core = a.core_nodes
     for k in range(4):
         erosion = 5.0 + k
@@ -161,7 +161,8 @@ def test_columns_follow_the_1d_column_they_are_built_on():
         cols.run_one_step(1e3)
     j = 3
     ref = Column(cols.materials, thickness=5e3, nodes=11, layers=["weak_cover", "basement"], interfaces=[500.0],
-                 thermal="crank-nicolson", transport="interface", base_value=ZERO_CELSIUS + 600.0, sediment="sediment",
+                 thermal=cols.column.thermal, transport="interface", base_value=ZERO_CELSIUS + 600.0,
+                 sediment="sediment",
                  exhumation_rate=erosion[j] / (1e3 * SECONDS_PER_YEAR))
     ref.run(1e3 * SECONDS_PER_YEAR, 10)   # exhumation = uplift - surface change = erosion, every step
     np.testing.assert_allclose(cols.temperature[j], ref.temperature[0] - ZERO_CELSIUS, rtol=1e-12, atol=1e-9)
@@ -225,7 +226,7 @@ def test_fastscape_reads_the_surface_erodibility_by_field_name():
     ({"layers": [("weak_cover", 4e4), ("basement", None)]}, r"bottom depths must lie inside the column"),
     ({"layers": [("weak_cover", -5.0), ("basement", None)]}, r"bottom depths must lie inside the column"),
     ({"layers": [("weak_cover", 900.0), ("basement", 500.0), ("mantle", None)]}, r"interfaces must be strictly"),
-    ({"layers": [("unobtainium", 100.0), ("basement", None)]}, r"materials: unknown material 'unobtainium'"),
+    ({"layers": [("unobtainium", 100.0), ("basement", None)]}, r"layers/sediment: unknown material 'unobtainium'"),
     ({"layers": []}, r"layers must be a non-empty sequence"),
     ({"layers": [("basement", None)], "material_overrides": {"basement": {"thermal_conductivity": -2.0}}},
      r"thermal_conductivity must be > 0"),
@@ -284,7 +285,8 @@ def test_thermal_timestep_equals_the_column_stepped_at_that_interval():
     cols = LithosphereColumns(grid, rock_uplift_rate=1e-3, thermal_timestep=10e3, **SMALL)
     _erode_steps(cols, grid, 2.0, 30, 1e3)      # 2 mm/yr for 30 kyr
     ref = Column(cols.materials, thickness=5e3, nodes=11, layers=["weak_cover", "basement"], interfaces=[500.0],
-                 thermal="crank-nicolson", transport="interface", base_value=ZERO_CELSIUS + 600.0, sediment="sediment",
+                 thermal=cols.column.thermal, transport="interface", base_value=ZERO_CELSIUS + 600.0,
+                 sediment="sediment",
                  exhumation_rate=2e-3 / SECONDS_PER_YEAR)
     ref.run(10e3 * SECONDS_PER_YEAR, 3)
     expected = np.broadcast_to(ref.temperature - ZERO_CELSIUS, cols.temperature.shape)
