@@ -6,9 +6,9 @@ the file or the scene key and exit with status 2; ``--debug`` shows the
 traceback instead. ``litholab --version`` prints the version.
 
 ``litholab run SCENE --resume`` continues an interrupted run of the scene
-from the checkpoint written at its last snapshot (:mod:`litholab.io.restart`;
-a checkpoint is a pickle: resume only runs you trust); nothing to resume, or
-a scene that differs from the checkpoint's, is a one-line error.
+from the restart file written at its last snapshot (``<name>.restart.nc``,
+:mod:`litholab.io.restart`: explicit state in NetCDF, no code); nothing to
+resume, or a scene that differs from the restart file's, is a one-line error.
 
 The command (never the library) sets ``OMP_NUM_THREADS=1`` unless the user set
 it, so that Landlab's OpenMP kernels do not compete for the cores with litholab's
@@ -183,10 +183,10 @@ def build_parser() -> argparse.ArgumentParser:
     again.add_argument("--overwrite", action="store_true",
                        help="replace the outputs of an earlier run of this scene (every file it wrote)")
     again.add_argument("--resume", action="store_true",
-                       help="continue an interrupted run of this scene from its last snapshot (its checkpoint, "
-                            "a pickle: resume only runs you trust)")
+                       help="continue an interrupted run of this scene from its last snapshot (its restart file "
+                            "<name>.restart.nc)")
     r.add_argument("--keep-checkpoint", action="store_true",
-                   help="keep <name>.checkpoint.pkl when the run completes (removed by default)")
+                   help="keep <name>.restart.nc when the run completes (removed by default)")
     r.set_defaults(func=_cmd_run)
 
     v = _records_command(sub, "verify", _cmd_verify, "run verification cases: error and wall time side by side",

@@ -220,6 +220,9 @@ class InterfaceTracker:
            [0., 1., 1.]])
     """
 
+    #: What a restart file keeps (:mod:`litholab.persist`): the interfaces and the layers between them.
+    restart_fields = ("depth", "count", "layer_material")
+
     def __init__(self, interfaces, layer_materials, top_material, *, capacity: int | None = None):
         interfaces = np.atleast_2d(np.asarray(interfaces, dtype=float))
         ncol, nif = interfaces.shape

@@ -231,6 +231,9 @@ class ColumnMarkers:
     (40, True)
     """
 
+    #: What a restart file keeps (:mod:`litholab.persist`): the markers (with spare capacity) and the last exits.
+    restart_fields = ("_depth", "_column", "_material", "size", "_fractions", "_exit_depth", "_exit_material")
+
     def __init__(self, ncol, nlev, dz, layer_materials, interfaces, nmat, base_material, top_material,
                  *, per_cell: int = 40, min_per_cell: int = 5):
         self.ncol, self.nlev, self.dz, self.nmat = int(ncol), int(nlev), float(dz), int(nmat)

@@ -132,6 +132,9 @@ class Column:
     ((1, 26), 100, 273.15)
     """
 
+    #: What a restart file keeps (:mod:`litholab.persist`): temperature, time, node properties and the rock.
+    restart_fields = ("_temperature", "time", "_properties", "_transport")
+
     def __init__(
         self,
         materials: MaterialTable,
@@ -272,6 +275,10 @@ class Column:
             raise ValueError(
                 f"{parameter} names unknown material {name!r}; the table has {self.materials.names}"
             ) from None
+
+    def after_restore(self) -> None:
+        """Forget what was derived from the properties before a restart restored them (:mod:`litholab.persist`)."""
+        self._kappa_extremes = None
 
     def _diffusivity_extremes(self) -> tuple[float, float]:
         """Smallest and largest node diffusivity (m^2/s), computed on demand and kept until properties change."""

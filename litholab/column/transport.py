@@ -141,6 +141,8 @@ class Transport(ABC):
     courant_limit: float | None = None
     markers: ColumnMarkers | None = None
     interfaces: InterfaceTracker | None = None
+    #: What a restart file keeps of the transport (:mod:`litholab.persist`); a member with state names it.
+    restart_fields: tuple[str, ...] = ()
 
     def __init__(self, layout: ColumnLayout):
         self.layout = layout
@@ -203,6 +205,8 @@ class MarkerTransport(_FractionTransport):
         or the minimum above the population.
     """
 
+    restart_fields = ("markers", "_fractions")
+
     def __init__(self, layout: ColumnLayout):
         super().__init__(layout)
         per_cell, min_per_cell = layout.markers_per_cell, layout.min_markers_per_cell
@@ -232,6 +236,7 @@ class UpwindTransport(_FractionTransport):
     """
 
     courant_limit = 1.0
+    restart_fields = ("_fractions",)
 
     def __init__(self, layout: ColumnLayout):
         super().__init__(layout)
@@ -251,6 +256,8 @@ class InterfaceTransport(Transport):
     interface swept through are recomputed in a step; fractions are computed
     on request; :meth:`material_at` is exact.
     """
+
+    restart_fields = ("interfaces",)
 
     def __init__(self, layout: ColumnLayout):
         super().__init__(layout)

@@ -91,6 +91,9 @@ class SurfaceAges:
         Time (yr) the age fields refer to; None before they are first computed.
     """
 
+    #: What a restart file keeps (:mod:`litholab.persist`): the records and the time of the fields.
+    restart_fields = ("history", "time")
+
     def __init__(self, systems, *, interval: float, update: str = "record", options=None, thermal: bool = True):
         self.systems = check_systems(systems, "thermochronometers")
         if self.systems and not thermal:
@@ -150,6 +153,8 @@ class MarkerAges(SurfaceAges):
     sample_values : dict
         The last ages (Myr) and AFT track lengths (um) at the surface samples.
     """
+
+    restart_fields = ("history", "time", "sample_ids", "sample_depth", "sample_values")
 
     def __init__(self, systems, **kwargs):
         super().__init__(systems, **kwargs)

@@ -7,6 +7,8 @@ defined once here so that their names, units and docs agree.
 
 from __future__ import annotations
 
+import numpy as np
+
 #: The reference both components cite (``_cite_as``).
 GERYA_2019_BIBTEX = """
 @book{gerya2019introduction,
@@ -61,3 +63,56 @@ SECTION_FIELDS = {
         "m"),
     "advection__velocity": node_field("Link-parallel advection velocity magnitude", "m/y", mapping="link"),
 }
+
+
+class GridFields:
+    """The fields of a Landlab grid as restart state (:mod:`litholab.persist`).
+
+    Every field at every location that holds any (node, link, ...) is kept;
+    on restore an existing field is filled in place -- eroders and components
+    hold fields by reference -- and a field the rebuilt grid lacks is added.
+
+    Parameters
+    ----------
+    grid : landlab.ModelGrid
+        The grid.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from landlab import RasterModelGrid
+    >>> from litholab.persist import capture, restore
+    >>> g = RasterModelGrid((3, 3))
+    >>> z = g.add_ones("topographic__elevation", at="node")
+    >>> state = capture(GridFields(g))
+    >>> z[:] = 0.0
+    >>> restore(GridFields(g), state)
+    >>> float(z.sum())
+    9.0
+    """
+
+    #: Where a Landlab grid may hold fields.
+    LOCATIONS = ("node", "link", "patch", "corner", "face", "cell", "grid")
+
+    def __init__(self, grid):
+        self.grid = grid
+
+    def restart_state(self) -> dict:
+        """``{location: {field: values}}`` of every field (copies)."""
+        out = {}
+        for at in self.LOCATIONS:
+            fields = getattr(self.grid, f"at_{at}", None)
+            if fields is not None and len(fields):
+                out[at] = {name: np.array(fields[name]) for name in fields}
+        return out
+
+    def restore_state(self, state) -> None:
+        """Fill the grid's fields with ``state`` (in place), adding those it lacks."""
+        for at, fields in state.items():
+            target = getattr(self.grid, f"at_{at}")
+            for name, values in fields.items():
+                values = np.asarray(values)
+                if name in target:
+                    target[name][...] = values.reshape(np.shape(target[name]))
+                else:
+                    self.grid.add_field(name, values.copy(), at=at)

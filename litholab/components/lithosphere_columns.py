@@ -268,6 +268,10 @@ class LithosphereColumns(AgeRecords, Component):
         **age_info(),
     }
 
+    #: What a restart file keeps (:mod:`litholab.persist`; the grid's fields are its owner's).
+    restart_fields = ("_column", "_pending_exhumation", "_pending_time", "_last_elevation", "_cumulative_uplift",
+                      "_time", "_advance_time", "_record_exhumation", "_ages")
+
     def __init__(self, grid, *, materials: MaterialTable | Sequence[str] | None = None,
                  material_overrides: Mapping[str, Mapping[str, float]] | None = None,
                  layers: Sequence = (("weak_cover", 500.0), ("basement", None)), sediment: str | None = "sediment",

@@ -193,6 +193,9 @@ class LithosphereSection(AgeRecords, Component):
 
     _info = {**SURFACE_FIELDS, **SECTION_FIELDS, **age_info()}
 
+    #: What a restart file keeps (:mod:`litholab.persist`; the grid's fields are its owner's).
+    restart_fields = ("_section", "_reference", "_ages", "_surface_rock")
+
     def __init__(self, grid, *, profile_row: int | None = None, surface: str = "row",
                  x_extent: Sequence[float] | None = None, depth: float = 100.0e3, air_thickness: float = 20.0e3,
                  number_of_columns: int | None = None, number_of_rows: int = 40,

@@ -16,8 +16,8 @@ A run named ``name`` writing into ``out_dir`` owns these names there:
     and :func:`litholab.io.read_marker_snapshot` for a marker file, whose
     snapshots are kept one file each in ``<name>_markers.part.snapshots/`` until
     the run completes).
-``<name>.checkpoint.pkl``
-    The run state at the last snapshot (:mod:`litholab.io.restart`), from
+``<name>.restart.nc``
+    The run's explicit state at the last snapshot (:mod:`litholab.io.restart`), from
     which ``resume=True`` (``litholab run --resume``) continues an interrupted
     run; removed when the run completes unless ``keep_checkpoint=True``
     (then it is listed with the run's files).
@@ -388,7 +388,7 @@ class RunOutput:
         (:mod:`litholab.io.restart`): its temporary files are kept for its
         writers to continue, and :attr:`resuming` is True. Excludes ``overwrite``.
     keep_checkpoint : bool, optional
-        Keep ``<name>.checkpoint.pkl`` when the run completes (default False:
+        Keep ``<name>.restart.nc`` when the run completes (default False:
         it is removed at :meth:`commit`).
 
     Raises
@@ -474,7 +474,7 @@ class RunOutput:
 
     @property
     def checkpoint_path(self) -> Path:
-        """Path of the run's checkpoint, ``<out_dir>/<name>.checkpoint.pkl``."""
+        """Path of the run's restart file, ``<out_dir>/<name>.restart.nc``."""
         return self.out_dir / checkpoint_name(self.name)
 
     @property

@@ -1,171 +1,80 @@
-"""Checkpoints of scene runs, and resuming a run that was interrupted.
+"""Restart files of scene runs (``<name>.restart.nc``), and resuming a run that was interrupted.
 
-At every snapshot a scene run writes ``<name>.checkpoint.pkl`` beside its
-outputs (under a temporary name, then renamed, so the file is always whole):
-the whole run state -- the built run objects (markers with their ids,
-temperatures, interface chains, the Landlab grid and its fields, the Landlab
-components and the eroders' internal state, every random generator), the step
-index and model time -- and how many snapshots each output file held then.
-``litholab run SCENE --resume`` (``run_scene(..., resume=True)``) loads it,
-cuts the outputs back to those snapshot counts (a kill may have come after a
-later snapshot was written but before its checkpoint) and goes on; the
-resumed run's files are bit for bit those of a run that was never interrupted.
-A completed run removes its checkpoint unless asked to keep it
-(``--keep-checkpoint``).
+At every snapshot a scene run writes a *checkpoint*: a NetCDF-4 restart file
+beside its outputs (under a temporary name, flushed, then renamed, so the file
+is always whole) holding the run's explicit state -- what the next step reads,
+captured by :func:`litholab.persist.capture` from the objects that name it
+(markers with ids and every property, the surface chain, the model's grid
+fields, time and last step, each random generator's bit-generator state, the
+components' counters, budgets and temperature records, the Landlab grid's
+fields) -- and how many snapshots each output file held then.
+``litholab run SCENE --resume`` (``run_scene(..., resume=True)``) rebuilds the
+run from the stored scene, restores that state, cuts the outputs back to the
+snapshot counts (a kill may have come after a later snapshot was written but
+before its checkpoint) and goes on. What is rebuilt rather than stored (grids,
+materials, boundary conditions, a linear solver's factorisation) makes the
+resumed run the uninterrupted one bit for bit where the solves start afresh
+at every step, and within the solver tolerance where a solver reuses its
+last factorisation.
 
-File format: the line ``LITHOLAB-CHECKPOINT 1``, one line of JSON (the
-header: scene, kind, step, time, snapshot counts, litholab and Python
-versions), then a pickle of the state. The header is read without unpickling,
-so that a changed scene is refused before anything is built.
-
-.. warning::
-   A checkpoint is a pickle: loading it runs code named in the file. Resume
-   only checkpoints you (or your own runs) wrote; never one from an untrusted
-   source.
-
-The state is pickled with the standard library's :mod:`pickle`, extended to
-the local functions (closures) of litholab modules, which scene builders use
-as process steps (``lambda dt: flow.run_one_step()``): their code is stored
-with :mod:`marshal`, which is why a checkpoint is refused by another Python
-version. NumPy views stay views of the array they view (plain pickling would
-copy them apart). Attributes listed in :data:`TRANSIENT` are left out: a
-linear-solver workspace's factorisation (a C library's object) is rebuilt at
-the first solve after a resume. Everything else the runs hold pickles as it
-is: Landlab grids and components, litholab models and marker swarms, NumPy
-generators and numba dispatchers (by reference).
-
-This module imports only the standard library.
+**Format** (version :data:`FORMAT_VERSION`; it opens with ``xarray.open_dataset``,
+each group with ``group="section/markers"``). The root group's attributes:
+``litholab_restart_format`` (the format version), ``litholab_version``,
+``kind``, ``name``, ``step`` (steps taken), ``time`` (model time in the run's
+unit), ``snapshots`` (JSON ``{writer: snapshots}``), ``scene`` (the canonical
+scene, JSON) and ``written``. Below it, one group per object of the state,
+nested as the objects are: an array is a variable with dimensions
+``<name>_0, <name>_1, ...``, a number a scalar variable, a string an attribute,
+None a name in the group's ``none`` attribute, a boolean a ``uint8`` variable
+named in its ``booleans`` attribute. A file of a newer format version, or no
+restart file, is refused in one line. Loading a restart file runs no code.
 """
 
 from __future__ import annotations
 
-import copy
-import importlib
-import io
 import json
-import marshal
 import os
-import pickle
-import sys
-import types
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
 from pathlib import Path
 
+import numpy as np
+
 from litholab import __version__
 
-#: Suffix of a run's checkpoint file: ``<name>.checkpoint.pkl``.
-CHECKPOINT_SUFFIX = ".checkpoint.pkl"
-_MAGIC = b"LITHOLAB-CHECKPOINT 1\n"
+#: Suffix of a run's restart file: ``<name>.restart.nc``.
+CHECKPOINT_SUFFIX = ".restart.nc"
+#: Version of the restart format this litholab writes and the newest it reads.
+FORMAT_VERSION = 1
 
 
 class NothingToResume(FileNotFoundError):
-    """``resume`` was asked for, but the output folder holds no checkpoint of the run."""
+    """``resume`` was asked for, but the output folder holds no restart file of the run."""
 
 
 class SceneChanged(ValueError):
-    """The scene differs from the one the checkpoint was written for; the message names the keys."""
+    """The scene differs from the one the restart file was written for; the message names the keys."""
 
 
 class CheckpointError(ValueError):
-    """A checkpoint file that cannot be read (truncated, another format, another Python or litholab)."""
+    """A restart file that cannot be read (truncated, not a litholab restart file, a newer format)."""
 
 
 def checkpoint_name(name: str) -> str:
-    """Return the file name of run ``name``'s checkpoint.
+    """Return the file name of run ``name``'s restart file.
 
     Examples
     --------
     >>> checkpoint_name("column")
-    'column.checkpoint.pkl'
+    'column.restart.nc'
     """
     return f"{name}{CHECKPOINT_SUFFIX}"
 
 
-# --------------------------------------------------------------------------- pickling
-def _function(code: bytes, module: str, name: str, qualname: str, defaults, kwdefaults, cells):
-    """Rebuild a local function of a litholab module pickled by :class:`_Pickler`."""
-    fn = types.FunctionType(marshal.loads(code), importlib.import_module(module).__dict__, name, defaults,
-                            tuple(types.CellType(c) for c in cells) or None)
-    fn.__qualname__ = qualname
-    fn.__kwdefaults__ = kwdefaults
-    return fn
-
-
-#: Attributes that a checkpoint leaves out (set to None), by class: they hold what cannot be pickled
-#: (a sparse factorisation held by a C library) and what the object rebuilds when it finds None.
-TRANSIENT: dict[tuple[str, str], tuple[str, ...]] = {
-    ("litholab.linalg", "_Entry"): ("factor",),   # a linear-solver workspace refactorises at its next solve
-}
-
-
-def _view(root, offset: int, shape: tuple, strides: tuple, dtype):
-    """Rebuild a NumPy view of ``root`` pickled by :class:`_Pickler`."""
-    import numpy as np
-
-    return np.ndarray(shape, dtype, buffer=root, offset=offset, strides=strides)
-
-
-class _Pickler(pickle.Pickler):
-    """A pickler that keeps NumPy views as views and also stores the local functions of litholab modules.
-
-    Plain pickling copies every array on its own, so that a view (a model's
-    conductivity row of its property table, a Landlab field reshaped to the
-    raster) would come back as a separate array that no longer follows the
-    one it viewed. A view is stored instead as its base array (stored once,
-    shared by every view of it) with the offset, shape and strides.
-    """
-
-    def __init__(self, *args, **kwargs):
-        import numpy as np
-
-        super().__init__(*args, **kwargs)
-        self._ndarray = np.ndarray
-
-    def reducer_override(self, obj):
-        transient = TRANSIENT.get((type(obj).__module__, type(obj).__qualname__))
-        if transient and any(getattr(obj, name, None) is not None for name in transient):
-            clone = copy.copy(obj)
-            for name in transient:
-                setattr(clone, name, None)
-            return clone.__reduce_ex__(5)
-        if type(obj) is self._ndarray and isinstance(obj.base, self._ndarray) and not obj.dtype.hasobject:
-            root = obj.base
-            while isinstance(root.base, self._ndarray):
-                root = root.base
-            if root.flags.c_contiguous or root.flags.f_contiguous:
-                offset = obj.__array_interface__["data"][0] - root.__array_interface__["data"][0]
-                return _view, (root, offset, obj.shape, obj.strides, obj.dtype)
-        if (type(obj) is types.FunctionType and "<locals>" in obj.__qualname__
-                and str(obj.__module__).split(".")[0] == "litholab"):
-            try:
-                cells = tuple(c.cell_contents for c in obj.__closure__ or ())
-            except ValueError:
-                raise pickle.PicklingError(f"cannot checkpoint {obj.__qualname__}: a variable it refers to "
-                                           f"is not set yet") from None
-            return _function, (marshal.dumps(obj.__code__), obj.__module__, obj.__name__, obj.__qualname__,
-                               obj.__defaults__, obj.__kwdefaults__, cells)
-        return NotImplemented
-
-
-def dumps(state) -> bytes:
-    """Pickle ``state`` (protocol 5), including local functions of litholab modules.
-
-    Examples
-    --------
-    >>> import pickle
-    >>> pickle.loads(dumps({"step": 3}))
-    {'step': 3}
-    """
-    buffer = io.BytesIO()
-    _Pickler(buffer, protocol=5).dump(state)
-    return buffer.getvalue()
-
-
 # --------------------------------------------------------------------------- scenes
 def canonical_scene(scene: Mapping) -> dict:
-    """Return ``scene`` as plain JSON data (what a checkpoint stores and compares)."""
+    """Return ``scene`` as plain JSON data (what a restart file stores and compares)."""
     return json.loads(json.dumps(scene, sort_keys=True, default=str))
 
 
@@ -185,7 +94,7 @@ def _key(path: str) -> str:
 
 
 def scene_differences(checkpoint_scene: Mapping, scene: Mapping) -> list[str]:
-    """Return one line per scene key whose value differs between a checkpoint's scene and ``scene``.
+    """Return one line per scene key whose value differs between a restart file's scene and ``scene``.
 
     Examples
     --------
@@ -205,10 +114,54 @@ def scene_differences(checkpoint_scene: Mapping, scene: Mapping) -> list[str]:
     return lines
 
 
-# --------------------------------------------------------------------------- files
+# --------------------------------------------------------------------------- the file
+def _write_group(group, state: Mapping) -> None:
+    """Write a nested state into a netCDF4 group (module notes)."""
+    none, booleans = [], []
+    for name, value in state.items():
+        if isinstance(value, Mapping):
+            _write_group(group.createGroup(name), value)
+        elif value is None:
+            none.append(name)
+        elif isinstance(value, str):
+            group.setncattr(f"str_{name}", value)
+        else:
+            array = np.asarray(value)
+            if array.dtype == bool:
+                booleans.append(name)
+                array = array.astype(np.uint8)
+            if array.dtype.kind not in "iuf":
+                raise TypeError(f"restart state {group.path}/{name} has dtype {array.dtype}, which the file cannot "
+                                "keep")
+            dims = tuple(f"{name}_{axis}" for axis in range(array.ndim))
+            for dim, size in zip(dims, array.shape):
+                group.createDimension(dim, size)
+            group.createVariable(name, array.dtype, dims)[...] = array
+    group.setncattr("none", json.dumps(none))
+    group.setncattr("booleans", json.dumps(booleans))
+
+
+def _read_group(group) -> dict:
+    """The nested state of a netCDF4 group, as :func:`_write_group` wrote it."""
+    booleans = set(json.loads(group.getncattr("booleans")))
+    out: dict = dict.fromkeys(json.loads(group.getncattr("none")))
+    for attr in group.ncattrs():
+        if attr.startswith("str_"):
+            out[attr[4:]] = group.getncattr(attr)
+    for name, var in group.variables.items():
+        var.set_auto_maskandscale(False)
+        value = np.array(var[...]) if var.ndim else np.asarray(var[...])
+        if name in booleans:
+            value = value.astype(bool)
+        out[name] = value.item() if value.ndim == 0 else value
+    for name, sub in group.groups.items():
+        out[name] = _read_group(sub)
+    return out
+
+
 @dataclass
 class Checkpoint:
-    """A checkpoint as read by :func:`read_checkpoint`.
+    """A restart file as read by :func:`read_checkpoint`.
 
     Attributes
     ----------
@@ -217,14 +170,14 @@ class Checkpoint:
     header : dict
         ``kind``, ``name``, ``scene`` (the canonical scene), ``step`` (steps
         taken), ``time`` (model time, in the run's time unit), ``snapshots``
-        (``{writer: snapshots it held}``), ``litholab``, ``python``, ``written``.
-    state : object
-        The unpickled run state (None when read with ``state=False``).
+        (``{writer: snapshots it held}``), ``litholab``, ``format``, ``written``.
+    state : dict or None
+        The nested state (None when read with ``state=False``).
     """
 
     path: Path
     header: dict
-    state: object = field(default=None, repr=False)
+    state: dict | None = field(default=None, repr=False)
 
     @property
     def step(self) -> int:
@@ -237,95 +190,98 @@ class Checkpoint:
         return dict(self.header["snapshots"])
 
 
-def _python() -> str:
-    return ".".join(map(str, sys.version_info[:2]))
-
-
-def write_checkpoint(path, *, scene: Mapping, step: int, snapshots: Mapping[str, int], state,
+def write_checkpoint(path, *, scene: Mapping, step: int, snapshots: Mapping[str, int], state: Mapping,
                      time: float | None = None) -> Path:
-    """Write a checkpoint atomically (temporary file, flushed to disk, renamed); return its path.
+    """Write a restart file atomically (temporary file, flushed to disk, renamed); return its path.
 
     Parameters
     ----------
     path : path
-        The checkpoint file (``<out>/<name>.checkpoint.pkl``).
+        The file (``<out>/<name>.restart.nc``).
     scene : mapping
         The scene of the run (``[model] kind`` and ``name`` are read from it).
     step : int
         Steps taken (>= 0).
     snapshots : mapping
         ``{writer name: snapshots written}``, for example ``{"grid": 3, "markers": 3}``.
-    state : object
-        The run state, pickled with :func:`dumps`.
+    state : mapping
+        The nested state (:func:`litholab.persist.capture` of each object).
     time : float, optional
-        Model time, stored in the header for people reading it (the state holds the exact value).
+        Model time, for people reading the header (the state holds the exact value).
     """
+    import netCDF4
+
     path = Path(path)
-    data = dumps(state)
-    header = {"kind": canonical_scene(scene).get("model", {}).get("kind"), "name": scene.get("name"),
-              "step": int(step), "time": time, "snapshots": {k: int(v) for k, v in snapshots.items()},
-              "litholab": __version__, "python": _python(),
+    canonical = canonical_scene(scene)
+    header = {"kind": canonical.get("model", {}).get("kind") or "", "name": scene.get("name") or "",
+              "step": int(step), "time": float("nan") if time is None else float(time),
+              "snapshots": json.dumps({k: int(v) for k, v in snapshots.items()}), "litholab_version": __version__,
+              "litholab_restart_format": FORMAT_VERSION, "scene": json.dumps(canonical, sort_keys=True),
               "written": datetime.now(UTC).isoformat(timespec="seconds"),
-              "scene": canonical_scene(scene)}
+              "title": f"litholab restart file of run {scene.get('name')!r}"}
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
-        with open(tmp, "wb") as fh:
-            fh.write(_MAGIC)
-            fh.write(json.dumps(header, sort_keys=True).encode() + b"\n")
-            fh.write(data)
-            fh.flush()
+        with netCDF4.Dataset(tmp, "w", format="NETCDF4") as nc:
+            nc.setncatts(header)
+            _write_group(nc, state)
+        with open(tmp, "rb+") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, path)
     except BaseException as err:
         tmp.unlink(missing_ok=True)
         if isinstance(err, OSError) and (err.filename is None or err.filename == str(tmp)):
-            raise OSError(err.errno, err.strerror or str(err), str(path)) from err  # name the checkpoint
+            raise OSError(err.errno, err.strerror or str(err), str(path)) from err  # name the restart file
         raise
     return path
 
 
 def read_checkpoint(path, *, state: bool = True) -> Checkpoint:
-    """Read a checkpoint; with ``state=False`` only its header (nothing is unpickled).
-
-    The state is a pickle: read only checkpoints you trust (see the module notes).
+    """Read a restart file; with ``state=False`` only its header.
 
     Raises
     ------
     FileNotFoundError
         If ``path`` does not exist.
     CheckpointError
-        If it is not a litholab checkpoint, is truncated, or was written by
-        another Python or litholab version.
+        If it is not a litholab restart file, is truncated or damaged, or was
+        written in a newer format than this litholab reads.
     """
+    import netCDF4
+
     path = Path(path)
-    with open(path, "rb") as fh:
-        magic = fh.readline()
-        if magic != _MAGIC:
-            raise CheckpointError(f"{path} is not a litholab checkpoint (it starts with {magic[:40]!r})")
+    if not path.is_file():
+        raise FileNotFoundError(2, "No such file or directory", str(path))
+    try:
+        nc = netCDF4.Dataset(path)
+    except OSError as err:
+        raise CheckpointError(f"restart file {path} is truncated or damaged ({err}); rerun with --overwrite") from None
+    with nc:
+        attrs = {k: nc.getncattr(k) for k in nc.ncattrs()}
+        version = attrs.get("litholab_restart_format")
+        if version is None:
+            raise CheckpointError(f"{path} is not a litholab restart file (no litholab_restart_format attribute)")
+        if int(version) > FORMAT_VERSION:
+            raise CheckpointError(f"restart file {path} has format version {int(version)}, newer than this "
+                                  f"litholab {__version__} reads ({FORMAT_VERSION}); resume it with a newer "
+                                  "litholab or rerun with --overwrite")
+        header = {"kind": attrs["kind"], "name": attrs["name"], "step": int(attrs["step"]),
+                  "time": float(attrs["time"]), "snapshots": json.loads(attrs["snapshots"]),
+                  "scene": json.loads(attrs["scene"]), "litholab": attrs["litholab_version"],
+                  "format": int(version), "written": attrs["written"]}
         try:
-            header = json.loads(fh.readline())
-        except ValueError:
-            raise CheckpointError(f"checkpoint {path} has an unreadable header") from None
-        for what, mine in (("python", _python()), ("litholab", __version__)):
-            if header.get(what) != mine:
-                raise CheckpointError(f"checkpoint {path} was written by {what} {header.get(what)}, this is "
-                                      f"{what} {mine}; resume it with that version or rerun with --overwrite")
-        if not state:
-            return Checkpoint(path, header)
-        try:
-            return Checkpoint(path, header, pickle.load(fh))
-        except (EOFError, pickle.UnpicklingError) as err:
-            raise CheckpointError(f"checkpoint {path} is truncated or damaged ({err}); rerun with "
+            return Checkpoint(path, header, _read_group(nc) if state else None)
+        except (RuntimeError, OSError, KeyError, ValueError) as err:
+            raise CheckpointError(f"restart file {path} is truncated or damaged ({err}); rerun with "
                                   f"--overwrite") from None
 
 
 def check_scene(path, scene: Mapping) -> Checkpoint:
-    """Return the header of checkpoint ``path`` if it was written for ``scene``; else raise :class:`SceneChanged`.
+    """Return the header of restart file ``path`` if it was written for ``scene``; else raise :class:`SceneChanged`.
 
     Raises
     ------
     SceneChanged
-        Naming every scene key that differs (up to five) and the value in the checkpoint.
+        Naming every scene key that differs (up to five) and the value in the restart file.
     """
     ckpt = read_checkpoint(path, state=False)
     diff = scene_differences(ckpt.header.get("scene", {}), scene)
@@ -337,15 +293,15 @@ def check_scene(path, scene: Mapping) -> Checkpoint:
 
 
 class Checkpointer:
-    """Write a run's checkpoint at each snapshot and load it when the run resumes.
+    """Write a run's restart file at each snapshot and read it when the run resumes.
 
     Parameters
     ----------
     output : litholab.io.output.RunOutput
-        The run's (entered) output; it knows the checkpoint's path and whether
-        the run resumes.
+        The run's (entered) output; it knows the restart file's path and
+        whether the run resumes.
     scene : mapping
-        The run's scene (stored in every checkpoint, compared on resume).
+        The run's scene (stored in every restart file, compared on resume).
 
     Examples
     --------
@@ -353,14 +309,14 @@ class Checkpointer:
 
         with RunOutput(out_dir, name) as out:
             ckpt = Checkpointer(out, scene)
+            run = build(scene)                  # always from the scene
             restored = ckpt.load()              # None unless resuming
-            model = build(scene) if restored is None else restored.state
-            writer = SnapshotWriter(out.file(f"{name}.nc"))
             if restored is not None:
-                writer.resume(restored.snapshots["grid"])
+                restore(run, restored.state)    # litholab.persist.restore
+            writer = SnapshotWriter(out.file(f"{name}.nc"))
             ...
             writer.append(t, snapshot)
-            ckpt.save(step, model, grid=writer)
+            ckpt.save(step, capture(run), grid=writer)
     """
 
     def __init__(self, output, scene: Mapping):
@@ -370,18 +326,18 @@ class Checkpointer:
 
     @property
     def resuming(self) -> bool:
-        """Whether the run continues from a checkpoint."""
+        """Whether the run continues from a restart file."""
         return self.output.resuming
 
     def load(self) -> Checkpoint | None:
-        """Return the checkpoint to resume from (state unpickled), or None if the run starts afresh.
+        """Return the restart file to resume from (state read), or None if the run starts afresh.
 
         Raises
         ------
         NothingToResume
-            If the run resumes but the checkpoint is gone.
+            If the run resumes but the restart file is gone.
         SceneChanged
-            If the checkpoint was written for another scene.
+            If the restart file was written for another scene.
         """
         if not self.resuming:
             return None
@@ -390,8 +346,8 @@ class Checkpointer:
         check_scene(self.path, self.scene)
         return read_checkpoint(self.path)
 
-    def save(self, step: int, state, *, time: float | None = None, **writers) -> Path:
-        """Write the checkpoint after a snapshot: ``state`` after ``step`` steps, and each writer's ``count``.
+    def save(self, step: int, state: Mapping, *, time: float | None = None, **writers) -> Path:
+        """Write the restart file after a snapshot: ``state`` after ``step`` steps, and each writer's ``count``.
 
         ``writers`` are ``name=writer`` (an object with ``count``, or None for a writer the run does not use).
         """
@@ -400,12 +356,12 @@ class Checkpointer:
 
 
 def start_or_resume(restored, save, **writers) -> int:
-    """Begin a run's output or continue it from a checkpoint; return the step to continue from.
+    """Begin a run's output or continue it from a restart file; return the step to continue from.
 
-    Without a checkpoint (``restored`` None) ``save(0)`` writes the first
-    snapshot and the run starts at step 0; with one, each writer given by name
-    (as it was named to :meth:`Checkpointer.save`; None for an absent one) is
-    cut back to the checkpoint's snapshot count and the run continues at its step.
+    Without one (``restored`` None) ``save(0)`` writes the first snapshot and
+    the run starts at step 0; with one, each writer given by name (as it was
+    named to :meth:`Checkpointer.save`; None for an absent one) is cut back to
+    the restart file's snapshot count and the run continues at its step.
     """
     if restored is None:
         save(0)
@@ -416,6 +372,6 @@ def start_or_resume(restored, save, **writers) -> int:
     return restored.step
 
 
-__all__ = ["CHECKPOINT_SUFFIX", "Checkpoint", "CheckpointError", "Checkpointer", "NothingToResume", "SceneChanged",
-           "check_scene", "checkpoint_name", "dumps", "read_checkpoint", "scene_differences", "start_or_resume",
-           "write_checkpoint"]
+__all__ = ["CHECKPOINT_SUFFIX", "FORMAT_VERSION", "Checkpoint", "CheckpointError", "Checkpointer",
+           "NothingToResume", "SceneChanged", "canonical_scene", "check_scene", "checkpoint_name", "read_checkpoint",
+           "scene_differences", "start_or_resume", "write_checkpoint"]

@@ -191,6 +191,9 @@ class PopulationControl:
     (64, 16)
     """
 
+    #: What a restart file keeps (:mod:`litholab.persist`): the random generator of positions and deletions.
+    restart_fields = ("rng",)
+
     def __init__(self, min_per_cell: int = 5, max_per_cell: int | None = None, per_cell: int = 40,
                  inflow: Sequence[Inflow] = (), seed: int = 0, sort: bool = True):
         for name, v in (("min_per_cell", min_per_cell), ("per_cell", per_cell)):

@@ -95,6 +95,9 @@ class MarkerSwarm:
     [0, 2]
     """
 
+    #: What a restart file keeps (:mod:`litholab.persist`): the arrays, the ids and the next id to give.
+    restart_fields = ("x", "y", "material", "ids", "next_id", "properties")
+
     def __init__(self, x, y, material=0, properties: dict[str, np.ndarray] | None = None,
                  schema: dict[str, PropertySpec] | None = None, ids=None):
         x = check_finite("x", x, "m").ravel()

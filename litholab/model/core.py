@@ -11,6 +11,7 @@ import xarray as xr
 from ..grid import StaggeredGrid
 from ..markers import MarkerSwarm, MaterialChange, PopulationControl, courant_dt
 from ..materials import MaterialTable
+from ..persist import capture, has_state, restore
 from ..surface import InterfaceChain
 from ..thermal.coupling import combined_dt
 from ..validation import check_finite, check_positive
@@ -171,6 +172,32 @@ class Model:
         self.interfaces = interfaces
         self.surface = surface
         self.marker_updates = marker_updates
+
+    def restart_state(self) -> dict:
+        """What a restart file keeps of the model (:mod:`litholab.persist`).
+
+        The state (fields, time, last step, markers), the surface process,
+        population control and the interface chains; the processes that keep
+        nothing between steps (the flow, heat, advection) are rebuilt, a
+        linear solver's factorisation included.
+        """
+        out = {"state": capture(self.state), "markers": capture(self.state.markers),
+               "interfaces": {str(i): capture(chain) for i, chain in enumerate(self.interfaces)}}
+        for name in ("surface", "population"):
+            part = getattr(self, name)
+            if part is not None and has_state(part):
+                out[name] = capture(part)
+        return out
+
+    def restore_state(self, state) -> None:
+        """Put back what :meth:`restart_state` kept."""
+        restore(self.state, state["state"])
+        restore(self.state.markers, state["markers"])
+        for i, chain in enumerate(self.interfaces):
+            restore(chain, state["interfaces"][str(i)])
+        for name in ("surface", "population"):
+            if name in state:
+                restore(getattr(self, name), state[name])
 
     # the state's parts, as attributes of the model
     grid = property(lambda self: self.state.grid, doc="The StaggeredGrid.")

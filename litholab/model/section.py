@@ -67,6 +67,9 @@ class Section:
     air: int
     sediment: int | None
 
+    #: What a restart file keeps (:mod:`litholab.persist`): the model (its surface process included).
+    restart_fields = ("model",)
+
     @property
     def grid(self) -> StaggeredGrid:
         """The section's staggered grid."""

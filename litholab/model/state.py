@@ -58,6 +58,9 @@ class ModelState:
     previous_dt: float | None = None
     composition: object = None
 
+    #: What a restart file keeps (:mod:`litholab.persist`): the fields of the last step, time and last step.
+    restart_fields = ("fields", "time", "previous_dt")
+
     def marker_weights(self) -> np.ndarray | None:
         """Material weights at the markers, shape ``(n_materials, n_markers)``; None without a composition.
 

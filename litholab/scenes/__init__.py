@@ -143,7 +143,7 @@ def run_scene(scene: Mapping, out_dir: str | Path, *, progress: bool = True, ove
         uninterrupted run. The scene must be the one the checkpoint was
         written for. Excludes ``overwrite``.
     keep_checkpoint : bool, optional
-        Keep ``<name>.checkpoint.pkl`` when the run completes.
+        Keep the restart file ``<name>.restart.nc`` when the run completes.
 
     Returns
     -------

@@ -47,6 +47,7 @@ from litholab.io import MarkerWriter, SnapshotWriter, scene_attrs
 from litholab.io.column import MARKER_VARIABLES, column_marker_snapshot, column_snapshot
 from litholab.io.figures import pyplot, save_png
 from litholab.materials import load_materials
+from litholab.persist import capture, restore
 from litholab.registry import names
 from litholab.scenes.schema import (
     REQUIRED,
@@ -310,7 +311,8 @@ def run(scene: dict, out_dir: Path, *, progress: bool = True) -> list[Path]:
         checkpoints = Checkpointer(out, scene)
         restored = checkpoints.load()
         if restored is not None:
-            column, profiles = restored.state["column"], restored.state["profiles"]
+            restore(column, restored.state["column"])
+            profiles = _profiles(restored.state["profiles"])
         nc_path = out.file(f"{name}.nc")
         markers_path = out.file(f"{name}_markers.nc") if want_markers else None
         with SnapshotWriter(nc_path, attrs, title=f"litholab column scene {name}", time_units="yr") as writer, \
@@ -324,8 +326,8 @@ def run(scene: dict, out_dir: Path, *, progress: bool = True) -> list[Path]:
                 if mwriter is not None:
                     mwriter.append(t_yr, column_marker_snapshot(column))
                 profiles.append((t_myr, column.temperature[0].copy(), column.material[0].copy()))
-                checkpoints.save(step, {"column": column, "profiles": profiles}, time=t_myr,
-                                 grid=writer, markers=mwriter)
+                checkpoints.save(step, {"column": capture(column), "profiles": _profile_arrays(profiles)},
+                                 time=t_myr, grid=writer, markers=mwriter)
 
             done = start_or_resume(restored, save, grid=writer, markers=mwriter)
             # Steps go in chunks that end at fixed step numbers (every snapshot and every hundredth of the
@@ -343,6 +345,18 @@ def run(scene: dict, out_dir: Path, *, progress: bool = True) -> list[Path]:
         if output.get("plot", True):
             plot_profiles(profiles, column, out.file(f"{name}.png"), name)
         return out.commit()
+
+
+def _profile_arrays(profiles) -> dict:
+    """The PNG's profiles as restart state: time (Myr), temperature (K) and material id per snapshot."""
+    return {"time": np.array([t for t, _, _ in profiles]), "temperature": np.array([T for _, T, _ in profiles]),
+            "material": np.array([m for _, _, m in profiles])}
+
+
+def _profiles(state) -> list:
+    """:func:`_profile_arrays` back as ``[(time, temperature, material), ...]``."""
+    return [(float(t), np.array(T), np.array(m))
+            for t, T, m in zip(np.atleast_1d(state["time"]), state["temperature"], state["material"])]
 
 
 def plot_profiles(profiles, column: Column, path: Path, title: str) -> Path:

@@ -52,6 +52,7 @@ import numpy as np
 
 from litholab import SECONDS_PER_YEAR
 from litholab.io import SnapshotWriter, scene_attrs
+from litholab.persist import capture, restore
 from litholab.scenes import section as family
 from litholab.scenes.kinematics import stratigraphy_inflow
 from litholab.scenes.schema import Boolean, Key, Names, String
@@ -170,6 +171,9 @@ class MethodRun:
         Stokes solves so far (Picard iterations included).
     """
 
+    #: What a restart file keeps (:mod:`litholab.persist`): the run and the layer's bookkeeping.
+    restart_fields = ("run", "inflow_area", "stokes_solves", "wall_s")
+
     def __init__(self, spec: FoldThrustBeltScene, method: str):
         t0 = time.perf_counter()
         layers, air = spec.section["layers"], spec.section["air"]
@@ -250,6 +254,7 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
     """
     from litholab.io.fold_thrust_belt import transport_snapshot
     from litholab.io.output import RunOutput
+    from litholab.io.restart import Checkpointer, start_or_resume
     from litholab.scenes import progress_bar
 
     spec = parse(scene)
@@ -259,6 +264,11 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
              "section_kinematics": f"{spec.kinematics['kind']} at {spec.kinematics['convergence_rate']:g} m/yr",
              "transport_methods": " ".join(spec.methods), "tracked_layer": spec.layer}
     with RunOutput(Path(out_dir), stem) as files:
+        checkpoints = Checkpointer(files, scene)
+        restored = checkpoints.load()
+        if restored is not None:
+            for r in runs:
+                restore(r, restored.state[r.method])
         nc_path = files.file(f"{stem}.nc")
         with SnapshotWriter(nc_path, attrs, title=f"litholab fold-and-thrust-belt scene {stem!r}") as writer:
 
@@ -267,10 +277,11 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
                     {r.method: r.section for r in runs}, {r.method: r.metrics() for r in runs},
                     layer=spec.layer, wall_s={r.method: r.wall_s for r in runs},
                     stokes_solves={r.method: r.stokes_solves for r in runs}))
+                checkpoints.save(n, {r.method: capture(r) for r in runs}, time=n * times["dt"], grid=writer)
 
-            save(0)
-            with progress_bar(times["steps"], desc=stem, enabled=progress) as bar:
-                for n in range(1, times["steps"] + 1):
+            start = start_or_resume(restored, save, grid=writer)
+            with progress_bar(times["steps"], desc=stem, enabled=progress, initial=start) as bar:
+                for n in range(start + 1, times["steps"] + 1):
                     for r in runs:
                         r.step(times["dt"])
                     bar.update()

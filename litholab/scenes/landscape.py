@@ -49,9 +49,12 @@ import numpy as np
 from litholab import SECONDS_PER_YEAR
 from litholab.column.thermal import ADVECTION_SCHEMES
 from litholab.components import LithosphereColumns
+from litholab.components.fields import GridFields
 from litholab.io import SnapshotWriter, scene_attrs
 from litholab.io.figures import pyplot, save_png
 from litholab.io.landscape import landscape_snapshot
+from litholab.persist import capture, restore
+from litholab.scenes.eroders import map_eroders
 from litholab.scenes.schema import (
     Boolean,
     Integer,
@@ -248,9 +251,10 @@ def build_processes(grid, scene: dict):
 
     Returns
     -------
-    list of (name, callable(dt))
-        ``flow``, ``fluvial``, ``hillslope`` (those present), then
-        ``lithosphere``; and the
+    list of (name, step)
+        ``flow``, ``fluvial``, ``hillslope`` (those present,
+        :mod:`litholab.scenes.eroders`), then ``lithosphere``, each with
+        ``run_one_step(dt)`` (yr); and the
         :class:`~litholab.components.LithosphereColumns` itself.
 
     Raises
@@ -260,8 +264,6 @@ def build_processes(grid, scene: dict):
         columns would split into more than
         :data:`~litholab.scenes.schema.MAX_SUBSTEPS` sub-steps.
     """
-    from landlab.components import FastscapeEroder, FlowAccumulator, LinearDiffuser
-
     spec = validate(scene)
     rate = uplift_rate(grid, section_table(scene, "uplift"))
     columns = LithosphereColumns(
@@ -272,17 +274,7 @@ def build_processes(grid, scene: dict):
         **thermochron_options(section_table(scene, "thermochron")),
     )
     _check_column_substeps(columns, spec, rate)
-    steps = []
-    if spec["flow"] is not None:
-        flow = FlowAccumulator(grid, **spec["flow"])
-        steps.append(("flow", lambda dt: flow.run_one_step()))
-    if spec["fluvial"] is not None:
-        fluvial = FastscapeEroder(grid, K_sp="rock__erodibility", **spec["fluvial"])
-        steps.append(("fluvial", fluvial.run_one_step))
-    if spec["hillslope"] is not None:
-        hillslope = LinearDiffuser(grid, **spec["hillslope"])
-        steps.append(("hillslope", hillslope.run_one_step))
-    steps.append(("lithosphere", columns.run_one_step))
+    steps = [*map_eroders(grid, spec["flow"], spec["fluvial"], spec["hillslope"]), ("lithosphere", columns)]
     return steps, columns
 
 
@@ -404,20 +396,22 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
     with RunOutput(out_dir, stem) as out:
         checkpoints = Checkpointer(out, scene)
         restored = checkpoints.load()
-        if restored is not None:
-            grid, steps, columns = restored.state
+        if restored is not None:   # the map's fields and the columns (the eroders keep nothing else)
+            restore(GridFields(grid), restored.state["grid"])
+            restore(columns, restored.state["columns"])
         with SnapshotWriter(out.file(f"{stem}.nc"), attrs, title=f"litholab landscape scene {stem!r}") as writer:
 
             def save(n: int):
                 m_sp = scene["fluvial"].get("m_sp", 0.5) if "fluvial" in scene else None
                 writer.append(n * dt, landscape_snapshot(grid, columns, fields, column_temperature, m_sp=m_sp))
-                checkpoints.save(n, (grid, steps, columns), time=n * dt, grid=writer)
+                state = {"grid": capture(GridFields(grid)), "columns": capture(columns)}
+                checkpoints.save(n, state, time=n * dt, grid=writer)
 
             start = start_or_resume(restored, save, grid=writer)
             with progress_bar(nsteps, desc=stem, enabled=progress, initial=start) as bar:
                 for n in range(start + 1, nsteps + 1):
                     for _, step in steps:
-                        step(dt)
+                        step.run_one_step(dt)
                     bar.update()
                     if n % every == 0 or n == nsteps:
                         save(n)

@@ -67,7 +67,9 @@ from pathlib import Path
 
 import numpy as np
 
+from litholab.components.fields import GridFields
 from litholab.io import MarkerWriter, SnapshotWriter, scene_attrs
+from litholab.persist import capture, restore
 from litholab.scenes.eroders import map_eroders
 from litholab.scenes.kinematics import plate_boundaries, plate_speed
 from litholab.scenes.schema import (
@@ -376,6 +378,18 @@ class SectionRun:
     section: object
     eroders: list
 
+    def restart_state(self) -> dict:
+        """What a restart file keeps of the run (:mod:`litholab.persist`): the map's fields and the section.
+
+        The eroders keep nothing between steps but the map's fields.
+        """
+        return {"grid": capture(GridFields(self.grid)), "section": capture(self.section)}
+
+    def restore_state(self, state) -> None:
+        """Put back what :meth:`restart_state` kept, into a run built afresh from the same scene."""
+        restore(GridFields(self.grid), state["grid"])
+        restore(self.section, state["section"])
+
     def step(self, dt: float) -> dict[str, float]:
         """One coupled step of ``dt`` years; return wall seconds ``{"eroders": ..., **section.last_timings}``."""
         t0 = time.perf_counter()
@@ -446,7 +460,7 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
         checkpoints = Checkpointer(files, scene)
         restored = checkpoints.load()
         if restored is not None:
-            built = restored.state
+            restore(built, restored.state)
         grid, section = built.grid, built.section
         nc_path = files.file(f"{stem}.nc")
         markers_path = files.file(f"{stem}_markers.nc") if out["markers"] else None
@@ -460,7 +474,7 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
                 writer.append(t_yr, section_snapshot(section, grid, out["maps"], fields=out["section"], m_sp=m_sp))
                 if markers_writer is not None:
                     markers_writer.append(t_yr, section_marker_snapshot(section.markers, stride=out["marker_stride"]))
-                checkpoints.save(n, built, time=t_yr, grid=writer, markers=markers_writer)
+                checkpoints.save(n, capture(built), time=t_yr, grid=writer, markers=markers_writer)
 
             start = start_or_resume(restored, save, grid=writer, markers=markers_writer)
             with progress_bar(times["steps"], desc=stem, enabled=progress, initial=start) as bar:

@@ -143,6 +143,9 @@ class SurfaceErosion:
     (32, 20000.0, 20000.0)
     """
 
+    #: What a restart file keeps (:mod:`litholab.persist`): the chain, the pending change and the budget.
+    restart_fields = ("chain", "_mark", "_pending", "budget", "last_converted")
+
     def __init__(self, x, height, *, air: int, sediment: int | None = None, air_temperature: float | None = None,
                  deposition_time: str | None = None):
         self.x = check_increasing("x", x, "m").copy()

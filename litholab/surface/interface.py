@@ -75,6 +75,9 @@ class InterfaceChain:
     0.6
     """
 
+    #: What a restart file keeps (:mod:`litholab.persist`).
+    restart_fields = ("x", "y")
+
     def __init__(self, x, y):
         self.x = check_increasing("x", x, "m").copy()
         self.y = check_finite("y", y, "m").copy()

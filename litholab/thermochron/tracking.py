@@ -245,6 +245,9 @@ class ColumnHistory:
     ([[2000.0, 1000.0, 0.0]], [[60.0, 30.0, 0.0]])
     """
 
+    #: What a restart file keeps (:mod:`litholab.persist`): the records, with their spare capacity.
+    restart_fields = ("_n", "_time", "_temperature", "_exhumation")
+
     def __init__(self, depth, number_of_columns: int, *, spinup: float = 0.0, spinup_rate=0.0,
                  spinup_step: float | None = None):
         z = np.asarray(depth, dtype=float)
@@ -411,6 +414,24 @@ class MarkerHistory:
 
     def __len__(self) -> int:
         return len(self._times)
+
+    def restart_state(self) -> dict:
+        """The records as arrays (:mod:`litholab.persist`): every record padded with NaN to the last one's length."""
+        lengths = np.array([v.size for v in self._values], dtype=np.int64)
+        values = np.full((len(self._values), self._slot_ids.size), np.nan)
+        for j, record in enumerate(self._values):
+            values[j, : record.size] = record
+        return {"times": np.asarray(self._times, dtype=float), "values": values, "lengths": lengths,
+                "slot_ids": self._slot_ids, "order": self._order, "sorted_ids": self._sorted_ids,
+                "first": self._first, "parent": self._parent}
+
+    def restore_state(self, state) -> None:
+        """Put back the records of :meth:`restart_state`."""
+        times, values = np.atleast_1d(state["times"]), np.asarray(state["values"], dtype=float)
+        self._times = [float(t) for t in times]
+        self._values = [values[j, :n].copy() for j, n in enumerate(np.atleast_1d(state["lengths"]))]
+        for name in ("slot_ids", "order", "sorted_ids", "first", "parent"):
+            setattr(self, f"_{name}", np.asarray(state[name], dtype=np.int64).reshape(-1))
 
     @property
     def time(self) -> np.ndarray:

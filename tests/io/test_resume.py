@@ -115,7 +115,7 @@ def test_resume_after_sigkill_is_bit_for_bit(column, tmp_path, capsys, tag, coun
     out = tmp_path / "out"
     log = kill_paused(scene, out, tag, count)
     assert log.count("G") == snapshots and log.count("K") == checkpointed
-    ckpt = read_checkpoint(out / "kill.checkpoint.pkl", state=False)
+    ckpt = read_checkpoint(out / "kill.restart.nc", state=False)
     assert ckpt.snapshots == {"grid": checkpointed, "markers": checkpointed}
     assert ckpt.step == 4 * (checkpointed - 1)   # a snapshot every 4 steps of 50 kyr
     with netCDF4.Dataset(out / "kill.part.nc") as nc:
@@ -138,7 +138,7 @@ def test_resume_refusals_are_one_line(column, tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["run", str(scene), "--out", str(out), "--resume"]) == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "nothing to resume: no checkpoint" in err and "kill.checkpoint.pkl" in err
+    assert len(err.splitlines()) == 1 and "nothing to resume: no checkpoint" in err and "kill.restart.nc" in err
 
     kill_paused(scene, out, "K", 2)
     capsys.readouterr()
@@ -241,10 +241,10 @@ def test_keep_checkpoint_and_progress_lines_named_after_the_scene(column, tmp_pa
     run_scene(scene, out, progress=True, keep_checkpoint=True)
     lines = capsys.readouterr().err.strip().splitlines()
     assert lines[-1].startswith("kill: step 40/40 (100%)") and len(lines) == 10   # not a terminal: plain lines
-    assert (out / "kill.checkpoint.pkl").is_file()
-    assert "kill.checkpoint.pkl" in json.loads((out / "kill.run.json").read_text())["files"]
-    ckpt = read_checkpoint(out / "kill.checkpoint.pkl")
-    assert ckpt.step == 40 and ckpt.state["column"].time == pytest.approx(2.0e6 * SECONDS_PER_YEAR, rel=1e-12)
+    assert (out / "kill.restart.nc").is_file()
+    assert "kill.restart.nc" in json.loads((out / "kill.run.json").read_text())["files"]
+    ckpt = read_checkpoint(out / "kill.restart.nc")
+    assert ckpt.step == 40 and ckpt.state["column"]["time"] == pytest.approx(2.0e6 * SECONDS_PER_YEAR, rel=1e-12)
     with pytest.raises(FileExistsError, match="exists"):   # a completed run is refused, checkpoint or not
         run_scene(scene, out, progress=False)
     run_scene(scene, out, progress=False, overwrite=True)

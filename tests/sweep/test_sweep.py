@@ -218,7 +218,7 @@ def test_a_worker_killed_mid_run_has_its_member_resumed_and_all_complete(tmp_pat
                 pid = json.loads(lock.read_text())["pid"]
             except (OSError, ValueError, KeyError):
                 continue
-            if pid in workers and (lock.parent / "landscape.checkpoint.pkl").is_file():
+            if pid in workers and (lock.parent / "landscape.restart.nc").is_file():
                 os.kill(pid, signal.SIGKILL)
                 killed = (lock.parent, pid)
                 break
