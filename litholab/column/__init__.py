@@ -22,6 +22,7 @@ integrator="rk4", markers_per_cell=40, min_markers_per_cell=5,
 top_temperature=273.15, base="temperature", base_value=1573.15,
 heat_production=False, sediment=None, substep=False, initial_temperature=None,
 threads=None, parallel=None)`` (:mod:`litholab.column.model`).
+
     ``step(dt, exhumation_rate=None)`` advances all columns by ``dt`` seconds
     (a per-column rate in m/s for this step overrides the model's history);
     ``run(dt, nsteps, progress=, callback=, every=)`` (fused into one numba

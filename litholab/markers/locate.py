@@ -160,7 +160,7 @@ def cell_coordinate(x, x0, dx, n):
 
 @njit(cache=True, inline="always", error_model="numpy")
 def cell_index(x, x0, dx, n):
-    """Index of the grid cell (``0 .. n - 1``) that holds ``x`` (clamped)."""
+    """Index of the grid cell (``0, ..., n - 1``) that holds ``x`` (clamped)."""
     i = int(math.floor((x - x0) * (1.0 / dx)))
     if i < 0:
         return 0
@@ -306,7 +306,7 @@ def _bincount_chunks(cells, n, nchunk):
 
 
 def bincount(cells: np.ndarray, n: int, *, parallel: ParallelPolicy | None = None) -> np.ndarray:
-    """Count of each value ``0 .. n - 1`` in the int64 array ``cells`` (parallel ``np.bincount``)."""
+    """Count of each value ``0, ..., n - 1`` in the int64 array ``cells`` (parallel ``np.bincount``)."""
     if not parallel_pays(cells.size, parallel):
         out = np.zeros(n, dtype=np.int64)
         _bincount_chunk(cells, 0, cells.size, out)

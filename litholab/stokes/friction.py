@@ -1,7 +1,7 @@
 """Coulomb friction on a side of the box (``Side(kind="friction")``).
 
 A friction side is impermeable (its normal velocity prescribed) and lets the
-material slide along it where the shear stress reaches the wall's strength
+material slide along it where the shear stress reaches the wall's strength::
 
     tau_w = cohesion + tan(friction_angle) sigma_n,
 
@@ -9,7 +9,7 @@ with ``sigma_n = P - 2 eta e_nn`` the compressive normal stress on the wall
 (Pa, clipped at 0): the frictional base of a sandbox or the basal detachment
 of Dahlen's critical wedge. The law is nonlinear; it enters the linear Stokes
 system as a drag ``tau = beta (v_t - v_wall)`` on the tangential nodes next to
-the wall, with
+the wall, with::
 
     beta = tau_w / max(|v_t - v_wall|, v_min)
 

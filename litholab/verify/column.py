@@ -77,7 +77,7 @@ def steady_run(scheme: str, advection: str, nodes: int, heat_production: float =
 
 
 def steady_error(col: Column, heat_production: float) -> float:
-    """Max |T - T_analytic| (K) of a column of the acceptance set-up."""
+    """Max ``|T - T_analytic|`` (K) of a column of the acceptance set-up."""
     p = STEADY
     rho_c = p["density"] * p["heat_capacity"]
     exact = steady_geotherm(col.depth, p["thickness"], p["conductivity"] / rho_c, p["rate"], p["top"], p["base"],

@@ -93,9 +93,9 @@ def run_steady_uplift(levels: int, *, thermal_scheme: str = "crank-nicolson", ad
     Returns
     -------
     dict
-        ``coupled_error`` and ``column_error`` (max |T - T_analytic|, K),
+        ``coupled_error`` and ``column_error`` (``max |T - T_analytic|``, K),
         ``coupled_wall_s``, ``column_wall_s``, ``peclet``, and
-        ``erosion_misfit`` (max |erosion rate - U| over the core nodes in the
+        ``erosion_misfit`` (``max |erosion rate - U|`` over the core nodes in the
         last step, m/yr).
     """
     from litholab.column import ZERO_CELSIUS, Column, steady_geotherm
@@ -196,7 +196,7 @@ def run_bookkeeping(rock_transport: str = "interface", *, setup: dict | None = N
     Returns
     -------
     dict
-        ``error`` (max |rock__cumulative_exhumation - (sum of U dt - (z - z0))|,
+        ``error`` (``max |rock__cumulative_exhumation - (sum of U dt - (z - z0))|``,
         m), ``interface_depth_error`` (m, interface transport only, else None),
         ``deposited_nodes`` and ``eroded_nodes`` (counts of core nodes with net
         deposition / erosion), ``sediment_at_surface`` (nodes), ``max_deposition``

@@ -132,7 +132,7 @@ def _halfspace_run(ny: int, steps: int, scheme: str):
 
 
 def halfspace_cooling(quick: bool) -> list[Record]:
-    """Half-space cooling from 1 to 30 Myr against the erf profile (max |T error|, K)."""
+    """Half-space cooling from 1 to 30 Myr against the erf profile (``max |T error|``, K)."""
     records = []
     sizes = (30, 60, 120) if quick else (30, 60, 120, 240)
     for scheme, steps_of in (("crank-nicolson", lambda n: n), ("implicit", lambda n: n * n // 30)):
