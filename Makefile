@@ -8,7 +8,7 @@ STAMP  := $(VENV)/.installed
 export OMP_NUM_THREADS ?= 1
 export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba_cache
 
-.PHONY: venv demo test lint verify verify-quick bench clean
+.PHONY: venv demo test lint docs verify verify-quick bench clean
 
 venv: $(STAMP)
 
@@ -37,6 +37,18 @@ test: lint
 lint: $(STAMP)
 	$(VENV)/bin/ruff check .
 
+# The API reference and the Markdown pages of docs/ -> out/docs (a warning is an error).
+# The docs extra (Sphinx and its extensions) is installed into $(VENV) the first time.
+DOCS_STAMP := $(VENV)/.installed-docs
+
+$(DOCS_STAMP): $(STAMP)
+	@echo "installing the docs extra into $(VENV) (log: $(INSTALL_LOG))"
+	@$(PY) -m pip install -e ".[docs]" >> $(INSTALL_LOG) 2>&1 || { tail -20 $(INSTALL_LOG); exit 1; }
+	@touch $(DOCS_STAMP)
+
+docs: $(DOCS_STAMP)
+	$(VENV)/bin/sphinx-build -W --keep-going -b html docs out/docs
+
 verify: $(STAMP)
 	$(PY) -m pytest -m slow -q
 	$(PY) -m litholab.cli verify --json out/verify.json --plot out/verify
@@ -48,4 +60,4 @@ bench: $(STAMP)
 	$(PY) -m litholab.cli bench --json out/bench.json
 
 clean:
-	rm -rf out .numba_cache .pytest_cache
+	rm -rf out .numba_cache .pytest_cache docs/reference/generated
