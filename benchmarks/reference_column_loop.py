@@ -4,7 +4,7 @@ This is the code the column benchmark compares litholab against: the
 implicit (backward Euler) scheme with centred advection, variable
 conductivity, fixed top and base temperature, with the matrix assembled node by
 node in a Python loop and solved with a sparse direct solver each step, as in
-the lecture's MATLAB listings (Gerya 2010, ch. 9). It is deliberately plain;
+the MATLAB listings of Gerya (2019, ch. 9). It is deliberately plain;
 do not use it for anything but timing and cross-checking.
 
 Run ``python benchmarks/reference_column_loop.py`` to time it on the

@@ -7,8 +7,8 @@ scalar) lives on cell centres (the pressure nodes in 2D, the column nodes in
 ``C_new = C - dt/dx (F_{j+1/2} - F_{j-1/2}) - dt/dy (G_{i+1/2} - G_{i-1/2})``,
 
 with the face flux ``F = vx C_upwind``, is first order in space and time and
-has the numerical diffusivity ``|u| dx / 2 (1 - C)``: the lecture's foil for
-markers, which carry a sharp interface. Stable for
+has the numerical diffusivity ``|u| dx / 2 (1 - C)`` (Gerya 2019, ch. 8): the
+Eulerian foil of markers, which carry a sharp interface. Stable for
 ``dt (max|vx| / dx + max|vy| / dy) <= 1``; past it :func:`upwind_step` refuses.
 
 The numerics are written once: :func:`donor_flux` (the flux through one face)

@@ -1,4 +1,4 @@
-"""The 1D exhumation column (the lecture's erosion example), batched over columns.
+"""The 1D exhumation column: rock and heat moving up to an eroding surface, batched over columns.
 
 Frame and units
 ---------------
@@ -74,11 +74,11 @@ Thermal kernels (:mod:`litholab.column.thermal`):
     ``stability_numbers``, ``check_cell_peclet``.
 Rock type: every transport yields material volume fractions (ncol, nmat, nlev):
     ``upwind_fractions(fractions, velocity, dz, dt, base_material,
-    top_material)`` (lecture's upwind FD on the donor-cell kernel of
+    top_material)`` (upwind finite differences on the donor-cell kernel of
     :mod:`litholab.eulerian`, in place);
     ``ColumnMarkers.step(displacement) -> fractions`` (one fused pass: move,
     delete leavers, weigh; lattice injection at the inflow boundary; refill of
-    cells below the minimum; lecture's weighted marker -> node averaging),
+    cells below the minimum; weighted marker -> node averaging, Gerya 2019, ch. 8),
     ``counts_per_cell()``, ``interpolate(node_values)``, ``material_at(depth)``
     (the nearest marker's material);
     ``InterfaceTracker.step(displacement)``, ``fractions(dz, nlev, nmat)``

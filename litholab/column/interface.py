@@ -1,4 +1,4 @@
-"""1D interface tracking: the lecture's simple alternative to markers.
+"""1D interface tracking: layer boundaries carried as depths, the exact alternative to markers in 1D.
 
 Each column keeps the depths of its layer interfaces (increasing) and the
 material of every layer (top to bottom). A step moves every interface up by the

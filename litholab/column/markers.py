@@ -17,7 +17,7 @@ Per step (:meth:`ColumnMarkers.step`):
 3. a safeguard fills any cell that still holds fewer than ``min_per_cell``
    markers (e.g. after a step longer than a cell) with ``per_cell`` evenly
    spaced markers of the material dominant there;
-4. marker -> node: the lecture's weighted averaging (Gerya 2010, ch. 8),
+4. marker -> node: weighted averaging (Gerya 2019, ch. 8),
    weight ``1 - |z_m - z_i| / dz`` for the two nodes bounding the marker's cell,
    accumulated per material into node volume fractions.
 
@@ -49,7 +49,7 @@ def _move_and_weigh(depth, column, material, n, displacement, thickness, dz, nma
                     exit_material):
     """One pass over the markers: move, delete leavers (compacting in place), and accumulate.
 
-    Returns the new count, per-column depth extremes, the lecture's weights per
+    Returns the new count, per-column depth extremes, the averaging weights per
     material at the nodes (``1 - |z_m - z_i| / dz`` for the two nodes of the
     marker's cell) and the markers per cell. Markers are mostly stored in depth
     order (lattice order; injection appends at the inflow end), so consecutive
@@ -342,7 +342,7 @@ class ColumnMarkers:
         return self._weigh()[1]
 
     def fractions(self) -> np.ndarray:
-        """Material volume fractions at the nodes by the lecture's weighted averaging, (ncol, nmat, nlev).
+        """Material volume fractions at the nodes by weighted averaging (Gerya 2019, ch. 8), (ncol, nmat, nlev).
 
         Recomputed from the markers; refills cells below ``min_per_cell`` first
         (see the module notes).

@@ -8,7 +8,7 @@ moving **up** at the exhumation rate ``v`` (m/s; negative for deposition), is
 with the temperature ``T`` in kelvin (the column core works in K throughout;
 the Landlab component and the column scene convert degC at their boundary).
 
-Space: nodes ``z_i = i dz``; conduction as the lecture writes it (Gerya 2010,
+Space: nodes ``z_i = i dz``; conservative finite-difference conduction (Gerya 2019,
 ch. 9), ``(k_{i+1/2} (T_{i+1} - T_i) - k_{i-1/2} (T_i - T_{i-1})) / dz^2`` with
 ``k_{i+1/2} = (k_i + k_{i+1}) / 2``; advection ``v dT/dz`` centred
 (``(T_{i+1} - T_{i-1}) / 2 dz``, second order) or upwind (first order, taken
@@ -18,8 +18,8 @@ positive when heat flows up into the column), the latter as a half control
 volume.
 
 Time, with the operator ``L`` above and ``theta`` from the registry family
-``thermal_scheme`` (:func:`litholab.theta.theta`: 0 explicit, the lecture's
-forward Euler; 1 implicit, backward Euler; 1/2 Crank-Nicolson):
+``thermal_scheme`` (:func:`litholab.theta.theta`: 0 explicit, forward
+Euler; 1 implicit, backward Euler; 1/2 Crank-Nicolson):
 ``(I - theta dt L) T^{n+1} = (I + (1 - theta) dt L) T^n + dt H / (rho c)``.
 
 One implementation: the rows of ``L`` (:func:`_interior_row`,

@@ -14,8 +14,8 @@ registered here, are
 
 * ``markers`` (:class:`MarkerTransport`): Lagrangian markers,
   :mod:`litholab.column.markers`;
-* ``upwind`` (:class:`UpwindTransport`): the lecture's upwind finite
-  differences (Gerya 2010, ch. 9), on the donor-cell kernel of
+* ``upwind`` (:class:`UpwindTransport`): first-order upwind finite
+  differences of the fractions (Gerya 2019, ch. 8), on the donor-cell kernel of
   :mod:`litholab.eulerian`: with rock moving up at ``v > 0`` the value at node
   ``i`` is taken from the deeper node ``i + 1``, with the base material
   flowing in below the last node; with ``v < 0`` from node ``i - 1``, with the
@@ -333,8 +333,8 @@ class PropertyMixer:
     """Turns material fractions into node properties (arithmetic volume averages).
 
     Density, conductivity and volumetric heat capacity ``rho c`` are averaged
-    with the volume fractions (the lecture's weighted averaging when the
-    fractions come from markers); heat capacity per mass is ``(rho c) / rho``.
+    with the volume fractions (the marker -> node weighted averaging of
+    Gerya 2019, ch. 8, when the fractions come from markers); heat capacity per mass is ``(rho c) / rho``.
     Node properties are kept level-major, one ``(nprop, nlev, ncol)`` array in
     the order of :attr:`names`, so that the thermal kernel reads each level of
     many columns contiguously; :meth:`as_dict` gives the ``(ncol, nlev)`` views.

@@ -5,7 +5,7 @@
   family has no boundary node (pressure nodes, vx in y, vy in x) the nearest
   interpolation cell is extended, i.e. the field is extrapolated linearly, so
   the transfer is exact for any linear field everywhere.
-* :func:`markers_to_grid`: the lecture's weighted averaging. A marker
+* :func:`markers_to_grid`: weighted averaging (Gerya 2019, ch. 8). A marker
   contributes to the four nodes around it with bilinear weights
   ``w = (1 - |x - x_n| / dx) (1 - |y - y_n| / dy)`` (its local coordinates
   clipped to the cell, so weights stay in ``[0, 1]``), optionally times a

@@ -30,8 +30,8 @@ step's velocity, in equal sub-steps within ``courant`` of the upwind stability
 limit. In a closed box with a divergence-free flow the flux form conserves each
 material's area to round-off, but it smears an interface with the numerical
 diffusivity ``|u| dx / 2 (1 - C)`` (``C`` the sub-step's Courant number): a
-thin weak layer diffuses into its surroundings, which is the lecture's point
-against Eulerian transport of rock type. After each sub-step negative round-off
+thin weak layer diffuses into its surroundings, which is why marker-in-cell
+codes carry rock type on markers instead (Gerya 2019, ch. 8). After each sub-step negative round-off
 is clipped and each cell renormalised to sum 1 (a Stokes velocity is
 divergence-free only to the solver's tolerance).
 

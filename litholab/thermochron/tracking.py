@@ -372,7 +372,7 @@ def _nearest(x_from, y_from, x_to, y_to) -> np.ndarray:
     """Index into ``(x_from, y_from)`` of the point nearest each ``(x_to, y_to)`` (a k-d tree, exact).
 
     The tree is built unbalanced with large leaves: built once per record for
-    one query batch, construction dominates and these settings halve it.
+    one query batch, its construction and not its queries is what costs.
     """
     from scipy.spatial import cKDTree
 

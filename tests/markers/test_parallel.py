@@ -44,7 +44,7 @@ def both(fn):
 
 
 def reference_scatter(grid, family, x, y, v, local):
-    """The lecture's weights with numpy: interpolation cell clamped, local coordinates clipped."""
+    """Gerya's (2019, ch. 8) averaging weights in numpy: interpolation cell clamped, local coordinates clipped."""
     fam = grid.family(family)
     nr, nc = fam.y.size, fam.x.size
     t = (x - fam.x[0]) / grid.dx

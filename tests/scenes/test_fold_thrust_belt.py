@@ -1,7 +1,7 @@
 """The ``fold_thrust_belt`` scene kind: validation, the pushed cover's boundary, and a tiny run of both carriers.
 
 The tiny run (40 x 9 km, cells of 1 x 0.5 km, a two-cell evaporite, 0.25 Myr
-at 2 cm/yr) checks the lecture's point on the scene itself: the markers keep
+at 2 cm/yr) checks on the scene itself why rock type rides on markers: the markers keep
 the evaporite's area and its thickness on the grid, the upwind foil keeps the
 area (it is conservative) but smears the layer over cells where it is no
 longer the majority.
