@@ -172,18 +172,7 @@ class Column:
         transport_class = None if transport is None else registry.get("transport", transport)
         self.transport = transport
         self.substep = bool(substep)
-        max_substeps = MAX_SUBSTEPS if max_substeps is None else max_substeps
-        if isinstance(max_substeps, bool) or not isinstance(max_substeps, (int, np.integer)) or max_substeps < 1:
-            raise ValueError(f"max_substeps must be an integer >= 1, got {max_substeps!r}")
-        self.max_substeps = int(max_substeps)
-        if threads is not None and (isinstance(threads, bool) or int(threads) != threads
-                                    or not 1 <= threads <= numba.config.NUMBA_NUM_THREADS):
-            raise ValueError(f"threads must be None or an integer in [1, {numba.config.NUMBA_NUM_THREADS}] "
-                             f"(numba's thread pool), got {threads!r}")
-        self.threads = None if threads is None else int(threads)
-        if parallel is not None and not isinstance(parallel, ParallelPolicy):
-            raise ValueError(f"parallel must be None or a litholab.parallel.ParallelPolicy, got {parallel!r}")
-        self.parallel = DEFAULT if parallel is None else parallel
+        self._set_execution(max_substeps, threads, parallel)
         if int(ncol) != ncol or ncol < 1:
             raise ValueError(f"ncol must be a positive integer, got {ncol!r}")
         if int(nodes) != nodes or nodes < 3:
@@ -196,44 +185,15 @@ class Column:
         self.thickness = float(check_positive("thickness", thickness, "m"))
         self.dz = self.thickness / (self.nlev - 1)
         self.depth = np.linspace(0.0, self.thickness, self.nlev)
-
         layers = list(layers)
-        if not layers:
-            raise ValueError("layers must name at least one material, got []")
-        self.layer_ids = np.array([self._material_id("layers", name) for name in layers], dtype=np.int32)
-        interfaces = np.asarray(interfaces, dtype=float)
-        if interfaces.size != len(layers) - 1 and interfaces.shape != (self.ncol, len(layers) - 1):
-            raise ValueError(
-                f"interfaces must give {len(layers) - 1} depth(s) (one between each pair of layers {layers}), "
-                f"as shape ({len(layers) - 1},) or ({self.ncol}, {len(layers) - 1}); got shape {interfaces.shape}"
-            )
-        nif = len(layers) - 1
-        interfaces = np.broadcast_to(interfaces.reshape(-1, nif) if nif else np.zeros((1, 0)), (self.ncol, nif)).copy()
-        for row in interfaces:
-            check_increasing("interfaces", row, "m")
-        if interfaces.size and (interfaces.min() <= 0.0 or interfaces.max() >= self.thickness):
-            raise ValueError(
-                f"interfaces must lie inside the column (0, {self.thickness:g}) m, got {interfaces.ravel().tolist()}"
-            )
+        interfaces = self._interfaces(layers, interfaces)
         if transport is None and len(layers) > 1:
             raise ValueError(
                 f"transport must be one of {registry.names('transport')} for a column of {len(layers)} layers, "
                 f"got None"
             )
         self.sediment_id = -1 if sediment is None else self._material_id("sediment", sediment)
-
-        if isinstance(exhumation_rate, ExhumationRate):
-            if exhumation_rate.ncol != self.ncol:
-                raise ValueError(f"exhumation_rate must be for {self.ncol} columns, got {exhumation_rate.ncol}")
-            self.exhumation = exhumation_rate
-        else:
-            self.exhumation = ExhumationRate(exhumation_rate, self.ncol)
-        self.top_temperature = np.broadcast_to(
-            check_positive("top_temperature", top_temperature, "K"), (self.ncol,)).astype(float)
-        base_value = (check_positive("base_value", base_value, "K") if base == "temperature"
-                      else check_finite("base_value", base_value, "W m-2"))
-        self.base_value = np.broadcast_to(base_value, (self.ncol,)).astype(float)
-
+        self._set_boundaries(exhumation_rate, top_temperature, base_value)
         self.mixer = PropertyMixer(materials, heat_production)
         layout = ColumnLayout(
             ncol=self.ncol, nlev=self.nlev, dz=self.dz, nmat=len(materials), layer_materials=self.layer_ids,
@@ -253,6 +213,56 @@ class Column:
         self.time = 0.0
 
     # -- set-up helpers --------------------------------------------------
+    def _set_execution(self, max_substeps, threads, parallel) -> None:
+        """The sub-step cap, numba threads and parallel policy, checked."""
+        max_substeps = MAX_SUBSTEPS if max_substeps is None else max_substeps
+        if isinstance(max_substeps, bool) or not isinstance(max_substeps, (int, np.integer)) or max_substeps < 1:
+            raise ValueError(f"max_substeps must be an integer >= 1, got {max_substeps!r}")
+        self.max_substeps = int(max_substeps)
+        if threads is not None and (isinstance(threads, bool) or int(threads) != threads
+                                    or not 1 <= threads <= numba.config.NUMBA_NUM_THREADS):
+            raise ValueError(f"threads must be None or an integer in [1, {numba.config.NUMBA_NUM_THREADS}] "
+                             f"(numba's thread pool), got {threads!r}")
+        self.threads = None if threads is None else int(threads)
+        if parallel is not None and not isinstance(parallel, ParallelPolicy):
+            raise ValueError(f"parallel must be None or a litholab.parallel.ParallelPolicy, got {parallel!r}")
+        self.parallel = DEFAULT if parallel is None else parallel
+
+    def _interfaces(self, layers: list, interfaces) -> np.ndarray:
+        """The layers' ids (:attr:`layer_ids`) and their interfaces as ``(ncol, nlayers - 1)`` depths (m), checked."""
+        if not layers:
+            raise ValueError("layers must name at least one material, got []")
+        self.layer_ids = np.array([self._material_id("layers", name) for name in layers], dtype=np.int32)
+        interfaces = np.asarray(interfaces, dtype=float)
+        if interfaces.size != len(layers) - 1 and interfaces.shape != (self.ncol, len(layers) - 1):
+            raise ValueError(
+                f"interfaces must give {len(layers) - 1} depth(s) (one between each pair of layers {layers}), "
+                f"as shape ({len(layers) - 1},) or ({self.ncol}, {len(layers) - 1}); got shape {interfaces.shape}"
+            )
+        nif = len(layers) - 1
+        interfaces = np.broadcast_to(interfaces.reshape(-1, nif) if nif else np.zeros((1, 0)), (self.ncol, nif)).copy()
+        for row in interfaces:
+            check_increasing("interfaces", row, "m")
+        if interfaces.size and (interfaces.min() <= 0.0 or interfaces.max() >= self.thickness):
+            raise ValueError(
+                f"interfaces must lie inside the column (0, {self.thickness:g}) m, got {interfaces.ravel().tolist()}"
+            )
+        return interfaces
+
+    def _set_boundaries(self, exhumation_rate, top_temperature, base_value) -> None:
+        """The exhumation history and the top and base values (K, or W/m^2 for a heat-flux base), checked."""
+        if isinstance(exhumation_rate, ExhumationRate):
+            if exhumation_rate.ncol != self.ncol:
+                raise ValueError(f"exhumation_rate must be for {self.ncol} columns, got {exhumation_rate.ncol}")
+            self.exhumation = exhumation_rate
+        else:
+            self.exhumation = ExhumationRate(exhumation_rate, self.ncol)
+        self.top_temperature = np.broadcast_to(
+            check_positive("top_temperature", top_temperature, "K"), (self.ncol,)).astype(float)
+        base_value = (check_positive("base_value", base_value, "K") if self.base == "temperature"
+                      else check_finite("base_value", base_value, "W m-2"))
+        self.base_value = np.broadcast_to(base_value, (self.ncol,)).astype(float)
+
     def _initial_temperature(self, initial_temperature) -> np.ndarray:
         """Validated initial temperature (K), default linear between the boundary conditions."""
         if initial_temperature is None:

@@ -267,11 +267,20 @@ def stokes_flow(stokes, boundary_conditions, grid: StaggeredGrid) -> StokesFlow:
 
 
 def prescribed_flow(velocity: Callable, grid: StaggeredGrid) -> PrescribedFlow:
-    """A :class:`PrescribedFlow` from ``velocity(x, y) -> (vx, vy)`` (m/s) on the staggered velocity nodes."""
+    """A :class:`PrescribedFlow` from ``velocity(x, y) -> (vx, vy)`` (m/s) on the staggered velocity nodes.
+
+    Raises a ValueError naming ``kinematic_velocity`` if a value is not finite.
+    """
     Xx, Yx = grid.family("vx").meshgrid()
     Xy, Yy = grid.family("vy").meshgrid()
-    return PrescribedFlow(np.broadcast_to(velocity(Xx, Yx)[0], Xx.shape), np.broadcast_to(velocity(Xy, Yy)[1],
-                                                                                           Xy.shape))
+    vx = check_finite("kinematic_velocity vx", np.broadcast_to(velocity(Xx, Yx)[0], Xx.shape), "m/s")
+    vy = check_finite("kinematic_velocity vy", np.broadcast_to(velocity(Xy, Yy)[1], Xy.shape), "m/s")
+    return PrescribedFlow(vx, vy)
+
+
+def _at_rest(x, y):
+    """No motion: the default prescribed flow."""
+    return np.zeros_like(x), np.zeros_like(y)
 
 
 def _populated(swarm: MarkerSwarm, below, surface, layers, table: MaterialTable, air: int, *, thermal: bool,
@@ -369,9 +378,7 @@ def build_section(x, surface, *, depth: float = 100.0e3, air_thickness: float = 
     if flow == "stokes":
         motion = stokes_flow(stokes, boundary_conditions, grid)
     else:
-        motion = prescribed_flow(kinematic_velocity or (lambda x, y: (np.zeros_like(x), np.zeros_like(y))), grid)
-        check_finite("kinematic_velocity vx", motion.vx, "m/s")
-        check_finite("kinematic_velocity vy", motion.vy, "m/s")
+        motion = prescribed_flow(kinematic_velocity or _at_rest, grid)
     if callable(inflow):
         inflow = inflow(grid, materials)
     sides = [side if isinstance(side, Inflow) else Inflow(side[0], materials.id(side[1]))
@@ -382,15 +389,21 @@ def build_section(x, surface, *, depth: float = 100.0e3, air_thickness: float = 
     process = SurfaceErosion(x, h0, air=air_id, sediment=sediment_id,
                              air_temperature=surface_temperature if thermal else None,
                              deposition_time="deposition_time")
+    model = Model(grid, swarm, materials, stokes=motion, thermal=heat, population=population,
+                  advection=advection, courant=courant, surface=process,
+                  **_marker_updates_and_composition(materials, material_transport))
+    return Section(model, process, materials, air_id, sediment_id)
+
+
+def _marker_updates_and_composition(materials: MaterialTable, material_transport: str) -> dict:
+    """Accumulated plastic strain where a law softens with it; the Eulerian composition if one is named."""
     extra = {}
     if "accumulated_strain" in materials.needs():
         extra["marker_updates"] = [AccumulatedStrain(plastic=True)]
     transport = choose("material_transport", material_transport, "material_transport")
     if transport is not None:
         extra["composition"] = transport()
-    model = Model(grid, swarm, materials, stokes=motion, thermal=heat, population=population,
-                  advection=advection, courant=courant, surface=process, **extra)
-    return Section(model, process, materials, air_id, sediment_id)
+    return extra
 
 
 __all__ = ["SECTION_STOKES_DEFAULTS", "Section", "build_section", "layer_materials", "linear_geotherm",

@@ -113,6 +113,60 @@ def _wall_drag(wall_drag, bc: BoundaryConditions, nx: int, ny: int) -> dict:
                               "Pa s/m", allow_zero=True) for s in sides}
 
 
+def _forces(grid: StaggeredGrid, g: float, body_force_x, body_force_y, density_vy):
+    """``(fx, fy, rho)``: the force density on the vx and vy nodes (N/m^3, gravity on ``density_vy`` included)."""
+    nx, ny = grid.nx, grid.ny
+    fx = np.zeros((ny, nx + 1)) if body_force_x is None else _field("body_force_x", body_force_x, (ny, nx + 1), "N/m^3")
+    fy = np.zeros((ny + 1, nx)) if body_force_y is None else _field("body_force_y", body_force_y, (ny + 1, nx), "N/m^3")
+    rho = None
+    if density_vy is not None:
+        rho = _field("density_vy", density_vy, (ny + 1, nx), "kg/m^3")
+        fy = fy - rho * g
+    return fx, fy, rho
+
+
+def _stabilisation(grid: StaggeredGrid, fssa, dt, rho, g: float):
+    """The free-surface stabilisation's ``theta dt g grad(rho)`` (Kaus et al. 2010), or ``(None, None)`` without it."""
+    if fssa is None:
+        if dt is not None:
+            check_positive("dt", dt, "s")
+        return None, None
+    theta = float(check_finite("fssa", fssa))
+    if not 0.0 < theta <= 1.0:
+        raise ValueError(f"fssa (theta) must be in (0, 1], got {fssa!r}")
+    if dt is None or rho is None:
+        raise ValueError(f"fssa needs dt (s) and density_vy, got dt={dt!r} and "
+                         f"density_vy={'None' if rho is None else 'array'}")
+    check_positive("dt", dt, "s")
+    gy, gx = np.gradient(rho, grid.dy, grid.dx)
+    return theta * dt * g * gx, theta * dt * g * gy
+
+
+def _checked_grid(grid) -> StaggeredGrid:
+    if not isinstance(grid, StaggeredGrid):
+        raise TypeError(f"grid must be a StaggeredGrid, got {type(grid).__name__}")
+    return grid
+
+
+def _checked_conditions(bc) -> BoundaryConditions:
+    """``bc``, or free slip on every side with zero mean pressure when it is None."""
+    bc = BoundaryConditions() if bc is None else bc
+    if not isinstance(bc, BoundaryConditions):
+        raise TypeError(f"bc must be a BoundaryConditions, got {type(bc).__name__}")
+    return bc
+
+
+def _unknowns(layout, x, bv, bc: BoundaryConditions, kcont: float):
+    """``(vx, vy, P)`` of the solution vector: velocities (m/s) with their prescribed sides, pressure (Pa) fixed."""
+    vx, vy, p = layout.split(x)
+    # the prescribed normal velocities are known exactly: no round-off from the factorisation
+    vx[:, 0], vx[:, -1], vy[0, :], vy[-1, :] = bv.vx_left, bv.vx_right, bv.vy_bottom, bv.vy_top
+    p = p * kcont
+    if bc.pressure == "mean":
+        p += bc.pressure_value - p.mean()
+    return vx, vy, p
+
+
 def solve_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=None, gravity: float = 9.81,
                  body_force_x=None, body_force_y=None, bc: BoundaryConditions | None = None,
                  solver: str | SolverWorkspace = "auto", rtol: float = 1e-10, fssa: float | None = None,
@@ -190,37 +244,16 @@ def solve_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=Non
     True
     """
     t0 = time.perf_counter()
-    if not isinstance(grid, StaggeredGrid):
-        raise TypeError(f"grid must be a StaggeredGrid, got {type(grid).__name__}")
-    nx, ny = grid.nx, grid.ny
+    nx, ny = _checked_grid(grid).nx, grid.ny
     eta_b = _field("eta_basic", eta_basic, (ny + 1, nx + 1), "Pa s", positive=True)
     eta_p = _field("eta_pressure", eta_pressure, (ny, nx), "Pa s", positive=True)
     g = float(check_positive("gravity", gravity, "m/s^2", allow_zero=True))
-    fx = np.zeros((ny, nx + 1)) if body_force_x is None else _field("body_force_x", body_force_x, (ny, nx + 1), "N/m^3")
-    fy = np.zeros((ny + 1, nx)) if body_force_y is None else _field("body_force_y", body_force_y, (ny + 1, nx), "N/m^3")
-    rho = None
-    if density_vy is not None:
-        rho = _field("density_vy", density_vy, (ny + 1, nx), "kg/m^3")
-        fy = fy - rho * g
-    bc = BoundaryConditions() if bc is None else bc
-    if not isinstance(bc, BoundaryConditions):
-        raise TypeError(f"bc must be a BoundaryConditions, got {type(bc).__name__}")
+    fx, fy, rho = _forces(grid, g, body_force_x, body_force_y, density_vy)
+    bc = _checked_conditions(bc)
     resolve_backend(solver)
     bv = resolve(bc, grid)
     drag = _wall_drag(wall_drag, bc, nx, ny)
-    drho_dx = drho_dy = None
-    if fssa is not None:
-        theta = float(check_finite("fssa", fssa))
-        if not 0.0 < theta <= 1.0:
-            raise ValueError(f"fssa (theta) must be in (0, 1], got {fssa!r}")
-        if dt is None or rho is None:
-            raise ValueError(f"fssa needs dt (s) and density_vy, got dt={dt!r} and "
-                             f"density_vy={'None' if rho is None else 'array'}")
-        check_positive("dt", dt, "s")
-        gy, gx = np.gradient(rho, grid.dy, grid.dx)
-        drho_dx, drho_dy = theta * dt * g * gx, theta * dt * g * gy
-    elif dt is not None:
-        check_positive("dt", dt, "s")
+    drho_dx, drho_dy = _stabilisation(grid, fssa, dt, rho, g)
 
     kcont = pressure_scale(grid, float(min(eta_b.min(), eta_p.min())))
     matrix, rhs, layout = assemble(grid, eta_b, eta_p, fx, fy, bv, kcont=kcont, pressure_cell=bc.pressure_cell,
@@ -228,12 +261,7 @@ def solve_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=Non
                                    wall_drag=drag)
     t1 = time.perf_counter()
     x, lin = solve_linear(matrix, rhs, solver=solver, rtol=rtol, structure=saddle_point(grid, layout))
-    vx, vy, p = layout.split(x)
-    # the prescribed normal velocities are known exactly: no round-off from the factorisation
-    vx[:, 0], vx[:, -1], vy[0, :], vy[-1, :] = bv.vx_left, bv.vx_right, bv.vy_bottom, bv.vy_top
-    p = p * kcont
-    if bc.pressure == "mean":
-        p += bc.pressure_value - p.mean()
+    vx, vy, p = _unknowns(layout, x, bv, bc, kcont)
     info = dict(backend=lin.backend, refinements=lin.refinements, iterations=lin.iterations, setup=lin.setup,
                 kcont=kcont, unknowns=layout.size, nonzeros=int(matrix.nnz), assembly_s=t1 - t0,
                 factorise_s=lin.factorise_s, solve_s=lin.solve_s, total_s=time.perf_counter() - t0,
