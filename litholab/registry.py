@@ -228,6 +228,26 @@ def register(family: str, name: str, obj: Any = _DECORATE, *, description: str, 
     return add if obj is _DECORATE else add(obj)
 
 
+def register_names(family: str, descriptions: Mapping[str, str]) -> tuple[str, ...]:
+    """Register members that are their own names (the module dispatches on them); return the family's names.
+
+    Parameters
+    ----------
+    family : str
+        One of :data:`FAMILIES`.
+    descriptions : mapping
+        ``{name: one-line description}``, in the order the names are listed.
+
+    Examples
+    --------
+    >>> register_names("thermal_boundary", {"temperature": "a fixed temperature (Dirichlet)"})[0]
+    'temperature'
+    """
+    for name, description in descriptions.items():
+        register(family, name, name, description=description)
+    return names(family)
+
+
 def _same(old, new) -> bool:
     """True for the same member registered again (a module imported twice: equal value or same class path)."""
     if old is new:
@@ -338,4 +358,4 @@ def import_groups(groups: Mapping[str, str], attribute: str) -> dict[str, dict]:
 
 
 __all__ = ["FAMILIES", "Family", "check_name", "choose", "describe", "get", "import_groups", "names", "register",
-           "unregister"]
+           "register_names", "unregister"]

@@ -67,20 +67,9 @@ from numba import njit, prange
 
 from litholab import ZERO_CELSIUS
 from litholab.parallel import DEFAULT, ParallelPolicy
-from litholab.registry import check_name, names, register
+from litholab.registry import check_name, register_names
 from litholab.theta import theta as scheme_theta
 from litholab.validation import check_finite, check_positive, check_shape
-
-register("column_heat_advection", "centred", "centred",
-         description="centred differences of v dT/dz: second order, may oscillate at a cell Peclet number > 2")
-register("column_heat_advection", "upwind", "upwind",
-         description="upwind differences of v dT/dz: first order, bounded with the implicit scheme at any rate")
-register("column_base", "temperature", "temperature", description="a fixed temperature at the column base (K)")
-register("column_base", "heat_flux", "heat_flux", description="a fixed heat flux into the column base (W/m^2)")
-#: Discretisations of the advection term ``v dT/dz`` (family ``column_heat_advection``).
-ADVECTION_SCHEMES = names("column_heat_advection")
-#: Kinds of base boundary condition (family ``column_base``).
-BASE_CONDITIONS = names("column_base")
 
 
 def stability_numbers(dt: float, dz: float, diffusivity, velocity) -> dict[str, float]:
@@ -720,3 +709,13 @@ def thermal_step(temperature, conductivity, rho_c, dt: float, dz: float, velocit
         out = theta_step(out, conductivity, rho_c, hp, velocity, dz, dt / nsub, theta, advection == "upwind",
                          top, base == "heat_flux", bval, parallel=parallel)
     return out
+
+
+#: Discretisations of the advection term ``v dT/dz`` (family ``column_heat_advection``).
+ADVECTION_SCHEMES = register_names("column_heat_advection", {
+    "centred": "centred differences of v dT/dz: second order, may oscillate at a cell Peclet number > 2",
+    "upwind": "upwind differences of v dT/dz: first order, bounded with the implicit scheme at any rate"})
+#: Kinds of base boundary condition (family ``column_base``).
+BASE_CONDITIONS = register_names("column_base", {
+    "temperature": "a fixed temperature at the column base (K)",
+    "heat_flux": "a fixed heat flux into the column base (W/m^2)"})

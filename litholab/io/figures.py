@@ -15,8 +15,11 @@ def pyplot():
     return plt
 
 
-def save_png(fig, path: str | Path, *, dpi: int = 110) -> Path:
+def save_png(fig, path: str | Path, *, dpi: int = 110, tight: bool = False) -> Path:
     """Lay out ``fig``, write it to ``path`` as PNG at ``dpi`` dots per inch, close it; return the path.
+
+    ``tight=True`` keeps the figure's own layout (colour bars placed by hand)
+    and crops the PNG to what is drawn instead.
 
     Examples
     --------
@@ -26,8 +29,12 @@ def save_png(fig, path: str | Path, *, dpi: int = 110) -> Path:
     '.png'
     """
     path = Path(path)
-    fig.tight_layout()
-    fig.savefig(path, dpi=dpi)
+    if tight:
+        fig.set_layout_engine("none")
+        fig.savefig(path, dpi=dpi, bbox_inches="tight")
+    else:
+        fig.tight_layout()
+        fig.savefig(path, dpi=dpi)
     pyplot().close(fig)
     return path
 

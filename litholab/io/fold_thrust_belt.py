@@ -88,11 +88,8 @@ def transport_snapshot(sections: Mapping[str, object], metrics: Mapping[str, Map
     Returns
     -------
     xarray.Dataset
-
-    Raises
-    ------
-    ValueError
-        If the sections do not share their grid shape, or a method lacks metrics.
+        Every method's section on a ``transport`` dimension; a ValueError if
+        the sections do not share their grid shape or a method lacks metrics.
     """
     methods = list(sections)
     if not methods:

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..grid import StaggeredGrid
-from ..registry import names, register
+from ..registry import names, register_names
 from ..validation import check_finite
 from .locate import cell_order, check_positions
 
@@ -49,13 +49,6 @@ class PropertySpec:
         else:
             check_finite("new_value", self.new_value, self.units)
 
-
-#: Names of the new-marker policies besides a fixed float value.
-register("marker_new_value", "nearest", "nearest",
-         description="the value of the nearest marker present before the injection")
-register("marker_new_value", "grid", "grid",
-         description="interpolated from the grid field of the property (e.g. temperature)")
-NEW_VALUE_POLICIES = names("marker_new_value")
 
 #: Schema entries of the built-in arrays.
 BASE_VARIABLES = {
@@ -351,3 +344,9 @@ def random_in_cells(grid: StaggeredGrid, cells: np.ndarray, rng: np.random.Gener
     y = grid.y0 + grid.dy * (iy + rng.random(cells.size))
     # keep the points inside the closed domain despite round-off
     return np.minimum(x, grid.x1), np.minimum(y, grid.y1)
+
+
+#: Names of the new-marker policies besides a fixed float value.
+NEW_VALUE_POLICIES = register_names("marker_new_value", {
+    "nearest": "the value of the nearest marker present before the injection",
+    "grid": "interpolated from the grid field of the property (e.g. temperature)"})

@@ -51,17 +51,17 @@ import numpy as np
 from ..eulerian import upwind_dt_limit, upwind_step
 from ..grid import StaggeredGrid
 from ..markers.locate import cell_ids, check_positions, markers_per_cell
-from ..registry import check_name, names, register
+from ..registry import check_name, register, register_names
 from ..validation import check_finite
+
+#: How fractions on cell centres are read at a marker (family ``fraction_interpolation``).
+INTERPOLATIONS = register_names("fraction_interpolation", {
+    "cell": "the fractions of the cell the marker lies in",
+    "bilinear": "bilinear from the four nearest cell centres"})
+
 
 __all__ = ["INTERPOLATIONS", "UpwindComposition", "cell_fraction_from_markers", "layer_metrics",
            "material_fractions", "node_material", "transfer_fractions"]
-
-register("fraction_interpolation", "cell", "cell", description="the fractions of the cell the marker lies in")
-register("fraction_interpolation", "bilinear", "bilinear",
-         description="bilinear from the four nearest cell centres")
-#: How fractions on cell centres are read at a marker (family ``fraction_interpolation``).
-INTERPOLATIONS = names("fraction_interpolation")
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 import xarray as xr
 
-from litholab.io.figures import pyplot
+from litholab.io.figures import pyplot, save_png
 
 #: Colours of the scene's rock types (others: matplotlib's tab10).
 COLOURS = {"sticky_air": "#e8f1fa", "sediment": "#8fc46a", "carbonate": "#7fa7c9", "sandstone": "#d9b36c",
@@ -88,11 +88,7 @@ def plot_materials(ds: xr.Dataset, path: str | Path, *, index: int = -1, air_dep
     bar = fig.colorbar(mesh, ax=axes[:, 0].tolist(), shrink=0.9, pad=0.01)
     bar.set_ticks(range(len(names)), labels=names)
     fig.suptitle(f"materials after {t_myr:.3g} Myr of shortening, by carrier of rock type")
-    fig.set_layout_engine("none")
-    path = Path(path)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_png(fig, path, tight=True)
 
 
 def plot_layer(ds: xr.Dataset, path: str | Path, *, index: int = -1, layer: str | None = None,
@@ -145,11 +141,7 @@ def plot_layer(ds: xr.Dataset, path: str | Path, *, index: int = -1, layer: str 
     axes[-1, 0].set_xlabel("x (km)")
     fig.colorbar(mesh, ax=axes[:, 0].tolist(), shrink=0.9, pad=0.01, label=f"{layer} fraction")
     fig.suptitle(f"{layer} fraction per cell after {float(ds['time'].values[index]) / 1e6:.3g} Myr")
-    fig.set_layout_engine("none")
-    path = Path(path)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_png(fig, path, tight=True)
 
 
 def plot_metrics(ds: xr.Dataset, path: str | Path, *, layer: str | None = None) -> Path:
@@ -183,11 +175,7 @@ def plot_metrics(ds: xr.Dataset, path: str | Path, *, layer: str | None = None) 
         ax.set_xlabel("time (Myr)")
         ax.legend()
     fig.suptitle(f"numerical diffusion of the {layer} layer")
-    fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save_png(fig, path)
 
 
 __all__ = ["COLOURS", "plot_layer", "plot_materials", "plot_metrics"]

@@ -24,7 +24,7 @@ import numpy as np
 import xarray as xr
 
 from litholab import ZERO_CELSIUS
-from litholab.io.figures import pyplot
+from litholab.io.figures import pyplot, save_png
 
 #: Isotherms drawn on the section (degC).
 ISOTHERMS_C = (200.0, 400.0, 600.0, 800.0, 1000.0, 1200.0)
@@ -107,11 +107,7 @@ def plot_section(ds: xr.Dataset, path: str | Path, *, index: int = -1, isotherms
     ax.set_ylabel("depth (km)")
     t = float(ds["time"].values[index])
     top.set_title(title or f"section at t = {t / 1e6:.3g} Myr: materials, isotherms and the rock surface")
-    fig.set_layout_engine("none")
-    path = Path(path)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_png(fig, path, tight=True)
 
 
 def plot_profile(ds: xr.Dataset, path: str | Path, *, row: int | None = None,
@@ -157,11 +153,7 @@ def plot_profile(ds: xr.Dataset, path: str | Path, *, row: int | None = None,
     where = "mean over the map rows" if row is None else f"map row {row}"
     axes[0, 0].set_title(f"along the profile ({where}), one line per snapshot")
     fig.colorbar(ScalarMappable(norm=norm, cmap=cmap), ax=axes[:, 0].tolist(), label="time (Myr)")
-    fig.set_layout_engine("none")
-    path = Path(path)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_png(fig, path, tight=True)
 
 
 def plot_ages(ds: xr.Dataset, path: str | Path, ages: Sequence[str], *, row: int | None = None, index: int = -1,
@@ -212,11 +204,7 @@ def plot_ages(ds: xr.Dataset, path: str | Path, ages: Sequence[str], *, row: int
     ax.grid(alpha=0.3)
     where = "mean over the map rows" if row is None else f"map row {row}"
     top.set_title(f"surface ages along the profile ({where}) at t = {t_myr:.3g} Myr")
-    fig.set_layout_engine("none")
-    path = Path(path)
-    fig.savefig(path, dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return save_png(fig, path, tight=True)
 
 
 __all__ = ["ISOTHERMS_C", "plot_ages", "plot_profile", "plot_section"]

@@ -160,15 +160,13 @@ def column_summary(out_dir: str | Path, scene: Mapping) -> dict:
 
     Parameters
     ----------
-    out_dir : str or pathlib.Path
-        The run's output folder.
-    scene : mapping
-        The scene that ran.
+    out_dir, scene
+        The finished run's folder and its scene, as for :func:`map_summary`.
 
     Returns
     -------
     dict of str to xarray.DataArray
-        0-d arrays with ``units`` and ``long_name``.
+        The three 0-d variables, each with its ``units`` and ``long_name``.
     """
     import xarray as xr
 

@@ -22,23 +22,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..grid import StaggeredGrid
-from ..registry import check_name, names, register
+from ..registry import check_name, register_names
 from ..validation import check_finite, check_positive
 
-register("velocity_boundary", "free_slip", "free_slip",
-         description="impermeable or prescribed normal velocity, zero tangential shear strain rate")
-register("velocity_boundary", "no_slip", "no_slip",
-         description="prescribed tangential velocity (zero: a fixed wall; else a moving wall or belt)")
-register("velocity_boundary", "friction", "friction",
-         description="Coulomb friction: slides where the shear stress reaches C + tan(phi) sigma_n, sticks below")
-register("pressure_fix", "mean", "mean", description="the mean pressure over the cells is pressure_value")
-register("pressure_fix", "point", "point", description="the pressure of one cell (pressure_cell) is pressure_value")
-#: Tangential boundary-condition kinds (family ``velocity_boundary``).
-SIDE_KINDS = names("velocity_boundary")
 #: Names of the four sides.
 SIDES = ("left", "right", "bottom", "top")
-#: How the pressure constant is fixed (family ``pressure_fix``).
-PRESSURE_FIX = names("pressure_fix")
 
 
 @dataclass(frozen=True)
@@ -271,3 +259,14 @@ def resolve(bc: BoundaryConditions, grid: StaggeredGrid) -> BoundaryValues:
     if iy is None or not (-ny <= iy < ny and -nx <= ix < nx):
         raise ValueError(f"pressure_cell must be (iy, ix) inside the {ny}x{nx} cells, got {bc.pressure_cell!r}")
     return vals
+
+
+#: Tangential boundary-condition kinds (family ``velocity_boundary``).
+SIDE_KINDS = register_names("velocity_boundary", {
+    "free_slip": "impermeable or prescribed normal velocity, zero tangential shear strain rate",
+    "no_slip": "prescribed tangential velocity (zero: a fixed wall; else a moving wall or belt)",
+    "friction": "Coulomb friction: slides where the shear stress reaches C + tan(phi) sigma_n, sticks below"})
+#: How the pressure constant is fixed (family ``pressure_fix``).
+PRESSURE_FIX = register_names("pressure_fix", {
+    "mean": "the mean pressure over the cells is pressure_value",
+    "point": "the pressure of one cell (pressure_cell) is pressure_value"})

@@ -312,12 +312,8 @@ class SurfaceErosion:
 
         Parameters
         ----------
-        grid : StaggeredGrid
-        sw : MarkerSwarm
-        x : array_like, optional
-            Sample positions (m), default :attr:`x`.
-        band : float, optional
-            Depth range searched (m).
+        grid, sw, x, band
+            As :meth:`surface_markers` takes them.
         default : int, optional
             Material id when no marker is found at all.
         """

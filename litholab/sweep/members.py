@@ -27,15 +27,9 @@ import re
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
-from litholab.registry import check_name, names, register
+from litholab.registry import check_name, register_names
 from litholab.scenes.kinds import kind_schema
 from litholab.sweep.overrides import apply_overrides, canonical, check_key, check_unique, format_value, plain
-
-register("sweep_seed", "member", "member",
-         description="each member's own seeds, derived from its overrides (SHA-256 of its key)")
-register("sweep_seed", "scene", "scene", description="every member keeps the scene's seeds")
-#: Values of ``seed`` (family ``sweep_seed``).
-SEED_MODES = names("sweep_seed")
 
 #: Characters of a member's key that are replaced (by ``_``) in its readable part.
 _SAFE = re.compile(r"[^A-Za-z0-9._=+-]+")
@@ -231,6 +225,12 @@ def member_scenes(scene: Mapping, overrides, *, seed: str = "member") -> tuple[l
             member.error = f"{type(err).__name__}: {err}"
         members.append(member)
     return members, dims
+
+
+#: Values of ``seed`` (family ``sweep_seed``).
+SEED_MODES = register_names("sweep_seed", {
+    "member": "each member's own seeds, derived from its overrides (SHA-256 of its key)",
+    "scene": "every member keeps the scene's seeds"})
 
 
 __all__ = ["SEED_MODES", "Member", "member_key", "member_scenes", "scene_kind", "seed_keys"]

@@ -64,10 +64,8 @@ def member_complete(member_dir: str | Path, name: str, scene_sha: str | None = N
 
     Parameters
     ----------
-    member_dir : str or pathlib.Path
-        The member's folder.
-    name : str
-        The run's name (the scene's ``name``, default its kind).
+    member_dir, name
+        As for :func:`run_complete`.
     scene_sha : str, optional
         SHA-256 of the member's scene (:attr:`litholab.sweep.Member.scene_sha`);
         None accepts a record of any scene.

@@ -17,16 +17,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from litholab.grid import StaggeredGrid
-from litholab.registry import check_name, names, register
+from litholab.registry import check_name, register_names
 from litholab.validation import check_choice, check_finite
 
 #: Sides of the box, in the order used everywhere in this package.
 SIDES = ("left", "right", "bottom", "top")
-register("thermal_boundary", "temperature", "temperature", description="a fixed temperature (Dirichlet)")
-register("thermal_boundary", "flux", "flux", description="a fixed heat flux into the domain (Neumann, W/m^2)")
-register("thermal_boundary", "insulating", "insulating", description="no heat flux through the side")
-#: Kinds of thermal boundary condition (family ``thermal_boundary``).
-KINDS = names("thermal_boundary")
 
 
 @dataclass(frozen=True)
@@ -167,3 +162,10 @@ def side_index(name: str):
     """
     check_choice("side", name, SIDES)
     return _side_index(name)
+
+
+#: Kinds of thermal boundary condition (family ``thermal_boundary``).
+KINDS = register_names("thermal_boundary", {
+    "temperature": "a fixed temperature (Dirichlet)",
+    "flux": "a fixed heat flux into the domain (Neumann, W/m^2)",
+    "insulating": "no heat flux through the side"})
