@@ -51,6 +51,7 @@ solve is the faster one at every viscosity contrast of the benchmark.
 
 from __future__ import annotations
 
+import copy
 import ctypes
 import functools
 import importlib.util
@@ -616,6 +617,12 @@ class _Entry:
     fresh_iterations: int = 0
     scaled_data: np.ndarray | None = None
 
+    def __getstate__(self):
+        """The entry without its factor (a C library's object): copies and pickles rebuild it."""
+        state = self.__dict__.copy()
+        state["factor"] = None
+        return state
+
     def matches(self, matrix) -> bool:
         return (self.indptr.size == matrix.indptr.size and self.indices.size == matrix.indices.size
                 and np.array_equal(self.indptr, matrix.indptr) and np.array_equal(self.indices, matrix.indices))
@@ -643,6 +650,10 @@ class SolverWorkspace:
     since it was built (a moved viscosity jump). When the old
     preconditioner fails, the next solves rebuild at once, for 1, 2, 4 ...
     (at most 16) solves, before trying it again.
+
+    A copy (``copy.copy``, ``copy.deepcopy``) or a pickle of a workspace holds
+    no factorisation (C libraries' objects): it keeps the scaling, the last
+    solutions and its own counters, and factorises afresh at its next solve.
 
     Parameters
     ----------
@@ -692,6 +703,14 @@ class SolverWorkspace:
         self.dropped: dict[str, str] = {}
         self.counts = dict(solves=0, setups=0, refactorisations=0, reused=0)
         self._entries: OrderedDict = OrderedDict()
+
+    def __getstate__(self):
+        """The workspace with its own counters and entries, and no factorisation (rebuilt at the next solve)."""
+        state = self.__dict__.copy()
+        state["counts"] = dict(self.counts)
+        state["dropped"] = dict(self.dropped)
+        state["_entries"] = OrderedDict((key, copy.copy(entry)) for key, entry in self._entries.items())
+        return state
 
     def __repr__(self):
         return f"SolverWorkspace({self.solver!r}, patterns={len(self._entries)}, dropped={list(self.dropped)})"

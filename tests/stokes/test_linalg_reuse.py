@@ -229,3 +229,28 @@ def test_fgmres_solves_a_nonsymmetric_system_without_preconditioner():
     x, hist, ok = fgmres(lambda v: A @ v, lambda v: v, b, rtol=1e-11, maxiter=300, restart=20)
     assert ok and np.linalg.norm(A @ x - b) <= 1e-11 * np.linalg.norm(b) * 1.0001
     assert hist[0] == 1.0 and hist[-1] <= 1e-11
+
+
+@pytest.mark.parametrize("solver", DIRECT)
+@pytest.mark.parametrize("how", ["copy", "deepcopy", "pickle"])
+def test_a_copied_or_pickled_workspace_holds_no_factor_and_solves_afterwards(solver, how):
+    """The factorisations (C library objects) never travel; the copy factorises afresh, the original keeps its own."""
+    import copy
+    import pickle
+
+    g = StaggeredGrid(12, 12, width=1.0, height=1.0)
+    eb, ep, rho = block_fields(g, 1e3)
+    ws = SolverWorkspace(solver)
+    solve_stokes(g, eb, ep, density_vy=rho, gravity=1.0, solver=ws)
+    twin = {"copy": copy.copy, "deepcopy": copy.deepcopy,
+            "pickle": lambda w: pickle.loads(pickle.dumps(w))}[how](ws)
+    assert all(e.factor is None for e in twin._entries.values())
+    assert all(e.factor is not None for e in ws._entries.values())   # the original keeps its factor
+    assert all(e.solution is not None for e in twin._entries.values())  # and the copy the rest of the state
+    kept = solve_stokes(g, eb * 1.001, ep * 1.001, density_vy=rho, gravity=1.0, solver=ws)
+    again = solve_stokes(g, eb * 1.001, ep * 1.001, density_vy=rho, gravity=1.0, solver=twin)
+    fresh = solve_stokes(g, eb * 1.001, ep * 1.001, density_vy=rho, gravity=1.0, solver=solver)
+    assert kept.info["setup"] == "reused" and again.info["setup"] == "new"
+    assert twin.counts["setups"] == 2 and ws.counts["setups"] == 1   # counters are the copy's own
+    assert again.relative_residual < 1e-10
+    np.testing.assert_allclose(again.vy, fresh.vy, atol=1e-8 * np.abs(fresh.vy).max())
