@@ -64,7 +64,7 @@ def test_workspace_refactorises_a_moving_block_exactly(solver):
 
 
 def test_changed_rows_counts_rows_that_moved_beyond_the_tolerance():
-    from litholab.linalg import _changed_rows
+    from litholab.linalg.scaling import _changed_rows
 
     A = sp.csr_matrix(np.array([[4.0, 1.0, 0.0], [1.0, 3.0, 1.0], [0.0, 1.0, 2.0]]))
     d, c, S = equilibrate(A)

@@ -1,0 +1,65 @@
+"""Which back end solves a system: names, availability and the ``"auto"`` choice by size."""
+
+from __future__ import annotations
+
+from ..registry import names
+from .amg import amg_available
+from .pardiso import pardiso_available
+from .structure import SaddlePoint
+
+#: Smallest system (unknowns) for which ``"auto"`` prefers pardiso over SuperLU.
+AUTO_PARDISO_MIN_UNKNOWNS = 60_000
+#: Smallest saddle-point system (unknowns) for which ``"auto"`` prefers the ``"amg"`` back end;
+#: None: never (up to 401 x 401 nodes the numeric refactorisation of pardiso is faster at every
+#: viscosity contrast of ``litholab bench stokes``).
+AUTO_ITERATIVE_MIN_UNKNOWNS: int | None = None
+
+
+def backends() -> tuple[str, ...]:
+    """Names accepted by :func:`solve_linear`: ``"auto"`` and the registered back ends."""
+    return ("auto",) + names("linear_solver")
+
+
+def _check_name(solver) -> str:
+    if not isinstance(solver, str) or solver not in backends():
+        raise ValueError(f"solver must be one of {', '.join(repr(n) for n in backends())} or a SolverWorkspace, "
+                         f"got {solver!r}")
+    if solver == "pardiso" and not pardiso_available():
+        raise ValueError("solver 'pardiso' needs the pypardiso package (pip install litholab[fast]), "
+                         "which is not installed; use solver='superlu' or 'auto'")
+    if solver == "amg" and not amg_available():
+        raise ValueError("solver 'amg' needs the pyamg package, which is not installed; use solver='auto'")
+    return solver
+
+
+def candidates(solver: str, unknowns: int | None = None, structure: SaddlePoint | None = None,
+               dropped=(), reuse: bool = False) -> list[str]:
+    """Back ends to try, in order, for ``solver`` on a system of ``unknowns`` (``"auto"`` resolved).
+
+    An explicit name gives itself; ``"auto"`` gives the preferred back end by
+    size followed by its fallbacks, less those in ``dropped`` (SuperLU, the
+    last resort, is always kept). With ``reuse`` (a :class:`SolverWorkspace`
+    that keeps factorisations) pardiso is preferred at every size: its
+    refactorisation on a kept analysis is faster than SuperLU's from the
+    smallest grids up.
+
+    Examples
+    --------
+    >>> candidates("superlu")
+    ['superlu']
+    >>> candidates("auto", 100)
+    ['superlu']
+    """
+    _check_name(solver)
+    if solver != "auto":
+        return [solver]
+    n = 0 if unknowns is None else int(unknowns)
+    chain = []
+    if (structure is not None and amg_available() and AUTO_ITERATIVE_MIN_UNKNOWNS is not None
+            and n >= AUTO_ITERATIVE_MIN_UNKNOWNS):
+        chain.append("amg")
+    if pardiso_available() and (reuse or unknowns is None or n >= AUTO_PARDISO_MIN_UNKNOWNS):
+        chain.append("pardiso")
+    chain.append("superlu")
+    return [c for c in chain if c not in dropped or c == "superlu"]
+

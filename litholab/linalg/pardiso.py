@@ -1,0 +1,145 @@
+"""The ``"pardiso"`` back end: Intel MKL PARDISO through pypardiso's library handle."""
+
+from __future__ import annotations
+
+import ctypes
+import functools
+import importlib.util
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..registry import register
+from .errors import SolverError
+
+
+@functools.cache
+def pardiso_available() -> bool:
+    """Return True when ``pypardiso`` can be imported (looked up once per process)."""
+    return importlib.util.find_spec("pypardiso") is not None
+
+
+
+#: PARDISO parameters (1-based iparm index: value) used by the ``"pardiso"`` back end: own
+#: parameters, nested dissection, pivots perturbed at 1e-6 (the saddle point has a zero pressure
+#: block; MKL's 1e-13 gave factors that the Krylov iteration repairs more slowly), no scaling
+#: and no weighted matching of MKL's own (:func:`solve_linear` equilibrates rows and columns
+#: first; MKL's matching on top of that gave factors that needed several times more Krylov
+#: iterations at high viscosity contrasts and cost a third of every numeric refactorisation),
+#: no refinement inside MKL (the outer Krylov iteration does it), zero-based indices.
+PARDISO_IPARM = {1: 1, 2: 2, 8: 0, 10: 6, 11: 0, 13: 0, 35: 1}
+
+_pardiso_solver = None
+
+
+def shared_pardiso():
+    """The process's one ``pypardiso.PyPardisoSolver`` (created on first use, then reused).
+
+    Creating a solver searches the file system for MKL (a fraction of a
+    second); :class:`PardisoFactor` uses only its library handle and keeps its
+    own MKL handle (``pt``) per factorisation, so the shared solver never holds
+    a factorisation.
+
+    Examples
+    --------
+    >>> import scipy.sparse as sp
+    >>> from litholab.linalg import solve_linear
+    >>> if pardiso_available():
+    ...     A = sp.csr_matrix(np.array([[4.0, 1.0], [1.0, 3.0]]))
+    ...     x, info = solve_linear(A, np.array([1.0, 2.0]), solver="pardiso")
+    ...     held = bool(shared_pardiso().pt.any())
+    ...     same = shared_pardiso() is shared_pardiso()
+    ... else:
+    ...     held, same = False, True
+    >>> held, same
+    (False, True)
+    """
+    global _pardiso_solver
+    if _pardiso_solver is None:
+        import pypardiso
+
+        solver = pypardiso.PyPardisoSolver(mtype=11)
+        solver.set_statistical_info_off()
+        _pardiso_solver = solver
+    return _pardiso_solver
+
+
+@register("linear_solver", "pardiso", description="Intel MKL PARDISO direct factorisation (pypardiso, optional)")
+class PardisoFactor:
+    """A PARDISO factorisation (real non-symmetric, ``mtype=11``) with its own MKL handle.
+
+    The constructor runs the symbolic analysis (phase 11) and the numeric
+    factorisation (22); :meth:`refactor` repeats only phase 22 for a matrix
+    of the same sparsity pattern; :meth:`solve` is phase 33 and :meth:`free`
+    releases MKL's memory (phase -1).
+    """
+
+    name = "pardiso"
+    exact = True
+
+    def __init__(self, matrix: sp.csr_matrix):
+        lib = shared_pardiso()
+        self._call = lib._mkl_pardiso
+        self._pt_ctype = lib._pt_type[0]
+        self._pt = np.zeros(64, dtype=lib._pt_type[1])
+        self._iparm = np.zeros(64, dtype=np.int32)
+        self._n = matrix.shape[0]
+        self._ia = np.ascontiguousarray(matrix.indptr, dtype=np.int32)
+        self._ja = np.ascontiguousarray(matrix.indices, dtype=np.int32)
+        self._data = np.ascontiguousarray(matrix.data, dtype=float)
+        self._perm = np.zeros(0, dtype=np.int32)
+        self._held = True
+        for key, value in PARDISO_IPARM.items():
+            self._iparm[key - 1] = value
+        empty = np.zeros(1)
+        try:
+            self._phase(11, empty, empty.copy())
+            self._phase(22, empty, empty.copy())
+        except SolverError:
+            self.free()
+            raise
+
+    def _phase(self, phase: int, b: np.ndarray, x: np.ndarray) -> None:
+        err = ctypes.c_int32(0)
+        ip, dp = ctypes.POINTER(ctypes.c_int32), ctypes.POINTER(ctypes.c_double)
+        one = ctypes.c_int32(1)
+        self._call(self._pt.ctypes.data_as(ctypes.POINTER(self._pt_ctype)), ctypes.byref(one), ctypes.byref(one),
+                   ctypes.byref(ctypes.c_int32(11)), ctypes.byref(ctypes.c_int32(phase)),
+                   ctypes.byref(ctypes.c_int32(self._n)), self._data.ctypes.data_as(dp),
+                   self._ia.ctypes.data_as(ip), self._ja.ctypes.data_as(ip), self._perm.ctypes.data_as(ip),
+                   ctypes.byref(one), self._iparm.ctypes.data_as(ip), ctypes.byref(ctypes.c_int32(0)),
+                   b.ctypes.data_as(dp), x.ctypes.data_as(dp), ctypes.byref(err))
+        if err.value != 0:
+            raise SolverError(f"PARDISO phase {phase} failed with MKL error {err.value}")
+
+    def refactor(self, matrix: sp.csr_matrix) -> None:
+        """Numeric factorisation of ``matrix`` (same pattern), reusing the symbolic analysis."""
+        self._data = np.ascontiguousarray(matrix.data, dtype=float)
+        empty = np.zeros(1)
+        self._phase(22, empty, empty.copy())
+
+    def solve(self, rhs: np.ndarray) -> np.ndarray:
+        b = np.ascontiguousarray(rhs, dtype=float)
+        x = np.zeros_like(b)
+        self._phase(33, b, x)
+        return x
+
+    def free(self) -> None:
+        """Release MKL's memory of the factorisation (phase -1)."""
+        if not getattr(self, "_held", False):
+            return
+        self._held = False
+        try:
+            empty = np.zeros(1)
+            self._phase(-1, empty, empty.copy())
+        except SolverError:
+            pass
+        finally:
+            self._pt[:] = 0
+
+    def __del__(self):
+        try:
+            self.free()
+        except Exception:  # interpreter shutdown: MKL releases the memory with the process
+            pass
+

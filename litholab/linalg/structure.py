@@ -1,0 +1,44 @@
+"""The block structure of a saddle-point system, as the back ends receive it."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True, eq=False)
+class SaddlePoint:
+    """Block structure of a saddle-point system: ``n_velocity`` unknowns first, then the pressure.
+
+    Parameters
+    ----------
+    n_velocity : int
+        Number of leading (velocity) unknowns; the rest are pressures.
+    near_nullspace : ndarray (n_velocity, k), optional
+        Velocity fields the viscous operator barely resists (rigid-body
+        translations and rotation, in m/s per unit), given to the multigrid
+        of the ``"amg"`` back end so that stiff inclusions are coarsened as
+        rigid bodies.
+
+    Examples
+    --------
+    >>> SaddlePoint(12).n_velocity
+    12
+    >>> SaddlePoint(0)
+    Traceback (most recent call last):
+    ...
+    ValueError: n_velocity must be an integer >= 1, got 0
+    """
+
+    n_velocity: int
+    near_nullspace: np.ndarray | None = None
+
+    def __post_init__(self):
+        if not isinstance(self.n_velocity, (int, np.integer)) or self.n_velocity < 1:
+            raise ValueError(f"n_velocity must be an integer >= 1, got {self.n_velocity!r}")
+        if self.near_nullspace is not None:
+            b = np.asarray(self.near_nullspace, dtype=float)
+            if b.ndim != 2 or b.shape[0] != self.n_velocity:
+                raise ValueError(f"near_nullspace must have shape ({self.n_velocity}, k), got shape {b.shape}")
+
