@@ -43,20 +43,17 @@ the rest of the workspace's life (:attr:`SolverWorkspace.dropped`).
 for a one-off solve SuperLU below :data:`AUTO_PARDISO_MIN_UNKNOWNS` unknowns
 and pardiso (when installed) above; with a :class:`SolverWorkspace` pardiso at
 every size (its refactorisation on a kept analysis beats SuperLU from the
-smallest grids up). The ``"amg"`` back end is chosen from
-:data:`AUTO_ITERATIVE_MIN_UNKNOWNS` unknowns of a saddle-point system; that
-threshold is None (never): up to 401 x 401 nodes the refactorised pardiso
-solve is the faster one at every viscosity contrast of the benchmark.
+smallest grids up). ``"auto"`` never chooses ``"amg"``: it is used when
+named (``benchmarks/README.md`` compares the back ends).
 """
 
 from .amg import BlockAMGPreconditioner, amg_available
-from .choice import AUTO_ITERATIVE_MIN_UNKNOWNS, AUTO_PARDISO_MIN_UNKNOWNS, backends, candidates
+from .choice import AUTO_PARDISO_MIN_UNKNOWNS, backends, candidates
 from .errors import SolverError
-from .krylov import RESTART, STAGNATION_WINDOW, fgmres
+from .krylov import RESTART, fgmres
 from .pardiso import PARDISO_IPARM, PardisoFactor, pardiso_available, shared_pardiso
 from .scaling import equilibrate
 from .solve import (
-    EXACT_MARGIN,
     EXACT_MAX_ITERATIONS,
     ITERATIVE_MAX_ITERATIONS,
     LinearSolveInfo,
@@ -66,7 +63,6 @@ from .solve import (
 from .structure import SaddlePoint
 from .superlu import SuperLUFactor
 from .workspace import (
-    REFACTOR_SHARE,
     REUSE_CHANGE_TOLERANCE,
     REUSE_EXTRA_ITERATIONS,
     REUSE_MAX_ITERATIONS,
@@ -74,9 +70,8 @@ from .workspace import (
 )
 
 __all__ = [
-    "AUTO_ITERATIVE_MIN_UNKNOWNS", "AUTO_PARDISO_MIN_UNKNOWNS", "EXACT_MARGIN", "EXACT_MAX_ITERATIONS",
-    "ITERATIVE_MAX_ITERATIONS", "PARDISO_IPARM", "REFACTOR_SHARE", "RESTART", "REUSE_CHANGE_TOLERANCE",
-    "REUSE_EXTRA_ITERATIONS", "REUSE_MAX_ITERATIONS", "STAGNATION_WINDOW", "BlockAMGPreconditioner",
+    "AUTO_PARDISO_MIN_UNKNOWNS", "EXACT_MAX_ITERATIONS", "ITERATIVE_MAX_ITERATIONS", "PARDISO_IPARM", "RESTART",
+    "REUSE_CHANGE_TOLERANCE", "REUSE_EXTRA_ITERATIONS", "REUSE_MAX_ITERATIONS", "BlockAMGPreconditioner",
     "LinearSolveInfo", "PardisoFactor", "SaddlePoint", "SolverError", "SolverWorkspace", "SuperLUFactor",
     "amg_available", "backends", "candidates", "equilibrate", "fgmres", "pardiso_available", "resolve_backend",
     "shared_pardiso", "solve_linear",

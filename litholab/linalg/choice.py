@@ -5,14 +5,9 @@ from __future__ import annotations
 from ..registry import names
 from .amg import amg_available
 from .pardiso import pardiso_available
-from .structure import SaddlePoint
 
 #: Smallest system (unknowns) for which ``"auto"`` prefers pardiso over SuperLU.
 AUTO_PARDISO_MIN_UNKNOWNS = 60_000
-#: Smallest saddle-point system (unknowns) for which ``"auto"`` prefers the ``"amg"`` back end;
-#: None: never (up to 401 x 401 nodes the numeric refactorisation of pardiso is faster at every
-#: viscosity contrast of ``litholab bench stokes``).
-AUTO_ITERATIVE_MIN_UNKNOWNS: int | None = None
 
 
 def backends() -> tuple[str, ...]:
@@ -32,8 +27,7 @@ def _check_name(solver) -> str:
     return solver
 
 
-def candidates(solver: str, unknowns: int | None = None, structure: SaddlePoint | None = None,
-               dropped=(), reuse: bool = False) -> list[str]:
+def candidates(solver: str, unknowns: int | None = None, *, dropped=(), reuse: bool = False) -> list[str]:
     """Back ends to try, in order, for ``solver`` on a system of ``unknowns`` (``"auto"`` resolved).
 
     An explicit name gives itself; ``"auto"`` gives the preferred back end by
@@ -55,9 +49,6 @@ def candidates(solver: str, unknowns: int | None = None, structure: SaddlePoint 
         return [solver]
     n = 0 if unknowns is None else int(unknowns)
     chain = []
-    if (structure is not None and amg_available() and AUTO_ITERATIVE_MIN_UNKNOWNS is not None
-            and n >= AUTO_ITERATIVE_MIN_UNKNOWNS):
-        chain.append("amg")
     if pardiso_available() and (reuse or unknowns is None or n >= AUTO_PARDISO_MIN_UNKNOWNS):
         chain.append("pardiso")
     chain.append("superlu")

@@ -9,16 +9,13 @@ import scipy.linalg as sla
 
 from .errors import SolverError
 
-#: Iterations over which a residual below the accepted one must at least halve, else it has
-#: reached the system's round-off floor and :func:`fgmres` stops.
-STAGNATION_WINDOW = 3
 #: Restart length of :func:`fgmres` (Krylov vectors kept).
 RESTART = 60
 
 
 def fgmres(matvec, precond, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: float = 1e-10,
            maxiter: int = 100, restart: int = RESTART, budget_s: float | None = None,
-           accept: float | None = None, predict: bool = False):
+           predict: bool = False):
     """Right-preconditioned flexible GMRES (Saad 1993) with restarts.
 
     The residual is that of the true system, ``||b - A x|| / ||b||``:
@@ -45,11 +42,6 @@ def fgmres(matvec, precond, b: np.ndarray, x0: np.ndarray | None = None, *, rtol
         Stop as soon as (after 3 iterations) the observed rate of convergence
         predicts that ``rtol`` needs more than ``maxiter`` iterations (a
         deterministic give-up, unlike ``budget_s``).
-    accept : float, optional
-        A looser residual that is good enough: once the residual is below it,
-        iterations stop as soon as they stagnate (less than a halving over
-        :data:`STAGNATION_WINDOW` iterations: the round-off floor of the
-        system), instead of running on towards ``rtol``. Default ``rtol``.
 
     Returns
     -------
@@ -122,9 +114,7 @@ def fgmres(matvec, precond, b: np.ndarray, x0: np.ndarray | None = None, *, rtol
                     rate = (history[-1] / history[0]) ** (1.0 / it)
                     needed = np.log(rtol / history[-1]) / np.log(rate) if rate < 1.0 else np.inf
                     over_budget = spent * (1.0 + needed / it) > budget_s
-            stagnated = (accept is not None and history[-1] <= accept and len(history) > STAGNATION_WINDOW
-                         and history[-1] > 0.5 * history[-1 - STAGNATION_WINDOW])
-            if history[-1] <= rtol or hn == 0.0 or over_budget or stagnated:
+            if history[-1] <= rtol or hn == 0.0 or over_budget:
                 break
             V[j + 1] = w / hn
         if k == 0:
@@ -134,8 +124,5 @@ def fgmres(matvec, precond, b: np.ndarray, x0: np.ndarray | None = None, *, rtol
         r = b - matvec(x)
         res = float(np.linalg.norm(r)) / bnorm
         history[-1] = res
-        if accept is not None and res <= accept and len(history) > STAGNATION_WINDOW and (
-                res > 0.5 * history[-1 - STAGNATION_WINDOW]):
-            break
-    return x, history, bool(res <= (rtol if accept is None else max(rtol, accept)))
+    return x, history, bool(res <= rtol)
 

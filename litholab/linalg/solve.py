@@ -16,7 +16,6 @@ from .krylov import fgmres
 from .scaling import _changed_rows, equilibrate
 from .structure import SaddlePoint
 from .workspace import (
-    REFACTOR_SHARE,
     REUSE_CHANGE_TOLERANCE,
     REUSE_EXTRA_ITERATIONS,
     REUSE_MAX_ITERATIONS,
@@ -25,14 +24,11 @@ from .workspace import (
 
 #: Krylov iterations allowed after a fresh exact factorisation (more means the factors are too perturbed).
 EXACT_MAX_ITERATIONS = 100
-#: Direct back ends iterate to ``rtol * EXACT_MARGIN`` (accepting ``rtol``): with a fresh
-#: factorisation every iteration gains about four orders, so 1 ends at 1e-12 to 1e-10 for rtol 1e-10.
-EXACT_MARGIN = 1.0
 #: Krylov iterations allowed with an approximate preconditioner (``exact = False``).
 ITERATIVE_MAX_ITERATIONS = 1000
 
 
-def resolve_backend(solver, unknowns: int | None = None, structure: SaddlePoint | None = None):
+def resolve_backend(solver, unknowns: int | None = None):
     """Return the concrete back end for ``solver`` (``"auto"`` resolved by size).
 
     A :class:`SolverWorkspace` is returned unchanged (it resolves per solve),
@@ -50,7 +46,7 @@ def resolve_backend(solver, unknowns: int | None = None, structure: SaddlePoint 
     """
     if isinstance(solver, SolverWorkspace):
         return solver
-    return candidates(solver, unknowns, structure)[0]
+    return candidates(solver, unknowns)[0]
 
 
 
@@ -121,8 +117,7 @@ def solve_linear(matrix: sp.csr_matrix, rhs: np.ndarray, *, solver="auto", rtol:
         preconditioner (default :data:`EXACT_MAX_ITERATIONS` for direct back
         ends, :data:`ITERATIVE_MAX_ITERATIONS` for approximate ones).
     structure : SaddlePoint, optional
-        Block structure of a saddle-point system (needed by ``"amg"``; lets
-        ``"auto"`` choose it for large systems).
+        Block structure of a saddle-point system (needed by ``"amg"``).
     x0 : ndarray (n,), optional
         Initial guess (default: the workspace's last solution on this
         pattern, else zero).
@@ -157,7 +152,7 @@ def solve_linear(matrix: sp.csr_matrix, rhs: np.ndarray, *, solver="auto", rtol:
     a = sp.csr_matrix(matrix)
     if not a.has_sorted_indices:
         a.sort_indices()
-    chain = candidates(name, a.shape[0], structure, workspace.dropped if workspace is not None else (),
+    chain = candidates(name, a.shape[0], dropped=workspace.dropped if workspace is not None else (),
                        reuse=workspace is not None and workspace.reuse)
     b = np.asarray(rhs, dtype=float)
     d, c, scaled = equilibrate(a)
@@ -207,7 +202,6 @@ def _solve_with(backend, scaled, bs, d, c, rtol, max_iterations, structure, x0, 
         y = entry.solution / c
     else:
         y = None
-    target = rtol * EXACT_MARGIN if exact else rtol
     history: list = []
     setup_s = solve_s = 0.0
     iterations = 0
@@ -223,7 +217,7 @@ def _solve_with(backend, scaled, bs, d, c, rtol, max_iterations, structure, x0, 
             def precond(v):
                 return factor.solve(v * rr) * cc
         t = time.perf_counter()
-        y, hist, _ = fgmres(matvec, precond, bs, y, rtol=target, maxiter=maxiter, accept=rtol, predict=predict)
+        y, hist, _ = fgmres(matvec, precond, bs, y, rtol=rtol, maxiter=maxiter, predict=predict)
         solve_s += time.perf_counter() - t
         iterations += len(hist) - 1
         history.extend(hist if not history else hist[1:])
@@ -246,7 +240,6 @@ def _solve_with(backend, scaled, bs, d, c, rtol, max_iterations, structure, x0, 
             except SolverError:
                 ok, y = False, None
             if ok:
-                entry.age += 1
                 entry.backoff = 1
                 workspace.counts["reused"] += 1
             else:
@@ -270,9 +263,8 @@ def _solve_with(backend, scaled, bs, d, c, rtol, max_iterations, structure, x0, 
             factor = _build(backend, scaled, structure, (d, c))
             if workspace is not None:
                 workspace.counts["setups"] += 1
-        built_s = time.perf_counter() - t
-        setup_s += built_s
-        before, before_iterations = solve_s, iterations
+        setup_s += time.perf_counter() - t
+        before_iterations = iterations
         try:
             ok = run(factor, None, None, cap)
             if not ok and stages[-1] == "refactorised":  # stale analysis: one full factorisation
@@ -282,9 +274,8 @@ def _solve_with(backend, scaled, bs, d, c, rtol, max_iterations, structure, x0, 
                 t = time.perf_counter()
                 factor = _build(backend, scaled, structure, (d, c))
                 workspace.counts["setups"] += 1
-                built_s = time.perf_counter() - t
-                setup_s += built_s
-                before, before_iterations = solve_s, iterations
+                setup_s += time.perf_counter() - t
+                before_iterations = iterations
                 ok = run(factor, None, None, cap)
         except SolverError:
             factor.free()
@@ -294,9 +285,6 @@ def _solve_with(backend, scaled, bs, d, c, rtol, max_iterations, structure, x0, 
         if entry is not None:
             entry.factor, entry.row, entry.col = factor, d.copy(), c.copy()
             entry.scaled_data = scaled.data.copy() if exact else None
-            if stages[-1] == "new" and hasattr(factor, "refactor"):
-                built_s *= REFACTOR_SHARE  # the next rebuild will be a refactorisation
-            entry.setup_s, entry.fresh_solve_s, entry.age = built_s, solve_s - before, 0
             # a refactorisation on a stale analysis (pivot order, matching) that needed many
             # iterations: analyse afresh next time
             fresh_iterations = iterations - before_iterations

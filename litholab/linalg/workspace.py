@@ -23,8 +23,6 @@ REUSE_EXTRA_ITERATIONS = 8
 #: equilibration): a preconditioner exact for ``A0`` solves ``A0 + E`` in about ``rank(E) + 1``
 #: Krylov iterations, and the changed rows bound that rank.
 REUSE_CHANGE_TOLERANCE = 0.1
-#: Expected cost of a numeric refactorisation relative to a first factorisation (symbolic analysis reused).
-REFACTOR_SHARE = 0.25
 
 
 @dataclass
@@ -37,10 +35,7 @@ class _Entry:
     factor: object = None
     row: np.ndarray | None = None
     col: np.ndarray | None = None
-    setup_s: float = 0.0
-    fresh_solve_s: float = 0.0
     solution: np.ndarray | None = None
-    age: int = 0
     skip: int = 0
     backoff: int = 1
     reanalyse: bool = False
