@@ -1,8 +1,22 @@
-"""Flexible GMRES."""
+"""Flexible GMRES: the Krylov iteration that every linear solve of the package runs.
+
+:func:`fgmres` is the right-preconditioned flexible GMRES of Saad (1993, "A
+flexible inner-outer preconditioned GMRES algorithm", SIAM J. Sci. Comput. 14,
+461-469): it keeps the preconditioned directions ``z_j = M v_j`` as well as the
+Arnoldi basis ``v_j``, so that the preconditioner may change from one
+application to the next (a multigrid cycle, a factorisation of a neighbouring
+matrix). Each new direction is orthogonalised by classical Gram-Schmidt applied
+twice ("twice is enough", Giraud, Langou & Rozloznik 2005); the Hessenberg
+matrix is kept upper triangular by Givens rotations, whose last component is
+the residual norm of the least-squares problem (Saad 2003, *Iterative Methods
+for Sparse Linear Systems*, 2nd ed., section 6.5.3). The true residual is
+recomputed at the end of every restart cycle.
+"""
 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg as sla
@@ -11,6 +25,8 @@ from .errors import SolverError
 
 #: Restart length of :func:`fgmres` (Krylov vectors kept).
 RESTART = 60
+#: Iterations after which the observed rate of convergence is trusted to predict the rest.
+_RATE_AFTER = 3
 
 
 def fgmres(matvec, precond, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: float = 1e-10,
@@ -27,17 +43,19 @@ def fgmres(matvec, precond, b: np.ndarray, x0: np.ndarray | None = None, *, rtol
     matvec, precond : callable
         ``v -> A v`` and ``v -> M v`` (``M ~ A^-1``; may change between calls).
     b : ndarray (n,)
-        Right-hand side, not zero.
+        Right-hand side, not zero (units of ``A x``).
     x0 : ndarray (n,), optional
-        Initial guess (default zero).
+        Initial guess (units of ``x``; default zero). One whose residual is
+        not below ``||b||`` is replaced by zero.
     rtol : float, optional
-        Relative residual to reach.
+        Relative residual to reach (dimensionless).
     maxiter : int, optional
         Largest number of iterations (preconditioner applications).
     restart : int, optional
         Krylov vectors kept before a restart.
     budget_s : float, optional
-        Stop once this wall time (s) is spent.
+        Stop once this wall time (s) is spent, or as soon as the observed rate
+        of convergence predicts that reaching ``rtol`` would take longer.
     predict : bool, optional
         Stop as soon as (after 3 iterations) the observed rate of convergence
         predicts that ``rtol`` needs more than ``maxiter`` iterations (a
@@ -46,9 +64,16 @@ def fgmres(matvec, precond, b: np.ndarray, x0: np.ndarray | None = None, *, rtol
     Returns
     -------
     x : ndarray (n,)
+        The last iterate (units of ``x``).
     history : list of float
         Relative residual at the start and after each iteration.
     converged : bool
+        Whether the last relative residual is at most ``rtol``.
+
+    Raises
+    ------
+    SolverError
+        If ``matvec`` of a preconditioned direction is not finite.
 
     Examples
     --------
@@ -58,71 +83,144 @@ def fgmres(matvec, precond, b: np.ndarray, x0: np.ndarray | None = None, *, rtol
     >>> ok, np.allclose(A @ x, 1.0), len(hist) <= 4
     (True, True, True)
     """
-    t0 = time.perf_counter()
+    stop = _GiveUp(rtol, maxiter, predict, budget_s)
     bnorm = float(np.linalg.norm(b))
-    x = np.zeros_like(b) if x0 is None else np.array(x0, dtype=float)
-    r = b - matvec(x) if x0 is not None else b.copy()
-    res = float(np.linalg.norm(r)) / bnorm
-    if x0 is not None and not res < 1.0:  # a useless initial guess: start from zero
-        x, r, res = np.zeros_like(b), b.copy(), 1.0
+    x, r, res = _start(matvec, b, x0, bnorm)
     history = [res]
-    it = 0
     m_max = max(1, min(restart, maxiter))
     V = np.empty((m_max + 1, b.size))
     Z = np.empty((m_max, b.size))
-    over_budget = False
-    while res > rtol and it < maxiter and not over_budget:
-        m = min(m_max, maxiter - it)
-        H = np.zeros((m + 1, m))
-        cs, sn, g = np.zeros(m), np.zeros(m), np.zeros(m + 1)
-        beta = float(np.linalg.norm(r))
-        V[0] = r / beta
-        g[0] = beta
-        k = 0
-        for j in range(m):
-            Z[j] = precond(V[j])
-            w = matvec(Z[j])
-            if not np.all(np.isfinite(w)):
-                raise SolverError("the preconditioner returned non-finite values (singular or overflowing system)")
-            h = V[:j + 1] @ w  # classical Gram-Schmidt, twice
-            w -= h @ V[:j + 1]
-            h2 = V[:j + 1] @ w
-            w -= h2 @ V[:j + 1]
-            h += h2
-            hn = float(np.linalg.norm(w))
-            col = np.concatenate([h, [hn]])
-            for i in range(j):
-                col[i], col[i + 1] = cs[i] * col[i] + sn[i] * col[i + 1], -sn[i] * col[i] + cs[i] * col[i + 1]
-            denom = float(np.hypot(col[j], col[j + 1]))
-            if denom == 0.0:
-                break
-            cs[j], sn[j] = col[j] / denom, col[j + 1] / denom
-            col[j], col[j + 1] = denom, 0.0
-            H[:j + 2, j] = col
-            g[j + 1], g[j] = -sn[j] * g[j], cs[j] * g[j]
-            k, it = j + 1, it + 1
-            history.append(abs(g[j + 1]) / bnorm)
-            if predict and it >= 3 and history[-1] > rtol:
-                rate = (history[-1] / history[0]) ** (1.0 / it)
-                needed = np.log(rtol / history[-1]) / np.log(rate) if rate < 1.0 else np.inf
-                over_budget = it + needed > maxiter
-            if budget_s is not None:
-                spent = time.perf_counter() - t0
-                over_budget = spent > budget_s
-                if it >= 3 and not over_budget and history[-1] > rtol:
-                    # the time the observed rate of convergence needs to reach rtol
-                    rate = (history[-1] / history[0]) ** (1.0 / it)
-                    needed = np.log(rtol / history[-1]) / np.log(rate) if rate < 1.0 else np.inf
-                    over_budget = spent * (1.0 + needed / it) > budget_s
-            if history[-1] <= rtol or hn == 0.0 or over_budget:
-                break
-            V[j + 1] = w / hn
-        if k == 0:
+    while res > rtol and len(history) - 1 < maxiter and not stop.gave_up:
+        cycle = _cycle(matvec, precond, r, min(m_max, maxiter - (len(history) - 1)), V, Z, history, bnorm, stop)
+        if cycle.k == 0:
             break
-        y = sla.solve_triangular(H[:k, :k], g[:k])
-        x = x + y @ Z[:k]
+        x = x + cycle.correction(Z)
         r = b - matvec(x)
         res = float(np.linalg.norm(r)) / bnorm
         history[-1] = res
     return x, history, bool(res <= rtol)
 
+
+def _start(matvec, b, x0, bnorm):
+    """The initial iterate, its residual and relative residual (zero when ``x0`` does not reduce it)."""
+    x = np.zeros_like(b) if x0 is None else np.array(x0, dtype=float)
+    r = b - matvec(x) if x0 is not None else b.copy()
+    res = float(np.linalg.norm(r)) / bnorm
+    if x0 is not None and not res < 1.0:
+        x, r, res = np.zeros_like(b), b.copy(), 1.0
+    return x, r, res
+
+
+def _cycle(matvec, precond, r, m, V, Z, history, bnorm, stop) -> _Hessenberg:
+    """One restart cycle of at most ``m`` iterations from the residual ``r``.
+
+    Fills the Arnoldi basis ``V`` and the preconditioned directions ``Z`` row
+    by row, appends each iteration's estimated relative residual to
+    ``history`` and returns the cycle's triangularised Hessenberg matrix.
+    """
+    beta = float(np.linalg.norm(r))
+    hessenberg = _Hessenberg(m, beta)
+    V[0] = r / beta
+    for j in range(m):
+        Z[j] = precond(V[j])
+        w, h = _orthogonalise(matvec(Z[j]), V[:j + 1])
+        hn = float(np.linalg.norm(w))
+        if not hessenberg.add_column(j, h, hn):
+            break
+        history.append(hessenberg.residual() / bnorm)
+        gave_up = stop.check(history)
+        if history[-1] <= stop.rtol or hn == 0.0 or gave_up:
+            break
+        V[j + 1] = w / hn
+    return hessenberg
+
+
+def _orthogonalise(w, basis):
+    """``w`` less its components along the orthonormal rows of ``basis`` (CGS2), and those components."""
+    if not np.all(np.isfinite(w)):
+        raise SolverError("the preconditioner returned non-finite values (singular or overflowing system)")
+    h = basis @ w
+    w -= h @ basis
+    h2 = basis @ w
+    w -= h2 @ basis
+    h += h2
+    return w, h
+
+
+@dataclass(eq=False)
+class _Hessenberg:
+    """The Hessenberg matrix of one cycle, kept upper triangular by Givens rotations.
+
+    ``g`` is ``beta e_1`` with every rotation applied; ``|g[k]|`` is the
+    residual norm of the cycle's least-squares problem after ``k`` columns.
+    """
+
+    m: int
+    beta: float
+    k: int = 0
+    H: np.ndarray = field(init=False)
+    cs: np.ndarray = field(init=False)
+    sn: np.ndarray = field(init=False)
+    g: np.ndarray = field(init=False)
+
+    def __post_init__(self):
+        self.H = np.zeros((self.m + 1, self.m))
+        self.cs, self.sn, self.g = np.zeros(self.m), np.zeros(self.m), np.zeros(self.m + 1)
+        self.g[0] = self.beta
+
+    def add_column(self, j: int, h: np.ndarray, hn: float) -> bool:
+        """Rotate and store column ``j`` (``h`` and the new direction's norm ``hn``); False on a breakdown."""
+        cs, sn, g = self.cs, self.sn, self.g
+        col = np.concatenate([h, [hn]])
+        for i in range(j):
+            col[i], col[i + 1] = cs[i] * col[i] + sn[i] * col[i + 1], -sn[i] * col[i] + cs[i] * col[i + 1]
+        denom = float(np.hypot(col[j], col[j + 1]))
+        if denom == 0.0:
+            return False
+        cs[j], sn[j] = col[j] / denom, col[j + 1] / denom
+        col[j], col[j + 1] = denom, 0.0
+        self.H[:j + 2, j] = col
+        g[j + 1], g[j] = -sn[j] * g[j], cs[j] * g[j]
+        self.k = j + 1
+        return True
+
+    def residual(self) -> float:
+        """Residual norm of the least-squares problem after the columns added so far."""
+        return abs(self.g[self.k])
+
+    def correction(self, Z: np.ndarray) -> np.ndarray:
+        """The cycle's update of the iterate: ``Z_k^T y`` with ``H_k y = g_k``."""
+        y = sla.solve_triangular(self.H[:self.k, :self.k], self.g[:self.k])
+        return y @ Z[:self.k]
+
+
+@dataclass
+class _GiveUp:
+    """When :func:`fgmres` stops short of ``rtol``: a predicted iteration count or a wall-time budget."""
+
+    rtol: float
+    maxiter: int
+    predict: bool
+    budget_s: float | None
+    t0: float = field(default_factory=time.perf_counter)
+    gave_up: bool = False
+
+    def check(self, history: list) -> bool:
+        """Whether to give up after the iterations in ``history`` (remembered in :attr:`gave_up`)."""
+        it = len(history) - 1
+        over = False
+        if self.predict and it >= _RATE_AFTER and history[-1] > self.rtol:
+            over = it + _iterations_needed(history, self.rtol) > self.maxiter
+        if self.budget_s is not None:
+            spent = time.perf_counter() - self.t0
+            over = spent > self.budget_s
+            if it >= _RATE_AFTER and not over and history[-1] > self.rtol:
+                over = spent * (1.0 + _iterations_needed(history, self.rtol) / it) > self.budget_s
+        self.gave_up = over
+        return over
+
+
+def _iterations_needed(history: list, rtol: float) -> float:
+    """Further iterations to reach ``rtol`` at the mean rate of ``history`` (inf if it does not decrease)."""
+    rate = (history[-1] / history[0]) ** (1.0 / (len(history) - 1))
+    return np.log(rtol / history[-1]) / np.log(rate) if rate < 1.0 else np.inf
