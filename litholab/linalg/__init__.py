@@ -48,18 +48,13 @@ named (``benchmarks/README.md`` compares the back ends).
 """
 
 from .amg import BlockAMGPreconditioner, amg_available
+from .attempt import EXACT_MAX_ITERATIONS, ITERATIVE_MAX_ITERATIONS, LinearSolveInfo
 from .choice import AUTO_PARDISO_MIN_UNKNOWNS, backends, candidates
 from .errors import SolverError
 from .krylov import RESTART, fgmres
 from .pardiso import PARDISO_IPARM, PardisoFactor, pardiso_available, shared_pardiso
 from .scaling import equilibrate
-from .solve import (
-    EXACT_MAX_ITERATIONS,
-    ITERATIVE_MAX_ITERATIONS,
-    LinearSolveInfo,
-    resolve_backend,
-    solve_linear,
-)
+from .solve import resolve_backend, solve_linear
 from .structure import SaddlePoint
 from .superlu import SuperLUFactor
 from .workspace import (

@@ -15,7 +15,7 @@ def backends() -> tuple[str, ...]:
     return ("auto",) + names("linear_solver")
 
 
-def _check_name(solver) -> str:
+def check_solver_name(solver) -> str:
     if not isinstance(solver, str) or solver not in backends():
         raise ValueError(f"solver must be one of {', '.join(repr(n) for n in backends())} or a SolverWorkspace, "
                          f"got {solver!r}")
@@ -44,7 +44,7 @@ def candidates(solver: str, unknowns: int | None = None, *, dropped=(), reuse: b
     >>> candidates("auto", 100)
     ['superlu']
     """
-    _check_name(solver)
+    check_solver_name(solver)
     if solver != "auto":
         return [solver]
     n = 0 if unknowns is None else int(unknowns)

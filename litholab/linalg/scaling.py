@@ -40,7 +40,7 @@ def equilibrate(matrix: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray, sp.csr_m
 
 
 @njit(cache=True, error_model="numpy")
-def _changed_rows(indptr, indices, data, d, c, d_old, c_old, old_data, tolerance, limit):
+def changed_rows(indptr, indices, data, d, c, d_old, c_old, old_data, tolerance, limit):
     """Rows in which ``D_old A C_old`` differs from the old scaled matrix by more than ``tolerance``.
 
     ``data`` is the new matrix scaled by its own factors ``d`` and ``c``; the

@@ -64,7 +64,7 @@ def test_workspace_refactorises_a_moving_block_exactly(solver):
 
 
 def test_changed_rows_counts_rows_that_moved_beyond_the_tolerance():
-    from litholab.linalg.scaling import _changed_rows
+    from litholab.linalg.scaling import changed_rows
 
     A = sp.csr_matrix(np.array([[4.0, 1.0, 0.0], [1.0, 3.0, 1.0], [0.0, 1.0, 2.0]]))
     d, c, S = equilibrate(A)
@@ -72,12 +72,12 @@ def test_changed_rows_counts_rows_that_moved_beyond_the_tolerance():
     B.data = B.data.copy()
     B[2, 2] = 20.0  # one row changes a lot, the others not at all
     d2, c2, S2 = equilibrate(sp.csr_matrix(B))
-    assert _changed_rows(S2.indptr, S2.indices, S2.data, d2, c2, d, c, S.data, 0.1, 8) == 1
-    assert _changed_rows(S.indptr, S.indices, S.data, d, c, d, c, S.data, 0.1, 8) == 0
-    assert _changed_rows(S2.indptr, S2.indices, S2.data, d2, c2, d, c, S.data, 0.1, 0) == 1  # stops past the limit
+    assert changed_rows(S2.indptr, S2.indices, S2.data, d2, c2, d, c, S.data, 0.1, 8) == 1
+    assert changed_rows(S.indptr, S.indices, S.data, d, c, d, c, S.data, 0.1, 8) == 0
+    assert changed_rows(S2.indptr, S2.indices, S2.data, d2, c2, d, c, S.data, 0.1, 0) == 1  # stops past the limit
     C = A * 1.01  # a small change everywhere: below the tolerance
     d3, c3, S3 = equilibrate(sp.csr_matrix(C))
-    assert _changed_rows(S3.indptr, S3.indices, S3.data, d3, c3, d, c, S.data, 0.1, 8) == 0
+    assert changed_rows(S3.indptr, S3.indices, S3.data, d3, c3, d, c, S.data, 0.1, 8) == 0
 
 
 def test_triplets_to_csr_sum_duplicates_drop_zeros_and_keep_the_pattern():
