@@ -1,52 +1,47 @@
 """Sparse linear solves for every equation of the package (family ``linear_solver``).
 
 One :func:`solve_linear` serves the Stokes and the heat solves. Every back end
-is a *preconditioner* ``M ~ A^-1`` built from the scaled matrix, and one
-right-preconditioned flexible GMRES (:func:`fgmres`) drives the true residual
-below ``rtol``: with a fresh direct factorisation it converges in one or two
-iterations (it replaces iterative refinement and repairs the perturbed pivots
-of a saddle point), with stale factors or a multigrid preconditioner it takes
-more. Registered back ends (a user may register more: a class built from a CSR
-matrix, with ``solve(rhs)`` applying ``M`` and ``free()``; optionally
-``refactor(matrix)`` for a numeric refactorisation on the same sparsity
-pattern, a class attribute ``exact = False`` for an approximate
-preconditioner and ``needs_structure = True`` to receive a
-:class:`SaddlePoint` as ``structure=`` and the row and column scaling
-``(d, c)`` as ``scaling=``):
+is a *preconditioner* ``M ~ A^-1`` built from the equilibrated matrix, and one
+right-preconditioned flexible GMRES (:func:`fgmres`, Saad 1993) drives the true
+residual below ``rtol``: with a fresh direct factorisation it converges in one
+or two iterations (it replaces iterative refinement and repairs the perturbed
+pivots of a saddle point), with kept factors of an earlier matrix or a
+multigrid preconditioner it takes more.
 
-* ``"superlu"``: :func:`scipy.sparse.linalg.splu` (COLAMD ordering; a
-  refactorisation reuses the column permutation);
-* ``"pardiso"``: Intel MKL PARDISO through ``pypardiso``'s library handle
-  (optional dependency ``litholab[fast]``); each factorisation has its own MKL
-  handle; a refactorisation reuses the symbolic analysis (phases 22 and 33
-  without phase 11);
-* ``"amg"``: for saddle-point (Stokes) systems only: the block upper-triangular
-  preconditioner of May & Moresi (2008) -- one smoothed-aggregation AMG V-cycle
-  (``pyamg``, rigid-body modes as near-null space) on the velocity block, the
-  pressure Schur complement approximated by the diagonal
-  ``C - diag(B diag(A)^-1 G)``, which on the staggered grid is the
-  viscosity-scaled pressure mass matrix (``1/eta`` of the cell's faces).
+The modules, one concern each:
 
-Scaling: rows are divided by their largest coefficient (``D``), then columns
-by theirs (``C``, LAPACK's ``geequ``); the solve runs on ``D A C``, and the
-reported relative residual is ``||D (b - A x)|| / ||D b||``.
+* :mod:`~litholab.linalg.solve`: :func:`solve_linear`, :func:`resolve_backend`;
+* :mod:`~litholab.linalg.choice`: the names accepted, ``"auto"`` and its
+  fallbacks (:func:`candidates`, :func:`backends`);
+* :mod:`~litholab.linalg.attempt`: one back end's solve of one system
+  (:class:`~litholab.linalg.attempt.SolveAttempt`) and its record
+  :class:`LinearSolveInfo`;
+* :mod:`~litholab.linalg.workspace`: :class:`SolverWorkspace`, the state kept
+  across solves and the reuse steps (kept preconditioner, numeric
+  refactorisation, new factorisation);
+* :mod:`~litholab.linalg.scaling`: row and column equilibration (LAPACK's
+  ``xGEEQU``) and the changed-row count of a kept factorisation;
+* :mod:`~litholab.linalg.krylov`: :func:`fgmres`;
+* the back ends, each registering itself: :mod:`~litholab.linalg.superlu`
+  (``"superlu"``, SciPy's SuperLU), :mod:`~litholab.linalg.pardiso`
+  (``"pardiso"``, Intel MKL PARDISO, optional ``litholab[fast]``) and
+  :mod:`~litholab.linalg.amg` (``"amg"``, the block preconditioner of
+  May & Moresi 2008 for saddle points);
+* :mod:`~litholab.linalg.structure` (:class:`SaddlePoint`) and
+  :mod:`~litholab.linalg.errors` (:class:`SolverError`).
 
-Reuse across calls: pass a :class:`SolverWorkspace` as ``solver=``. It keeps,
-per sparsity pattern, the last preconditioner and solution. The next solve
-first runs the Krylov iteration with the old preconditioner (and the previous
-solution as initial guess) while that costs less than building a new one; then
-it refactorises numerically (symbolic analysis reused), and only if that fails
-does a full factorisation. Under ``"auto"`` a back end that fails is dropped for
-the rest of the workspace's life (:attr:`SolverWorkspace.dropped`).
+A user may register another back end (``register("linear_solver", name,
+description=...)``): a class built from a CSR matrix, with ``solve(rhs)``
+applying ``M`` and ``free()``; optionally ``refactor(matrix)`` for a numeric
+refactorisation on the same sparsity pattern, a class attribute
+``exact = False`` for an approximate preconditioner and
+``needs_structure = True`` to receive a :class:`SaddlePoint` as
+``structure=`` and the row and column scaling ``(d, c)`` as ``scaling=``.
 
-``"auto"`` chooses by size (the crossovers come from ``litholab bench stokes``):
-for a one-off solve SuperLU below :data:`AUTO_PARDISO_MIN_UNKNOWNS` unknowns
-and pardiso (when installed) above; with a :class:`SolverWorkspace` pardiso at
-every size (its refactorisation on a kept analysis beats SuperLU from the
-smallest grids up). ``"auto"`` never chooses ``"amg"``: it is used when
-named (``benchmarks/README.md`` compares the back ends).
+The reported relative residual is that of the row-equilibrated system,
+``||D (b - A x)|| / ||D b||``. Under ``"auto"`` a back end that fails is
+dropped for the rest of a workspace's life (:attr:`SolverWorkspace.dropped`).
 """
-
 from .amg import BlockAMGPreconditioner, amg_available
 from .attempt import EXACT_MAX_ITERATIONS, ITERATIVE_MAX_ITERATIONS, LinearSolveInfo
 from .choice import AUTO_PARDISO_MIN_UNKNOWNS, backends, candidates

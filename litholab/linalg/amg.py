@@ -1,4 +1,16 @@
-"""The ``"amg"`` back end: a block preconditioner of a saddle-point system."""
+"""The ``"amg"`` back end: a block preconditioner of a saddle-point (Stokes) system.
+
+The block upper-triangular preconditioner of May & Moresi (2008, "Preconditioned
+iterative methods for Stokes flow problems arising in computational
+geodynamics", Phys. Earth Planet. Inter. 171, 33-47): the velocity block is
+approximated by one smoothed-aggregation algebraic multigrid V-cycle (Vanek,
+Mandel & Brezina 1996, Computing 56, 179-196; ``pyamg``, Bell, Olson & Schroder
+2022, JOSS 7, 4142) with the rigid-body modes as near-null space, the pressure
+Schur complement by the diagonal ``C - diag(B diag(A)^-1 G)``, which on the
+staggered grid is the viscosity-scaled pressure mass matrix (``1/eta`` of the
+cell's faces). It is an approximate inverse (``exact = False``): flexible
+GMRES takes tens of iterations with it, and ``"auto"`` never chooses it.
+"""
 
 from __future__ import annotations
 
@@ -15,9 +27,14 @@ from .structure import SaddlePoint
 
 @functools.cache
 def amg_available() -> bool:
-    """Return True when ``pyamg`` can be imported (looked up once per process)."""
-    return importlib.util.find_spec("pyamg") is not None
+    """Whether ``pyamg`` can be imported (looked up once per process).
 
+    Returns
+    -------
+    bool
+        True when the ``"amg"`` back end can be built.
+    """
+    return importlib.util.find_spec("pyamg") is not None
 
 
 @register("linear_solver", "amg",
@@ -35,6 +52,27 @@ class BlockAMGPreconditioner:
     symmetrised, with rows that hold only a diagonal (prescribed velocities)
     solved exactly and taken out of it; the structure's near-null space (the
     rigid-body modes) guides the aggregation.
+
+    Parameters
+    ----------
+    matrix : scipy.sparse.csr_matrix (n, n)
+        The equilibrated system ``D A C`` (dimensionless).
+    structure : SaddlePoint
+        Where the velocity block ends, and its near-null space.
+    scaling : tuple of ndarray (n,), optional
+        The row and column factors ``(d, c)`` of the equilibration, undone on
+        the velocity block (default none).
+
+    Attributes
+    ----------
+    levels : int
+        Levels of the multigrid hierarchy.
+
+    Raises
+    ------
+    SolverError
+        Without a structure, with a zero diagonal in the velocity block, or a
+        zero entry of the Schur approximation (a pressure with no velocity).
     """
 
     name = "amg"
@@ -87,6 +125,7 @@ class BlockAMGPreconditioner:
         self.levels = len(self._ml.levels)
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """Apply the preconditioner to ``rhs`` (a vector of the scaled system); return ``M rhs``."""
         f, g = rhs[:self._nv], rhs[self._nv:]
         p = g * self._inv_schur
         r = (f - self._G @ p) / self._dv
@@ -95,5 +134,6 @@ class BlockAMGPreconditioner:
         return np.concatenate([u / self._cv, p])
 
     def free(self) -> None:
+        """Drop the multigrid hierarchy."""
         self._ml = self._vcycle = None
 

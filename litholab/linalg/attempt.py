@@ -194,6 +194,7 @@ class SolveAttempt:
         rr, cc = row / self.d, col / self.c
 
         def precond(v):
+            """``C^-1 C_old M_old D_old D^-1 v``."""
             return factor.solve(v * rr) * cc
         try:
             return self._run(precond, maxiter, predict=True)

@@ -1,4 +1,15 @@
-"""Which back end solves a system: names, availability and the ``"auto"`` choice by size."""
+"""Which back end solves a system: the names accepted, and what ``"auto"`` tries in which order.
+
+``solver=`` takes ``"auto"`` or a member of the registry family
+``linear_solver`` (:data:`litholab.registry.FAMILIES`); a back end whose
+optional package is missing is refused by name. ``"auto"`` resolves by size:
+for a one-off solve SuperLU below :data:`AUTO_PARDISO_MIN_UNKNOWNS` unknowns
+and pardiso (when installed) above; with a :class:`~litholab.linalg.SolverWorkspace`
+that keeps factorisations, pardiso at every size (its numeric refactorisation
+on a kept analysis is the cheaper rebuild). SuperLU, always installed, ends
+every chain as the fallback; ``"amg"`` is used only when named. The crossovers
+come from ``litholab bench stokes`` (``benchmarks/README.md``).
+"""
 
 from __future__ import annotations
 
@@ -11,11 +22,34 @@ AUTO_PARDISO_MIN_UNKNOWNS = 60_000
 
 
 def backends() -> tuple[str, ...]:
-    """Names accepted by :func:`solve_linear`: ``"auto"`` and the registered back ends."""
+    """Names accepted by :func:`~litholab.linalg.solve_linear`: ``"auto"`` and the registered back ends.
+
+    Returns
+    -------
+    tuple of str
+        ``"auto"`` followed by the members of the family ``linear_solver``.
+
+    Examples
+    --------
+    >>> backends()[0], "superlu" in backends()
+    ('auto', True)
+    """
     return ("auto",) + names("linear_solver")
 
 
 def check_solver_name(solver) -> str:
+    """Return ``solver`` if it names ``"auto"`` or a back end that can be built here.
+
+    Raises
+    ------
+    ValueError
+        For another value, or a back end whose optional package is not installed.
+
+    Examples
+    --------
+    >>> check_solver_name("superlu")
+    'superlu'
+    """
     if not isinstance(solver, str) or solver not in backends():
         raise ValueError(f"solver must be one of {', '.join(repr(n) for n in backends())} or a SolverWorkspace, "
                          f"got {solver!r}")
@@ -36,6 +70,27 @@ def candidates(solver: str, unknowns: int | None = None, *, dropped=(), reuse: b
     that keeps factorisations) pardiso is preferred at every size: its
     refactorisation on a kept analysis is faster than SuperLU's from the
     smallest grids up.
+
+    Parameters
+    ----------
+    solver : str
+        ``"auto"`` or a registered back end.
+    unknowns : int, optional
+        Size of the system (default unknown: pardiso first when installed).
+    dropped : collection of str, optional
+        Back ends that failed before in this workspace (``"auto"`` only).
+    reuse : bool, optional
+        Whether the solve keeps its factorisation for the next one.
+
+    Returns
+    -------
+    list of str
+        The back ends, preferred first.
+
+    Raises
+    ------
+    ValueError
+        For an unknown name, or a back end whose package is not installed.
 
     Examples
     --------

@@ -1,4 +1,15 @@
-"""The ``"pardiso"`` back end: Intel MKL PARDISO through pypardiso's library handle."""
+"""The ``"pardiso"`` back end: Intel MKL PARDISO through pypardiso's library handle.
+
+PARDISO (Schenk & Gaertner 2004, "Solving unsymmetric sparse systems of linear
+equations with PARDISO", Future Gener. Comput. Syst. 20, 475-487) in Intel
+MKL, called through ``ctypes`` on the library that ``pypardiso`` (the optional
+dependency ``litholab[fast]``) loads. Each factorisation keeps its own MKL
+handle, so that a workspace may keep several; a numeric refactorisation
+(phase 22) reuses the symbolic analysis (phase 11: ordering by nested
+dissection, pivoting structure). The parameters (:data:`PARDISO_IPARM`) leave
+scaling, matching and most refinement to :func:`~litholab.linalg.solve_linear`,
+which equilibrates first and iterates with flexible GMRES after.
+"""
 
 from __future__ import annotations
 
@@ -15,18 +26,24 @@ from .errors import SolverError
 
 @functools.cache
 def pardiso_available() -> bool:
-    """Return True when ``pypardiso`` can be imported (looked up once per process)."""
+    """Whether ``pypardiso`` can be imported (looked up once per process).
+
+    Returns
+    -------
+    bool
+        True when the ``"pardiso"`` back end can be built.
+    """
     return importlib.util.find_spec("pypardiso") is not None
 
 
-
-#: PARDISO parameters (1-based iparm index: value) used by the ``"pardiso"`` back end: own
-#: parameters, nested dissection, pivots perturbed at 1e-6 (the saddle point has a zero pressure
-#: block; MKL's 1e-13 gave factors that the Krylov iteration repairs more slowly), no scaling
-#: and no weighted matching of MKL's own (:func:`solve_linear` equilibrates rows and columns
-#: first; MKL's matching on top of that gave factors that needed several times more Krylov
-#: iterations at high viscosity contrasts and cost a third of every numeric refactorisation),
-#: no refinement inside MKL (the outer Krylov iteration does it), zero-based indices.
+#: PARDISO parameters (1-based iparm index: value) of the ``"pardiso"`` back end (MKL Developer
+#: Reference, "pardiso iparm parameter"): 1 own parameters; 2 nested-dissection ordering (METIS);
+#: 8 MKL's default refinement (at most two steps, after perturbed pivots only: the outer Krylov
+#: iteration does the rest); 10 pivots perturbed at
+#: 1e-6 (the saddle point's pressure block is zero; the Krylov iteration repairs the perturbation);
+#: 11 and 13 no scaling and no weighted matching of MKL's own (the system arrives equilibrated,
+#: :mod:`litholab.linalg.scaling`); 35 zero-based indices. ``benchmarks/README.md`` records why
+#: the pivot and matching settings differ from MKL's defaults.
 PARDISO_IPARM = {1: 1, 2: 2, 8: 0, 10: 6, 11: 0, 13: 0, 35: 1}
 
 _pardiso_solver = None
@@ -39,6 +56,11 @@ def shared_pardiso():
     second); :class:`PardisoFactor` uses only its library handle and keeps its
     own MKL handle (``pt``) per factorisation, so the shared solver never holds
     a factorisation.
+
+    Returns
+    -------
+    pypardiso.PyPardisoSolver
+        The solver whose MKL library handle every :class:`PardisoFactor` calls.
 
     Examples
     --------
@@ -72,6 +94,17 @@ class PardisoFactor:
     factorisation (22); :meth:`refactor` repeats only phase 22 for a matrix
     of the same sparsity pattern; :meth:`solve` is phase 33 and :meth:`free`
     releases MKL's memory (phase -1).
+
+    Parameters
+    ----------
+    matrix : scipy.sparse.csr_matrix (n, n)
+        The matrix to factorise (the equilibrated system, dimensionless), with
+        sorted indices.
+
+    Raises
+    ------
+    SolverError
+        If MKL reports an error in the analysis or the factorisation.
     """
 
     name = "pardiso"
@@ -119,6 +152,7 @@ class PardisoFactor:
         self._phase(22, empty, empty.copy())
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """Return ``A^-1 rhs`` for the factorised matrix ``A`` (phase 33)."""
         b = np.ascontiguousarray(rhs, dtype=float)
         x = np.zeros_like(b)
         self._phase(33, b, x)

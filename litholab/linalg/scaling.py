@@ -1,4 +1,20 @@
-"""Row and column equilibration of a sparse system."""
+"""Row and column equilibration of a sparse system, and the change measure of a kept factorisation.
+
+:func:`equilibrate` scales ``A`` to ``D A C``: the rows by their largest
+magnitude, then the columns of ``D A`` by theirs, so that every row and column
+of the result has largest entry 1 (the max-norm equilibration of LAPACK's
+``xGEEQU``; Anderson et al. 1999, *LAPACK Users' Guide*, 3rd ed., section 2.4.4,
+without its rounding to powers of the radix). The rows of a Stokes system
+scale with the local viscosity (Pa s m^-2), which may vary by six orders of
+magnitude; equilibrated, the back ends factorise, and the Krylov iteration
+measures its residual on, a system whose entries are all at most one.
+
+:func:`changed_rows` counts the rows of a new system that differ from those of
+the system a kept factorisation was built on, both scaled as that
+factorisation was: a preconditioner exact for ``A0`` solves ``A0 + E`` in at
+most ``rank(E) + 1`` Krylov iterations, and the changed rows bound that rank.
+Both kernels are compiled with numba.
+"""
 
 from __future__ import annotations
 
@@ -12,8 +28,19 @@ from .errors import SolverError
 def equilibrate(matrix: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray, sp.csr_matrix]:
     """Row then column equilibration: ``D A C`` with every row's and column's largest ``|a_ij|`` 1.
 
-    Returns ``(d, c, scaled)`` with the row factors ``d = 1 / max_j |a_ij|``
-    and the column factors ``c`` of ``D A``.
+    Parameters
+    ----------
+    matrix : scipy.sparse.csr_matrix (n, m)
+        The system, in any units.
+
+    Returns
+    -------
+    d : ndarray (n,)
+        Row factors ``1 / max_j |a_ij|`` (inverse units of the rows).
+    c : ndarray (m,)
+        Column factors ``1 / max_i |d_i a_ij|`` (units of the unknowns).
+    scaled : scipy.sparse.csr_matrix (n, m)
+        ``D A C``, dimensionless, on the pattern of ``matrix``.
 
     Raises
     ------
@@ -43,8 +70,28 @@ def equilibrate(matrix: sp.csr_matrix) -> tuple[np.ndarray, np.ndarray, sp.csr_m
 def changed_rows(indptr, indices, data, d, c, d_old, c_old, old_data, tolerance, limit):
     """Rows in which ``D_old A C_old`` differs from the old scaled matrix by more than ``tolerance``.
 
-    ``data`` is the new matrix scaled by its own factors ``d`` and ``c``; the
-    pattern is the old one's. Counting stops past ``limit`` (returns ``limit + 1``).
+    Parameters
+    ----------
+    indptr, indices : ndarray of int
+        The CSR pattern, shared by the old and the new matrix.
+    data : ndarray of float
+        The new matrix ``A`` scaled by its own factors: ``D A C``.
+    d, c : ndarray of float
+        The new matrix's row and column factors.
+    d_old, c_old : ndarray of float
+        The factors the kept factorisation was built with.
+    old_data : ndarray of float
+        The values of that scaled system, ``D_old A_old C_old``.
+    tolerance : float
+        Largest change of an entry (dimensionless: entries are at most 1) that
+        leaves its row unchanged.
+    limit : int
+        Counting stops past it.
+
+    Returns
+    -------
+    int
+        The number of changed rows, or ``limit + 1`` if there are more than ``limit``.
     """
     changed = 0
     for i in range(indptr.size - 1):

@@ -28,6 +28,18 @@ def resolve_backend(solver, unknowns: int | None = None):
     A :class:`SolverWorkspace` is returned unchanged (it resolves per solve),
     so that a caller may pass the result on to :func:`solve_linear`.
 
+    Parameters
+    ----------
+    solver : str or SolverWorkspace
+        ``"auto"``, a registered back end or a workspace.
+    unknowns : int, optional
+        Size of the system.
+
+    Returns
+    -------
+    str or SolverWorkspace
+        The back end ``"auto"`` would try first, the name given, or the workspace.
+
     Raises
     ------
     ValueError
@@ -51,29 +63,31 @@ def solve_linear(matrix: sp.csr_matrix, rhs: np.ndarray, *, solver="auto", rtol:
     Parameters
     ----------
     matrix : scipy.sparse matrix (n, n)
-        The system.
+        The system, in the caller's units (e.g. Pa s m^-2 for Stokes momentum rows).
     rhs : ndarray (n,)
-        Right-hand side.
+        Right-hand side, in the units of ``matrix @ x``.
     solver : str or SolverWorkspace, optional
         ``"auto"``, a registered back end (``"superlu"``, ``"pardiso"``,
         ``"amg"``, ...) or a :class:`SolverWorkspace` that keeps
         preconditioners between calls.
     rtol : float, optional
-        Required relative residual of the row-equilibrated system.
+        Required relative residual of the row-equilibrated system (dimensionless).
     max_iterations : int, optional
         Largest number of Krylov iterations with a freshly built
-        preconditioner (default :data:`EXACT_MAX_ITERATIONS` for direct back
-        ends, :data:`ITERATIVE_MAX_ITERATIONS` for approximate ones).
+        preconditioner (default
+        :data:`~litholab.linalg.attempt.EXACT_MAX_ITERATIONS` for direct back
+        ends, :data:`~litholab.linalg.attempt.ITERATIVE_MAX_ITERATIONS` for
+        approximate ones).
     structure : SaddlePoint, optional
         Block structure of a saddle-point system (needed by ``"amg"``).
     x0 : ndarray (n,), optional
-        Initial guess (default: the workspace's last solution on this
-        pattern, else zero).
+        Initial guess, in the units of ``x`` (default: the workspace's last
+        solution on this pattern, else zero).
 
     Returns
     -------
     x : ndarray (n,)
-        Solution.
+        Solution, in the caller's units (e.g. m/s and Pa for Stokes).
     info : LinearSolveInfo
         Residual, iterations and timings.
 

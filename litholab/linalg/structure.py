@@ -1,4 +1,12 @@
-"""The block structure of a saddle-point system, as the back ends receive it."""
+"""The block structure of a saddle-point system, as a back end that needs it receives it.
+
+A staggered-grid Stokes system ``[[A, G], [B, C]] [u, p] = [f, g]`` orders the
+velocity unknowns first and the pressures after them (Gerya 2010,
+*Introduction to Numerical Geodynamic Modelling*, ch. 7). The
+block preconditioner of the ``"amg"`` back end (May & Moresi 2008) treats the
+two blocks apart and needs to know where they meet; :class:`SaddlePoint`
+says so, with the rigid-body modes that guide its multigrid.
+"""
 
 from __future__ import annotations
 

@@ -1,4 +1,13 @@
-"""The ``"superlu"`` back end: SciPy's SuperLU factorisation."""
+"""The ``"superlu"`` back end: SciPy's SuperLU factorisation.
+
+SuperLU (Li 2005, "An overview of SuperLU: algorithms, implementation, and user
+interface", ACM Trans. Math. Softw. 31, 302-325) through
+:func:`scipy.sparse.linalg.splu`, with the COLAMD column ordering (Davis,
+Gilbert, Larimore & Ng 2004, ACM Trans. Math. Softw. 30, 353-376). Always
+available; the last resort of ``"auto"``. A numeric refactorisation on the same
+pattern keeps the first factorisation's column permutation and skips the
+ordering.
+"""
 
 from __future__ import annotations
 
@@ -16,6 +25,16 @@ class SuperLUFactor:
 
     :meth:`refactor` factorises a matrix of the same sparsity pattern with the
     column permutation of the first factorisation (no new ordering).
+
+    Parameters
+    ----------
+    matrix : scipy.sparse.csr_matrix (n, n)
+        The matrix to factorise (the equilibrated system, dimensionless).
+
+    Raises
+    ------
+    SolverError
+        If the matrix is exactly singular.
     """
 
     name = "superlu"
@@ -40,6 +59,7 @@ class SuperLUFactor:
         self._permuted = True
 
     def solve(self, rhs: np.ndarray) -> np.ndarray:
+        """Return ``A^-1 rhs`` for the factorised matrix ``A``."""
         y = self._lu.solve(rhs)
         if not self._permuted:
             return y
@@ -48,5 +68,6 @@ class SuperLUFactor:
         return x
 
     def free(self) -> None:
+        """Drop the factors."""
         self._lu = None
 

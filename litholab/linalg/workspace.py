@@ -14,11 +14,11 @@ each counting itself:
 3. *factorise afresh* (``"new"``), also after a refactorisation on a stale
    analysis that did not converge.
 
-A kept preconditioner exact for ``A0`` solves ``A0 + E`` in about
-``rank(E) + 1`` Krylov iterations (the Krylov space of a rank-``r`` perturbed
-identity has dimension ``r + 1``; Saad 2003, *Iterative Methods for Sparse
-Linear Systems*, section 6.11): the changed rows bound that rank, which is why
-step 1 counts them (:func:`~litholab.linalg.scaling.changed_rows`).
+A kept preconditioner exact for ``A0`` solves ``A0 + E`` in at most
+``rank(E) + 1`` Krylov iterations in exact arithmetic (the preconditioned
+operator ``I + E A0^-1`` is the identity plus a matrix of rank at most
+``rank(E)``): the changed rows bound that rank, which is why step 1 counts
+them (:func:`~litholab.linalg.scaling.changed_rows`).
 
 The factorisations are C libraries' objects (SuperLU, MKL handles): a copy or a
 pickle of a workspace leaves them out (``__getstate__``), and the copy
