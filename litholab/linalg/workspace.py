@@ -188,8 +188,8 @@ class SolverWorkspace:
     max_patterns : int, optional
         Sparsity patterns remembered (e.g. 2 for a Stokes and a heat solve).
     reuse : bool, optional
-        False: a fresh preconditioner every solve (the workspace then only
-        records dropped back ends).
+        False: a fresh preconditioner every solve (the workspace then keeps
+        only the last solutions, as initial guesses, and the dropped back ends).
     record_system : bool, optional
         Keep the last system solved as :attr:`last_system` (benchmarks).
 
@@ -326,6 +326,7 @@ class SolverWorkspace:
         return ok
 
     def _entry(self, matrix, backend) -> PatternEntry:
+        """The entry of ``matrix``'s pattern and ``backend`` (a new one, evicting the least recently used)."""
         for key, entry in self._entries.items():
             if entry.backend == backend and entry.matches(matrix):
                 self._entries.move_to_end(key)
