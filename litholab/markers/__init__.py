@@ -15,7 +15,7 @@ advect
 material_change
     :class:`MaterialChange`: new materials for some markers (erosion, deposition).
 population
-    :class:`PopulationControl` and :class:`Inflow`.
+    :class:`PopulationControl`, :class:`Inflow` and the inflow :class:`Stratigraphy`.
 
 All kernels are numba ``@njit(cache=True)``. Whether a loop runs on numba's
 threads or on the calling thread (no worker wake-ups, which stall when the
@@ -31,13 +31,13 @@ from .advect import SCHEMES, advect, advect_on_grid, courant_dt
 from .interpolate import MEANS, MarkerMean, grid_to_markers, markers_to_grid
 from .locate import cell_ids, check_positions, markers_per_cell, nearest_marker
 from .material_change import MaterialChange
-from .population import Inflow, PopulationControl
+from .population import Inflow, PopulationControl, Stratigraphy
 from .swarm import MarkerSwarm, PropertySpec
 from .velocity import VELOCITY_SCHEMES, VelocityInterpolation, marker_velocity
 
 __all__ = [
     "MEANS", "SCHEMES", "VELOCITY_SCHEMES", "Inflow", "MarkerMean", "MarkerSwarm", "MaterialChange",
-    "PopulationControl", "PropertySpec",
+    "PopulationControl", "PropertySpec", "Stratigraphy",
     "VelocityInterpolation",
     "advect", "advect_on_grid", "cell_ids", "check_positions", "courant_dt", "grid_to_markers",
     "marker_velocity", "markers_per_cell", "markers_to_grid", "nearest_marker",

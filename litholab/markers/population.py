@@ -14,7 +14,12 @@ One :meth:`PopulationControl.apply` pass, in this order:
 4. **Inflow**: a new marker in the row or column of cells along an
    :class:`Inflow` side takes that side's material and the side's values for
    the properties it names (others follow their declared policy), because
-   there the cell emptied as material entered through the boundary.
+   there the cell emptied as material entered through the boundary. An
+   inflow with a :class:`Stratigraphy` instead gives every marker in those
+   cells, old or new, the layer of its elevation: the rock that enters is the
+   layering outside the side (a boundary condition on rock type; without it,
+   markers injected by nearest-marker copy carry a layer boundary along the
+   wall).
 """
 
 from __future__ import annotations
@@ -30,10 +35,63 @@ from .interpolate import grid_to_markers
 from .locate import bincount, cell_ids, markers_per_cell, nearest_marker
 from .swarm import MarkerSwarm, random_in_cells
 
-__all__ = ["Inflow", "PopulationChange", "PopulationControl", "markers_per_cell"]
+__all__ = ["Inflow", "PopulationChange", "PopulationControl", "Stratigraphy", "markers_per_cell"]
 
 #: Names of the domain sides.
 SIDES = ("left", "right", "bottom", "top")
+
+
+@dataclass(frozen=True)
+class Stratigraphy:
+    """Rock type by elevation outside a side of the domain: the layering that enters there.
+
+    Parameters
+    ----------
+    surface : float
+        Elevation of the top of the layering (m).
+    materials : sequence of int
+        Material ids of the layers, top to bottom.
+    bottoms : sequence of float, optional
+        Depth below ``surface`` of the bottom of every layer but the last (m,
+        increasing); the last layer reaches down without end.
+    above : int or None, optional
+        Material above ``surface`` (e.g. sticky air); None: the top layer
+        (rock piled above the initial surface at the side is the top layer's).
+    keep : sequence of int, optional
+        Materials left as they are (e.g. the air above a wedge).
+
+    Examples
+    --------
+    >>> s = Stratigraphy(0.0, materials=(1, 2), bottoms=(100.0,), above=0)
+    >>> s.materials_at(np.array([10.0, -50.0, -150.0]), np.array([1, 1, 1])).tolist()
+    [0, 1, 2]
+    """
+
+    surface: float
+    materials: tuple
+    bottoms: tuple = ()
+    above: int | None = None
+    keep: tuple = ()
+
+    def __post_init__(self):
+        object.__setattr__(self, "surface", float(check_finite("stratigraphy surface", self.surface, "m")))
+        object.__setattr__(self, "materials", tuple(int(m) for m in self.materials))
+        bottoms = np.asarray(self.bottoms, dtype=float)
+        if len(self.materials) < 1 or bottoms.shape != (len(self.materials) - 1,) or np.any(np.diff(bottoms) <= 0):
+            raise ValueError(f"stratigraphy needs one material per layer and an increasing bottom depth (m) for "
+                             f"every layer but the last, got materials {self.materials} and bottoms {self.bottoms}")
+        object.__setattr__(self, "bottoms", tuple(float(b) for b in bottoms))
+        object.__setattr__(self, "keep", tuple(int(m) for m in self.keep))
+
+    def materials_at(self, y, material) -> np.ndarray:
+        """The material of the layering at elevations ``y`` (m) for markers now of ``material``."""
+        depth = self.surface - np.asarray(y, dtype=float)
+        out = np.asarray(self.materials, dtype=np.int32)[np.searchsorted(self.bottoms, depth, side="right")]
+        if self.above is not None:
+            out[depth <= 0.0] = self.above
+        if self.keep:
+            out = np.where(np.isin(material, self.keep), material, out).astype(np.int32)
+        return out
 
 
 @dataclass(frozen=True)
@@ -44,23 +102,55 @@ class Inflow:
     ----------
     side : {"left", "right", "bottom", "top"}
         The boundary where material enters.
-    material : int
-        Material id of entering markers.
+    material : int, optional
+        Material id of markers injected in the cells along the side.
     values : dict of str to float, optional
-        Values of marker properties for entering markers (in each property's
+        Values of marker properties for those markers (in each property's
         units); properties not named follow their declared policy.
+    stratigraphy : Stratigraphy, optional
+        Instead of ``material``: every marker in the cells along the side, old
+        or injected, takes the layer of its elevation at every pass.
+    rows : array_like of bool, optional
+        With ``stratigraphy``: the cells along the side where material enters
+        (one flag per cell row on left/right, per cell column on bottom/top);
+        default all.
     """
 
     side: str
-    material: int
+    material: int | None = None
     values: Mapping[str, float] = field(default_factory=dict)
+    stratigraphy: Stratigraphy | None = None
+    rows: object = None
 
     def __post_init__(self):
         check_choice("inflow side", self.side, SIDES)
-        if int(self.material) != self.material or self.material < 0:
+        if (self.material is None) == (self.stratigraphy is None):
+            raise ValueError(f"inflow on the {self.side} side needs a material or a stratigraphy (one of them), "
+                             f"got material={self.material!r}, stratigraphy={self.stratigraphy!r}")
+        if self.material is not None and (int(self.material) != self.material or self.material < 0):
             raise ValueError(f"inflow material must be an id >= 0, got {self.material!r}")
+        if self.stratigraphy is not None and not isinstance(self.stratigraphy, Stratigraphy):
+            raise TypeError(f"inflow stratigraphy must be a Stratigraphy, got {type(self.stratigraphy).__name__}")
+        if self.rows is not None:
+            object.__setattr__(self, "rows", np.asarray(self.rows, dtype=bool).ravel())
         for k, v in self.values.items():
             check_finite(f"inflow value {k!r}", v)
+
+    def along(self, grid: StaggeredGrid, x, y) -> np.ndarray:
+        """True for the positions ``x, y`` (m) inside the cells along this side (of ``rows``)."""
+        x, y = np.asarray(x), np.asarray(y)
+        if self.side in ("left", "right"):
+            inside = x < grid.x0 + grid.dx if self.side == "left" else x > grid.x1 - grid.dx
+            position, origin, spacing, n = y, grid.y0, grid.dy, grid.ny
+        else:
+            inside = y < grid.y0 + grid.dy if self.side == "bottom" else y > grid.y1 - grid.dy
+            position, origin, spacing, n = x, grid.x0, grid.dx, grid.nx
+        if self.rows is None:
+            return inside
+        if self.rows.shape != (n,):
+            raise ValueError(f"inflow rows of the {self.side} side must have one flag per cell along it ({n}), "
+                             f"got {self.rows.size}")
+        return inside & self.rows[np.clip(((position - origin) / spacing).astype(np.int64), 0, n - 1)]
 
     def cells(self, grid: StaggeredGrid) -> np.ndarray:
         """Boolean mask ``(ny, nx)`` of the cells along this side."""
@@ -191,7 +281,23 @@ class PopulationControl:
                                           "inflow": 0}, sort=self.sort)
         if new_cells.size:
             self._inject(grid, swarm, keep, x, y, new_cells, fields, change)
+        self._layer_inflow(grid, swarm, keep, change)
         return change
+
+    def _layer_inflow(self, grid, swarm, keep, change) -> None:
+        """Markers along a stratigraphy inflow, old (that stay) and new, take the layering's material."""
+        for f in self.inflow:
+            if f.stratigraphy is None:
+                continue
+            old = f.along(grid, swarm.x, swarm.y)
+            if keep is not None:
+                old &= keep
+            index = np.flatnonzero(old)
+            if index.size:
+                change.relabel.append((index, f.stratigraphy.materials_at(swarm.y[index], swarm.material[index])))
+            if change.x.size:
+                new = f.along(grid, change.x, change.y)
+                change.material[new] = f.stratigraphy.materials_at(change.y[new], change.material[new])
 
     def _thin(self, cells: np.ndarray, counts: np.ndarray) -> np.ndarray:
         """Indices of randomly chosen markers to delete from overfull cells."""
@@ -209,6 +315,8 @@ class PopulationControl:
         x, y = random_in_cells(grid, new_cells, self.rng)
         side = np.full(new_cells.size, -1)
         for k, f in enumerate(self.inflow):
+            if f.material is None:   # a stratigraphy inflow layers its markers after the injection
+                continue
             in_side = f.cells(grid).ravel()[new_cells] & (side < 0)
             side[in_side] = k
         need_nearest = np.any(side < 0) or any(s.new_value == "nearest" for s in swarm.schema.values())
@@ -262,6 +370,9 @@ class PopulationChange:
         ``{"outflow", "deleted", "injected", "inflow"}`` marker counts.
     sort : bool
         Sort the swarm by cell after adding markers.
+    relabel : list of (ndarray of int, ndarray of int)
+        New materials of markers of the planning swarm (indices, ids): a
+        stratigraphy inflow's layering.
     """
 
     remove: np.ndarray | None
@@ -271,12 +382,15 @@ class PopulationChange:
     properties: dict = field(default_factory=dict)
     counts: dict = field(default_factory=dict)
     sort: bool = True
+    relabel: list = field(default_factory=list)
 
     def apply_to(self, grid: StaggeredGrid, swarm: MarkerSwarm) -> dict[str, int]:
-        """Remove and add the planned markers (new ones get new ids); return :attr:`counts`."""
+        """Relabel, remove and add the planned markers (new ones get new ids); return :attr:`counts`."""
+        if self.remove is not None and self.remove.shape != (len(swarm),):
+            raise ValueError(f"this change was planned on {self.remove.size} markers, the swarm has {len(swarm)}")
+        for index, material in self.relabel:
+            swarm.material[index] = material
         if self.remove is not None:
-            if self.remove.shape != (len(swarm),):
-                raise ValueError(f"this change was planned on {self.remove.size} markers, the swarm has {len(swarm)}")
             swarm.keep(~self.remove)
         if self.x.size:
             swarm.append(self.x, self.y, self.material,

@@ -62,7 +62,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from ..grid import StaggeredGrid
-from ..markers import MarkerSwarm, PopulationControl
+from ..markers import Inflow, MarkerSwarm, PopulationControl, Stratigraphy
 from ..materials import Material, MaterialTable
 from ..model import Model, StokesFlow
 from ..stokes import BoundaryConditions
@@ -157,33 +157,6 @@ def critical_taper_angle(phi_deg: float, phi_b_deg: float, beta_deg: float = 0.0
     return math.degrees(brentq(residual, -phi, phi, xtol=1e-14, rtol=1e-14))
 
 
-class _LayeredInflow:
-    """Population control whose right column of cells takes the inflow stratigraphy after each pass.
-
-    Markers in that column are the block's, which entered through the right
-    side within the last two steps (the backstop moves at most half a cell per
-    step), or the air at rest above it, so their material is the stratigraphy
-    at their height.
-    """
-
-    def __init__(self, inner: PopulationControl, stratigraphy):
-        self.inner, self.stratigraphy = inner, stratigraphy
-
-    def plan(self, grid, swarm, fields=None):
-        return _LayeredChange(self.inner.plan(grid, swarm, fields), self.stratigraphy)
-
-
-class _LayeredChange:
-    def __init__(self, change, stratigraphy):
-        self.change, self.stratigraphy = change, stratigraphy
-
-    def apply_to(self, grid, swarm):
-        counts = self.change.apply_to(grid, swarm)
-        inflow = swarm.x > grid.x1 - grid.dx
-        swarm.material[inflow] = self.stratigraphy(swarm.y[inflow])
-        return counts
-
-
 def _geometry(phi_b: float, cells: int, shortening: float, p=TAPER) -> dict:
     """Cell size and a box that holds the wedge after ``shortening`` (m).
 
@@ -208,26 +181,22 @@ def _taper_model(phi_b: float, cells: int, shortening: float, p=TAPER) -> tuple[
     hs, dx, top = p["sand_thickness"], geo["dx"], geo["block_top"]
     grid = StaggeredGrid(geo["nx"], geo["ny"], geo["width"], geo["height"])
 
-    def stratigraphy(y, block=True):
-        m = np.full(np.shape(y), AIR, dtype=np.int32)
-        m[y < hs] = SAND
-        if block:
-            m[y < top] = BLOCK
-        return m
-
+    sand = Stratigraphy(hs, materials=(SAND,), above=AIR)
+    block = Stratigraphy(top, materials=(BLOCK,), above=AIR)   # the backstop that pushes from the right
     sw = MarkerSwarm.regular(grid, p["markers_per_cell"], seed=0)
-    sw.material[:] = np.where(sw.x > grid.x1 - dx, stratigraphy(sw.y), stratigraphy(sw.y, block=False))
+    sw.material[:] = np.where(sw.x > grid.x1 - dx, block.materials_at(sw.y, sw.material),
+                              sand.materials_at(sw.y, sw.material))
     cohesion = p["cohesion_fraction"] * p["density"] * p["gravity"] * hs
     eta = p["max_viscosity"]
 
-    sand = {"law": "composite", "eta_min": p["min_viscosity"], "eta_max": eta,
+    sand_law = {"law": "composite", "eta_min": p["min_viscosity"], "eta_max": eta,
             "creep": [{"law": "constant", "eta0": eta}],
             "yield": {"law": "drucker-prager", "cohesion": cohesion, "friction_angle": p["friction_angle"]}}
     mats = MaterialTable([
         Material("sticky_air", density=p["air_density"], thermal_conductivity=1.0, heat_capacity=1.0,
                  viscosity=p["air_viscosity"]),
         Material("sand", density=p["density"], thermal_conductivity=1.0, heat_capacity=1.0, viscosity=eta,
-                 rheology=sand),
+                 rheology=sand_law),
         Material("backstop", density=p["density"], thermal_conductivity=1.0, heat_capacity=1.0, viscosity=eta)])
     v, yc = p["velocity"], grid.y_centres
     right = np.where(yc < top, -v, 0.0)   # the block slides over the frictional base
@@ -238,8 +207,9 @@ def _taper_model(phi_b: float, cells: int, shortening: float, p=TAPER) -> tuple[
     stokes = StokesFlow(bc=bc, gravity=p["gravity"], solver=p["solver"], fssa=p["fssa"],
                         nonlinear_tolerance=p["nonlinear_tolerance"], max_picard=p["max_picard"],
                         viscosity_mean=p["viscosity_mean"], viscosity_stencil=p["viscosity_stencil"])
-    population = _LayeredInflow(PopulationControl(min_per_cell=p["markers_per_cell"] // 2,
-                                                  per_cell=p["markers_per_cell"], seed=1), stratigraphy)
+    # the cells along the right side hold the block that entered within the last steps, or the air above it
+    population = PopulationControl(min_per_cell=p["markers_per_cell"] // 2, per_cell=p["markers_per_cell"], seed=1,
+                                   inflow=[Inflow("right", stratigraphy=block)])
     model = Model(grid, sw, mats, stokes=stokes, population=population, courant=p["courant"])
     geo.update(cohesion=cohesion, block_front=grid.x1 - dx)
     return model, geo

@@ -4,7 +4,15 @@ import numpy as np
 import pytest
 
 from litholab.grid import StaggeredGrid
-from litholab.markers import Inflow, MarkerSwarm, PopulationControl, advect_on_grid, markers_per_cell, nearest_marker
+from litholab.markers import (
+    Inflow,
+    MarkerSwarm,
+    PopulationControl,
+    Stratigraphy,
+    advect_on_grid,
+    markers_per_cell,
+    nearest_marker,
+)
 
 
 @pytest.fixture
@@ -110,3 +118,35 @@ def test_bad_inputs(grid):
     empty = MarkerSwarm(np.zeros(0), np.zeros(0))
     with pytest.raises(ValueError, match="empty swarm"):
         PopulationControl().apply(grid, empty)
+
+
+def test_a_stratigraphy_inflow_layers_every_marker_along_its_side_old_and_new():
+    """Rock in the cells along the side takes the layer of its depth; air is kept; other rows are left alone."""
+    grid = StaggeredGrid(4, 4, width=4.0, height=4.0)
+    swarm = MarkerSwarm.regular(grid, 16, seed=3)
+    swarm.material[:] = 1
+    swarm.material[swarm.y > 3.0] = 0                                 # air above y = 3
+    swarm.remove((swarm.x < 1.0) & (swarm.y < 1.0))                  # an empty cell to refill
+    layering = Stratigraphy(3.0, materials=(1, 2), bottoms=(1.5,), keep=(0,))
+    rows = [True, True, True, False]                                  # the top row is not an inflow row
+    control = PopulationControl(min_per_cell=4, per_cell=16, inflow=[Inflow("left", stratigraphy=layering,
+                                                                              rows=rows)])
+    counts = control.apply(grid, swarm)
+    assert counts["injected"] == 16
+    left = swarm.x < 1.0
+    inflow_rows = left & (swarm.y < 3.0)
+    expected = np.where(3.0 - swarm.y > 1.5, 2, 1)
+    np.testing.assert_array_equal(swarm.material[inflow_rows], expected[inflow_rows])
+    assert np.all(swarm.material[left & (swarm.y > 3.0)] == 0)        # the air in the top row stays air
+    assert np.all(swarm.material[~left & (swarm.y < 3.0)] == 1)        # away from the side nothing changes
+
+
+def test_an_inflow_needs_a_material_or_a_stratigraphy_and_rows_one_per_cell():
+    with pytest.raises(ValueError, match="needs a material or a stratigraphy"):
+        Inflow("left")
+    grid = StaggeredGrid(4, 4, width=4.0, height=4.0)
+    inflow = Inflow("right", stratigraphy=Stratigraphy(2.0, materials=(1,)), rows=[True, False])
+    with pytest.raises(ValueError, match="one flag per cell along it"):
+        inflow.along(grid, np.array([3.5]), np.array([0.5]))
+    with pytest.raises(ValueError, match="increasing bottom depth"):
+        Stratigraphy(0.0, materials=(1, 2), bottoms=())
