@@ -6,7 +6,6 @@ import time
 from collections.abc import Sequence
 
 import numpy as np
-import xarray as xr
 
 from ..grid import StaggeredGrid
 from ..markers import MarkerSwarm, MaterialChange, PopulationControl, courant_dt
@@ -333,15 +332,3 @@ class Model:
         if bar is not None:
             bar.close()
         return reports
-
-    def snapshot(self) -> xr.Dataset:
-        """The grid fields the model's processes computed, as a CF-style Dataset.
-
-        Only fields of processes that exist are present (a model without
-        ``thermal`` has no temperature); see :func:`litholab.io.model.model_dataset`.
-        With a composition, ``material_fraction`` (dimensionless) lies on
-        ``(material, y_pressure, x_pressure)``.
-        """
-        from ..io.model import model_dataset
-
-        return model_dataset(self.state)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from litholab.grid import StaggeredGrid
+from litholab.io.model import model_dataset
 from litholab.markers import MarkerSwarm
 from litholab.materials import load_materials
 from litholab.model import (
@@ -217,10 +218,10 @@ def test_transfer_is_limited_by_the_fraction_there_is():
     np.testing.assert_array_equal(out[:, 1, 1], f[:, 1, 1])
 
 
-def test_snapshot_holds_the_fractions_by_material_name():
+def test_model_dataset_holds_the_fractions_by_material_name():
     m = _vortex_model(UpwindComposition(), n=8)
     m.step(0.01)
-    ds = m.snapshot()
+    ds = model_dataset(m.state)
     assert ds["material_fraction"].dims == ("material", "y_pressure", "x_pressure")
     assert list(ds["material"].values) == ["basement", "evaporite"]
     assert ds["material_fraction"].attrs["units"] == "1"

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from litholab.grid import StaggeredGrid
+from litholab.io.model import model_dataset
 from litholab.markers import MarkerSwarm, PopulationControl
 from litholab.materials import load_materials
 from litholab.materials.rheology import Arrhenius, Constant, FrankKamenetskii
@@ -80,8 +81,8 @@ def test_absent_processes_are_neither_computed_nor_written():
     mats = load_materials(["basement"])
     flow_only = Model(g, s, mats, stokes=StokesFlow(solver="superlu"))
     flow_only.step()
-    assert "temperature" not in flow_only.fields and "temperature" not in flow_only.snapshot()
-    assert flow_only.snapshot()["vx"].attrs["units"] == "m s-1"
+    assert "temperature" not in flow_only.fields and "temperature" not in model_dataset(flow_only.state)
+    assert model_dataset(flow_only.state)["vx"].attrs["units"] == "m s-1"
     s.add_property("temperature", 600.0, units="K", long_name="temperature")
     heat_only = Model(g, s, mats, thermal=Thermal(radiogenic=False))
     report = heat_only.step(1e3 * YEAR)
@@ -187,7 +188,7 @@ def test_shear_heating_only_heats_and_adiabatic_heating_cools_rising_material():
               stokes=PrescribedFlow(np.zeros(g.shape("vx")), np.zeros(g.shape("vy")))).step(1.0)
 
 
-def test_snapshot_is_cf_and_writes_only_what_was_computed(tmp_path):
+def test_model_dataset_is_cf_and_writes_only_what_was_computed(tmp_path):
     import xarray as xr
 
     from litholab.io.netcdf import SnapshotWriter
@@ -195,7 +196,7 @@ def test_snapshot_is_cf_and_writes_only_what_was_computed(tmp_path):
     model, _ = hot_blob_model()
     model.step()
     with SnapshotWriter(tmp_path / "out.nc") as writer:
-        writer.append(0.0, model.snapshot())
+        writer.append(0.0, model_dataset(model.state))
     ds = xr.open_dataset(tmp_path / "out.nc")
     assert ds["temperature"].attrs["units"] == "K" and ds["vy"].attrs["long_name"]
     assert ds["temperature"].shape == (1, model.grid.ny + 1, model.grid.nx + 1)
