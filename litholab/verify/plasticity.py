@@ -27,22 +27,16 @@ from ..model import Model, StokesFlow
 from ..stokes import BoundaryConditions
 from ..stokes.boundary import Side
 from ..thermal.kinematics import strain_rates
+from .plasticity_benchmarks import shear_band_angle, spiegelman_2016
+from .plasticity_record import plasticity_record
 from .report import Record, timed
-
-GROUP = "plasticity"
+from .taper import critical_taper
+from .weak_layer import weak_layer_diffusion
 
 #: Set-up of ``yield_stress`` (SI units): box, strain-rate invariant, mean pressure and the material.
 YIELD_BOX = dict(width=100e3, height=100e3, strain_rate=1e-15, pressure=1e8, creep_viscosity=1e24,
                  cohesion=2e7, friction_angle=30.0, cohesion_softened=5e6, friction_angle_softened=15.0,
                  softening_start=0.5, softening_end=1.0)
-
-
-def _record(case, method, resolution, metric, value, reference, error, wall, order=None, **extra):
-    """A :class:`Record` of this group; ``order=nan`` marks an error at round-off (no convergence order)."""
-    return Record(case=case, group=GROUP, method=method, resolution=list(resolution), metric=metric,
-                  value=None if value is None else float(value),
-                  reference=None if reference is None else float(reference),
-                  error=None if error is None else float(error), wall_s=float(wall), order=order, extra=extra)
 
 
 def _pure_shear_model(n: int, softened: bool, p=YIELD_BOX) -> Model:
@@ -82,7 +76,7 @@ def yield_stress(quick: bool) -> list[Record]:
             tau_ii = 2.0 * f["viscosity_pressure"] * eps_ii
             tau_y = c * np.cos(np.radians(phi)) + np.maximum(f["pressure"], 0.0) * np.sin(np.radians(phi))
             rel = float(np.max(np.abs(tau_ii - tau_y) / tau_y))
-            records.append(_record(
+            records.append(plasticity_record(
                 "yield_stress", "drucker-prager/softened" if softened else "drucker-prager", [n, n], "tau_ii_rel",
                 float(tau_ii.mean()), float(tau_y.mean()), rel, wall, order=float("nan"),
                 cohesion_Pa=c, friction_angle_deg=phi, pressure_Pa=float(f["pressure"].mean()),
@@ -92,10 +86,6 @@ def yield_stress(quick: bool) -> list[Record]:
                 picard_residuals=report.info["picard_residuals"], picard_converged=report.info["picard_converged"]))
     return records
 
-
-from .plasticity_benchmarks import shear_band_angle, spiegelman_2016  # noqa: E402  (they import this module's helpers)
-from .taper import critical_taper  # noqa: E402
-from .weak_layer import weak_layer_diffusion  # noqa: E402
 
 CASES = {
     "yield_stress": yield_stress,

@@ -46,6 +46,7 @@ from ..model.state import ModelState
 from ..stokes import BoundaryConditions
 from ..stokes.assembly import assemble, pressure_scale
 from ..stokes.boundary import Side, resolve
+from .plasticity_record import plasticity_record
 from .report import Record, timed
 
 #: Seconds per year (365.25 days), for the published velocities in mm/yr.
@@ -94,17 +95,6 @@ SPIEGELMAN_PUBLISHED = {
     1e24: "Picard stalls: residual ~1e-4 after ~10 iterations, still ~1e-5 after 50",
     5e24: "Picard stalls: residual ~5e-5 to 1e-4 from ~10 to 50 iterations",
 }
-
-
-def _record(*args, **kwargs) -> Record:
-    """A record of the group (:func:`litholab.verify.plasticity._record`), imported on use.
-
-    ``plasticity.py`` lists this module's cases, so importing it here at
-    module level would make the two imports circular.
-    """
-    from .plasticity import _record as record
-
-    return record(*args, **kwargs)
 
 
 def _box_bc(width, height, inflow, pressure_value=0.0) -> BoundaryConditions:
@@ -284,9 +274,9 @@ def shear_band_angle(quick: bool) -> list[Record]:
                 if fit is not None:
                     extra.update(fit_rms_cells=fit["rms"] / grid.dx, fit_n_rows=fit["rows"],
                                  x_at_base_km=fit["x_at_base"] / 1e3)
-                records.append(_record("shear_band_angle", f"{mode}/{band}", layer_cells,
-                                       "angle_to_sigma1_deg", angle, ref["arthur"], err, wall,
-                                       order=float("nan"), **extra))
+                records.append(plasticity_record("shear_band_angle", f"{mode}/{band}", layer_cells,
+                                                 "angle_to_sigma1_deg", angle, ref["arthur"], err, wall,
+                                                 order=float("nan"), **extra))
     return records
 
 
@@ -407,7 +397,7 @@ def _spiegelman_record(state, stokes, sol, wall, method, eta1, u0, shape, cap, r
     rk = momentum_residual(state, stokes, sol.vx, sol.vy, sol.fields["pressure"])
     info = sol.info
     res = info["picard_residuals"]
-    return _record(
+    return plasticity_record(
         "spiegelman_2016", f"{method}/eta1={eta1:.0e}", [nx, ny], "momentum_residual_rel", rk / r1, None, None,
         wall, order=float("nan"),
         picard_iterations=info["picard_iterations"], picard_residuals=res,
