@@ -264,7 +264,7 @@ def model_section_fields(model) -> dict[str, tuple]:
         model's processes computed: ``temperature`` (K), ``viscosity`` (Pa s),
         ``velocity_x`` and ``velocity_y`` (m/yr, upward).
     """
-    from litholab.thermal.kinematics import velocity_on_basic
+    from litholab.grid.operators import velocity_on_basic
 
     grid, markers, fields = model.grid, model.markers, model.fields
     out = {"material": (node_material(grid, markers.x, markers.y, markers.material, len(model.materials)), "1",

@@ -16,13 +16,13 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from ..grid.operators import pressure_to_basic, strain_rates
 from ..linalg import SolverWorkspace
 from ..markers import grid_to_markers, markers_to_grid
 from ..registry import check_name, choose, names, register
 from ..stokes import BoundaryConditions, solve_stokes
 from ..stokes.friction import friction_drag, lithostatic_pressure, relaxed_drag
 from ..thermal.coupling import boussinesq_force, thermal_density
-from ..thermal.kinematics import strain_rates
 from ..validation import check_finite, check_positive, check_shape
 from .anderson import AndersonMixer
 from .state import FlowSolution, ModelState
@@ -37,8 +37,6 @@ def strain_rate_invariant(grid, vx, vy) -> np.ndarray:
     ``eps_II = sqrt(exx^2 / 2 + eyy^2 / 2 + exy^2)``, with the normal rates
     carried from the cell centres to the basic nodes (mean of the adjacent cells).
     """
-    from ..thermal.kinematics import pressure_to_basic
-
     exx, eyy, exy = strain_rates(grid, vx, vy)
     return np.sqrt(0.5 * pressure_to_basic(grid, exx) ** 2 + 0.5 * pressure_to_basic(grid, eyy) ** 2 + exy**2)
 

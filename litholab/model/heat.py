@@ -18,12 +18,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..grid.operators import velocity_on_basic
 from ..markers import markers_to_grid
 from ..registry import check_name
 from ..thermal.boundary import ThermalBC
 from ..thermal.conduction import node_volumes, solve_heat, stable_dt
 from ..thermal.coupling import thermal_dt
-from ..thermal.kinematics import velocity_on_basic
 from ..thermal.sources import adiabatic_heating, shear_heating
 from ..thermal.transfer import temperature_change_to_markers, temperature_to_grid
 from ..validation import check_positive

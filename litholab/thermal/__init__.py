@@ -16,25 +16,26 @@ transfer
     :func:`temperature_change_to_markers` (with sub-grid diffusion).
 coupling
     :func:`thermal_density`, :func:`boussinesq_force`, time-step limits.
-kinematics, diagnostics
-    Velocity and strain rate on the basic nodes, :func:`nusselt` (the root-mean-square
-    velocity is :func:`litholab.stokes.diagnostics.vrms`).
+diagnostics
+    :func:`nusselt` (the root-mean-square velocity is :func:`litholab.stokes.diagnostics.vrms`).
 convection
     :func:`steady_convection`: Eulerian Boussinesq convection to steady state
     (the grid-only foil of the marker-in-cell loop in :mod:`litholab.model`).
+
+The velocity and strain rates on the basic nodes, which heat advection and the
+heat sources take, are operators of the staggered grid
+(:mod:`litholab.grid.operators`).
 """
 
 from .boundary import SIDES, SideBC, ThermalBC
 from .conduction import HeatSolution, solve_heat, stable_dt
 from .coupling import boussinesq_force, combined_dt, thermal_density, thermal_dt
 from .diagnostics import nusselt
-from .kinematics import strain_rates, velocity_on_basic
 from .sources import adiabatic_heating, shear_heating
 from .transfer import temperature_change_to_markers, temperature_to_grid
 
 __all__ = [
     "SIDES", "HeatSolution", "SideBC", "ThermalBC",
     "adiabatic_heating", "boussinesq_force", "combined_dt", "nusselt", "shear_heating", "solve_heat",
-    "stable_dt", "strain_rates", "temperature_change_to_markers", "temperature_to_grid", "thermal_density",
-    "thermal_dt", "velocity_on_basic",
+    "stable_dt", "temperature_change_to_markers", "temperature_to_grid", "thermal_density", "thermal_dt",
 ]

@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from litholab.grid import StaggeredGrid
+from litholab.grid.operators import velocity_on_basic
 from litholab.materials.rheology import Constant, RheologyLaw, grid_viscosity
 from litholab.stokes import solve_stokes
 from litholab.stokes.diagnostics import vrms
@@ -27,7 +28,6 @@ from .boundary import ThermalBC
 from .conduction import solve_heat
 from .coupling import boussinesq_force
 from .diagnostics import nusselt
-from .kinematics import velocity_on_basic
 
 
 def benchmark_bc() -> ThermalBC:

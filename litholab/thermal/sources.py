@@ -10,9 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from litholab.grid import StaggeredGrid
+from litholab.grid.operators import pressure_to_basic, strain_rates
 from litholab.validation import check_finite, check_positive, check_shape
-
-from .kinematics import pressure_to_basic, strain_rates
 
 
 def shear_heating(grid: StaggeredGrid, vx, vy, viscosity_basic, viscosity_pressure) -> np.ndarray:

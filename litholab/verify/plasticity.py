@@ -21,12 +21,12 @@ from __future__ import annotations
 import numpy as np
 
 from ..grid import StaggeredGrid
+from ..grid.operators import strain_rates
 from ..markers import MarkerSwarm
 from ..materials import Material, MaterialTable
 from ..model import Model, StokesFlow
 from ..stokes import BoundaryConditions
 from ..stokes.boundary import Side
-from ..thermal.kinematics import strain_rates
 from .plasticity_benchmarks import shear_band_angle, spiegelman_2016
 from .plasticity_record import plasticity_record
 from .report import Record, timed

@@ -35,7 +35,8 @@ def test_vrms_is_exact_where_the_squared_components_are_linear(nx, ny):
 def test_there_is_one_vrms():
     import litholab.stokes
     import litholab.thermal
-    from litholab.thermal import convection, kinematics
+    from litholab.grid import operators
+    from litholab.thermal import convection
 
     assert litholab.stokes.vrms is vrms and convection.vrms is vrms
-    assert not hasattr(litholab.thermal, "vrms") and not hasattr(kinematics, "vrms")  # no second definition
+    assert not hasattr(litholab.thermal, "vrms") and not hasattr(operators, "vrms")  # no second definition

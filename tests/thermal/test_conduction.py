@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from litholab.grid import StaggeredGrid
+from litholab.grid.operators import velocity_on_basic
 from litholab.linalg import pardiso_available
 from litholab.stokes.diagnostics import vrms
 from litholab.thermal.boundary import SideBC, ThermalBC
 from litholab.thermal.conduction import node_volumes, solve_heat, stable_dt
-from litholab.thermal.kinematics import velocity_on_basic
 from litholab.thermal.sources import adiabatic_heating, shear_heating
 
 GRID = StaggeredGrid(8, 6, width=80e3, height=60e3)

@@ -1,9 +1,17 @@
-"""Velocity and strain rate of a staggered-grid flow where the heat equation needs them.
+"""Operators between the node families of the staggered grid (:class:`~litholab.grid.StaggeredGrid`).
 
-The Stokes solution lives on the vx and vy nodes; temperature lives on the
-basic nodes. These helpers carry the velocity to the basic nodes (for Eulerian
-advection and adiabatic heating) and compute the deviatoric strain rates for
-shear heating. The root-mean-square velocity of the convection benchmarks is
+The Stokes solution lives on the vx and vy nodes, pressure and normal
+viscosity on the pressure nodes (cell centres), temperature and shear
+viscosity on the basic nodes (cell corners). These operators carry fields
+between the families where the processes exchange them:
+
+* :func:`velocity_on_basic`: the velocity on the basic nodes (Eulerian
+  advection of temperature, adiabatic heating);
+* :func:`strain_rates`: the deviatoric strain rates of the velocity field
+  (shear heating, strain-rate-dependent rheology);
+* :func:`pressure_to_basic`: a cell-centre field averaged to the basic nodes.
+
+The root-mean-square velocity of the convection benchmarks is
 :func:`litholab.stokes.diagnostics.vrms`.
 """
 

@@ -1,4 +1,4 @@
-"""Geometry of the 2D staggered grid (uniform spacing).
+"""The 2D staggered grid (uniform spacing): its geometry here, its operators in :mod:`litholab.grid.operators`.
 
 Conventions, written once for the whole package
 -----------------------------------------------
@@ -19,6 +19,14 @@ Conventions, written once for the whole package
   ========  =================  ==================  ==================================
 
 No ghost nodes are stored; boundary conditions live in the solvers.
+
+Modules
+-------
+operators
+    :func:`~litholab.grid.operators.velocity_on_basic`,
+    :func:`~litholab.grid.operators.strain_rates` and
+    :func:`~litholab.grid.operators.pressure_to_basic`: fields carried between
+    the node families.
 """
 
 from __future__ import annotations
@@ -28,7 +36,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .validation import check_finite, check_positive
+from ..validation import check_finite, check_positive
 
 FAMILIES = ("basic", "pressure", "vx", "vy")
 
