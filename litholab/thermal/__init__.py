@@ -18,13 +18,11 @@ coupling
     :func:`thermal_density`, :func:`boussinesq_force`, time-step limits.
 diagnostics
     :func:`nusselt` (the root-mean-square velocity is :func:`litholab.stokes.diagnostics.vrms`).
-convection
-    :func:`steady_convection`: Eulerian Boussinesq convection to steady state
-    (the grid-only foil of the marker-in-cell loop in :mod:`litholab.model`).
 
 The velocity and strain rates on the basic nodes, which heat advection and the
 heat sources take, are operators of the staggered grid
-(:mod:`litholab.grid.operators`).
+(:mod:`litholab.grid.operators`); the Eulerian convection solver of the
+verification cases is :mod:`litholab.verify.convection`.
 """
 
 from .boundary import SIDES, SideBC, ThermalBC

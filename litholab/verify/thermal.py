@@ -238,7 +238,7 @@ def _blankenbach_records(case: str, method: str, n: int, nu: float, v: float, wa
 
 def _blankenbach_grid(case: str, sizes, dt: float) -> list[Record]:
     from litholab.materials.rheology import FrankKamenetskii
-    from litholab.thermal.convection import steady_convection
+    from litholab.verify.convection import steady_convection
 
     ref = BLANKENBACH[case]
     law = FrankKamenetskii(eta0=1.0, gamma=ref["gamma"], reference_temperature=0.0)
@@ -257,8 +257,8 @@ def _blankenbach_markers_run(case: str, n: int, duration: float, subgrid: float,
     from litholab.materials.rheology import FrankKamenetskii
     from litholab.model import Model, StokesFlow, Thermal
     from litholab.stokes.diagnostics import vrms
-    from litholab.thermal.convection import benchmark_bc, steady_convection
     from litholab.thermal.diagnostics import nusselt
+    from litholab.verify.convection import benchmark_bc, steady_convection
 
     ref = BLANKENBACH[case]
     law = FrankKamenetskii(eta0=1.0, gamma=ref["gamma"], reference_temperature=0.0)

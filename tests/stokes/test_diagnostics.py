@@ -36,7 +36,7 @@ def test_there_is_one_vrms():
     import litholab.stokes
     import litholab.thermal
     from litholab.grid import operators
-    from litholab.thermal import convection
+    from litholab.verify import convection
 
     assert litholab.stokes.vrms is vrms and convection.vrms is vrms
     assert not hasattr(litholab.thermal, "vrms") and not hasattr(operators, "vrms")  # no second definition

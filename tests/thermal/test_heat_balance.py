@@ -8,8 +8,8 @@ from litholab.markers import MarkerSwarm
 from litholab.materials import load_materials
 from litholab.model import Model, Thermal
 from litholab.thermal.conduction import control_volumes
-from litholab.thermal.convection import benchmark_bc
 from litholab.thermal.diagnostics import nusselt
+from litholab.verify.convection import benchmark_bc
 
 
 def noisy_box(n=8, seed=0):

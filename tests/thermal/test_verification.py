@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from litholab.grid import StaggeredGrid
-from litholab.thermal.convection import steady_convection
 from litholab.verify import thermal as vt
+from litholab.verify.convection import steady_convection
 
 
 def _orders(records, method):

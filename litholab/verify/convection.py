@@ -1,4 +1,8 @@
-"""Steady Boussinesq convection in a box with Eulerian temperature (a reference solver).
+"""Steady Boussinesq convection in a box with Eulerian temperature: a reference solver of verification.
+
+The ``blankenbach_*`` cases of :mod:`litholab.verify.thermal` measure it against
+Blankenbach et al. (1989) and start the marker-in-cell model from its steady
+state; nothing outside verification uses it.
 
 Non-dimensional Rayleigh-Benard convection (Blankenbach et al. 1989): unit
 diffusivity, unit height, viscosity from a rheology law
@@ -22,12 +26,11 @@ from litholab.grid.operators import velocity_on_basic
 from litholab.materials.rheology import Constant, RheologyLaw, grid_viscosity
 from litholab.stokes import solve_stokes
 from litholab.stokes.diagnostics import vrms
+from litholab.thermal.boundary import ThermalBC
+from litholab.thermal.conduction import solve_heat
+from litholab.thermal.coupling import boussinesq_force
+from litholab.thermal.diagnostics import nusselt
 from litholab.validation import check_positive
-
-from .boundary import ThermalBC
-from .conduction import solve_heat
-from .coupling import boussinesq_force
-from .diagnostics import nusselt
 
 
 def benchmark_bc() -> ThermalBC:
