@@ -133,9 +133,9 @@ def test_marker_snapshots_are_ragged_and_checked(tmp_path):
 
 def test_builders_are_exported_lazily_and_unambiguously():
     import litholab.io as io
-    from litholab.io import landscape
+    from litholab.io import conventions, landscape
 
-    assert io.landscape_snapshot is landscape.landscape_snapshot and io.raster_coords is landscape.raster_coords
+    assert io.landscape_snapshot is landscape.landscape_snapshot and io.raster_coords is conventions.raster_coords
     builders = io._builders()
     assert "landscape_snapshot" in builders and "landscape_snapshot" in dir(io)
     with pytest.raises(AttributeError, match="has no attribute 'no_such_builder'"):

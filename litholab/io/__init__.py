@@ -3,6 +3,10 @@
 Writers and readers (:mod:`litholab.io.netcdf`)
     :class:`SnapshotWriter`, :class:`MarkerWriter`, :func:`read_marker_snapshot`,
     :func:`scene_attrs`.
+Conventions (:mod:`litholab.io.conventions`)
+    The CF conventions every builder follows and the helpers that apply them
+    (:func:`~litholab.io.conventions.udunits`, :func:`~litholab.io.conventions.field_attrs`,
+    :func:`~litholab.io.conventions.mask_nodes`, :func:`~litholab.io.conventions.raster_coords`, ...).
 Dataset builders: model state -> :class:`xarray.Dataset` without a time dimension
     :mod:`litholab.io.landscape` (raster + lithosphere columns),
     :mod:`litholab.io.column` (1D columns), :mod:`litholab.io.model` (the 2D
@@ -19,8 +23,9 @@ import importlib
 
 from .netcdf import MarkerWriter, SnapshotWriter, read_marker_snapshot, scene_attrs
 
-#: Modules of Dataset builders; each lists its builders in ``__all__``.
-BUILDER_MODULES = ("litholab.io.landscape", "litholab.io.column", "litholab.io.model", "litholab.io.section")
+#: Modules of Dataset builders and of the conventions they share; each lists what it exports in ``__all__``.
+BUILDER_MODULES = ("litholab.io.conventions", "litholab.io.landscape", "litholab.io.column", "litholab.io.model",
+                   "litholab.io.section")
 
 
 def _builders() -> dict[str, list[str]]:

@@ -28,7 +28,7 @@ from collections.abc import Mapping
 import numpy as np
 import xarray as xr
 
-from litholab.io.landscape import udunits
+from litholab.io.conventions import udunits
 from litholab.io.section import on_depth, section_coords
 
 #: ``(units, long_name)`` of the layer's metrics; ``{layer}`` is the layer's name.

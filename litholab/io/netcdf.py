@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from litholab import __version__
+from litholab.io.conventions import CONVENTIONS
 from litholab.io.output import marker_snapshot_dir
 
 if TYPE_CHECKING:
@@ -91,7 +92,7 @@ class _Attrs:
 
 def _global_attrs(attrs: Mapping | None, title: str) -> dict:
     base = {
-        "Conventions": "CF-1.8",
+        "Conventions": CONVENTIONS,
         "title": title,
         "institution": "litholab",
         "source": f"litholab {__version__}",

@@ -33,7 +33,7 @@ import numpy as np
 import xarray as xr
 
 from litholab import SECONDS_PER_YEAR
-from litholab.io.landscape import (
+from litholab.io.conventions import (
     STANDARD_NAMES,
     closed_nodes,
     component_outputs,

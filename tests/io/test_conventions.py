@@ -17,7 +17,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from litholab.io.landscape import INT_FILL, erodibility_units, field_attrs, mask_nodes, udunits
+from litholab.io.conventions import INT_FILL, erodibility_units, field_attrs, mask_nodes, udunits
 from litholab.scenes import load_scene
 
 try:  # the UDUNITS-2 library itself, where installed
