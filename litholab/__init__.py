@@ -1,6 +1,6 @@
 """litholab: a marker-in-cell lithosphere under Landlab.
 
-The package has three layers:
+The package has three parts:
 
 * a numerical core (:mod:`litholab.column`, :mod:`litholab.markers`,
   :mod:`litholab.stokes`, :mod:`litholab.thermal`) that uses numpy, scipy and
@@ -9,6 +9,11 @@ The package has three layers:
   grid's fields;
 * I/O (:mod:`litholab.io`) that turns model state into CF-style xarray Datasets
   and NetCDF files.
+
+Above these sit the scenes (:mod:`litholab.scenes`) and what drives them
+(sweeps, verification, benchmarks, the command line). The full import order,
+from this module's constants up to the command line, is stated once and
+enforced by ``tests/test_layers.py``.
 
 Units are SI inside the core (m, s, kg, Pa; temperature in kelvin in the 1D and
 2D cores alike); at the Landlab boundary time is in years and temperature in
