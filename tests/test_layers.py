@@ -28,7 +28,8 @@ PACKAGE_ROOT = Path(__file__).resolve().parents[1] / "litholab"
 
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     # L0: the package root's constants and helpers that depend on nothing of litholab
-    ("foundations", ("litholab", "litholab.validation", "litholab.registry", "litholab.parallel")),
+    ("foundations", ("litholab", "litholab.validation", "litholab.registry", "litholab.parallel",
+                     "litholab.persist")),
     # L1: the staggered grid with its operators, time-stepping weights and integrators
     ("grid", ("litholab.grid", "litholab.theta", "litholab.integrators")),
     # L2: what lives on the grid: markers, material properties, linear algebra, cooling ages
@@ -51,11 +52,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
 name or as a prefix of its submodules (the longest entry wins; ``litholab`` itself matches only the root
 ``__init__``)."""
 
-KNOWN_UNTIL_MERGED: frozenset[tuple[str, str]] = frozenset({
-    # scenes.landscape and scenes.section import sweep.map_summary (scenes <-> sweep, L7 -> L8); it goes when
-    # map_summary moves to litholab/scenes/summary.py, and the lead empties this set when merging that change
-    ("litholab.scenes", "litholab.sweep"),
-})
+KNOWN_UNTIL_MERGED: frozenset[tuple[str, str]] = frozenset()
 """Imports tolerated until a parallel change lands: ``(importer, imported)``, each a module or package that the
 importing and the imported module lie in."""
 
