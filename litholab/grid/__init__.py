@@ -39,6 +39,8 @@ import numpy as np
 from ..validation import check_finite, check_positive
 
 FAMILIES = ("basic", "pressure", "vx", "vy")
+#: The four sides of the box, in the order every boundary condition of the package lists them.
+SIDES = ("left", "right", "bottom", "top")
 
 
 @dataclass(frozen=True)

@@ -27,13 +27,7 @@ from .structure import SaddlePoint
 
 @functools.cache
 def amg_available() -> bool:
-    """Whether ``pyamg`` can be imported (looked up once per process).
-
-    Returns
-    -------
-    bool
-        True when the ``"amg"`` back end can be built.
-    """
+    """Whether ``pyamg``, the package of the ``"amg"`` back end, can be imported (looked up once per process)."""
     return importlib.util.find_spec("pyamg") is not None
 
 

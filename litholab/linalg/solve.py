@@ -43,7 +43,7 @@ def resolve_backend(solver, unknowns: int | None = None):
     Raises
     ------
     ValueError
-        For an unknown name, or a back end whose package is not installed.
+        As :func:`~litholab.linalg.choice.candidates`.
 
     Examples
     --------

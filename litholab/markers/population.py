@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..grid import StaggeredGrid
+from ..grid import SIDES, StaggeredGrid
 from ..validation import check_choice, check_finite
 from .interpolate import grid_to_markers
 from .locate import bincount, cell_ids, markers_per_cell, nearest_marker
@@ -37,8 +37,6 @@ from .swarm import MarkerSwarm, random_in_cells
 
 __all__ = ["Inflow", "PopulationChange", "PopulationControl", "Stratigraphy", "markers_per_cell"]
 
-#: Names of the domain sides.
-SIDES = ("left", "right", "bottom", "top")
 
 
 @dataclass(frozen=True)

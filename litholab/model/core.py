@@ -244,18 +244,7 @@ class Model:
         info: dict = {}
         # 1. surface -> marker materials
         if self.surface is not None:
-            change = self.surface.material_changes(state)
-            if change is not None:
-                if not isinstance(change, MaterialChange):
-                    raise TypeError(f"surface.material_changes must return a MaterialChange or None, "
-                                    f"got {type(change).__name__}")
-                before = sw.material.copy() if self.composition is not None else None
-                info["material_changes"] = change.apply_to(sw, len(state.materials))
-                if before is not None:
-                    index = np.asarray(change.index, dtype=np.intp)
-                    state.fields["material_fraction"] = transfer_fractions(
-                        state.grid, state.fields["material_fraction"], sw.x, sw.y, index, before[index],
-                        sw.material[index])
+            self._apply_surface(info)
             clock.tick("surface")
         # 2. markers -> grid
         heat_start = None
@@ -290,43 +279,59 @@ class Model:
                 state.fields["boundary_heat_flow"] = heat.boundary_heat_flow
             clock.tick("transfers", {"heat": heat.solve_s})
         if flow is not None:
-            # 6. marker properties over the step
-            if self.marker_updates:
-                for update in self.marker_updates:
-                    for name, increment in update.increment(state, flow, dt).items():
-                        sw.properties[name] = sw[name] + increment
-                clock.tick("marker_update")
-            # 7. advection
-            sw.x, sw.y = self.advector.positions(state, flow, dt)
-            chains = self.interfaces + ([self.surface.chain] if self.surface is not None else [])
-            for chain in chains:
-                chain.advect(state.grid, flow.vx, flow.vy, dt, scheme=self.advection)
-            clock.tick("advection")
-            # 8. composition
-            if self.composition is not None:
-                state.fields["material_fraction"], info["composition_substeps"] = self.composition.advance(
-                    state.grid, state.fields["material_fraction"], flow.vx, flow.vy, dt)
-                sw.material = self.composition.marker_material(state.grid, state.fields["material_fraction"], sw.x,
-                                                               sw.y)
-                clock.tick("composition")
-            # 9. population
-            if self.population is not None:
-                fields = {}
-                if self.thermal is not None and sw.schema["temperature"].new_value == "grid":
-                    fields["temperature"] = ("basic", state.fields["temperature"])
-                info["population"] = self.population.plan(state.grid, sw, fields).apply_to(state.grid, sw)
-            else:
-                outside = ~state.grid.contains(sw.x, sw.y)
-                if outside.any():
-                    sw.remove(outside)
-                info["population"] = {"outflow": int(outside.sum())}
-            clock.tick("population")
+            self._move_markers(flow, dt, info, clock)
         if self.composition is not None and flow is None:
             info["composition_substeps"] = 0
         state.time += dt
         state.previous_dt = dt
         timings = {phase: clock.timings[phase] for phase in PHASES if phase in clock.timings}
         return StepReport(dt, state.time, timings, info)
+
+    def _apply_surface(self, info: dict) -> None:
+        """Phase 1: the surface process's marker material changes (and the fractions they move)."""
+        state, sw = self.state, self.state.markers
+        change = self.surface.material_changes(state)
+        if change is None:
+            return
+        if not isinstance(change, MaterialChange):
+            raise TypeError(f"surface.material_changes must return a MaterialChange or None, "
+                            f"got {type(change).__name__}")
+        before = sw.material.copy() if self.composition is not None else None
+        info["material_changes"] = change.apply_to(sw, len(state.materials))
+        if before is not None:
+            index = np.asarray(change.index, dtype=np.intp)
+            state.fields["material_fraction"] = transfer_fractions(
+                state.grid, state.fields["material_fraction"], sw.x, sw.y, index, before[index], sw.material[index])
+
+    def _move_markers(self, flow: FlowSolution, dt: float, info: dict, clock: _Clock) -> None:
+        """Phases 6 to 9 with the step's flow: property updates, advection, composition, population."""
+        state, sw = self.state, self.state.markers
+        if self.marker_updates:
+            for update in self.marker_updates:
+                for name, increment in update.increment(state, flow, dt).items():
+                    sw.properties[name] = sw[name] + increment
+            clock.tick("marker_update")
+        sw.x, sw.y = self.advector.positions(state, flow, dt)
+        chains = self.interfaces + ([self.surface.chain] if self.surface is not None else [])
+        for chain in chains:
+            chain.advect(state.grid, flow.vx, flow.vy, dt, scheme=self.advection)
+        clock.tick("advection")
+        if self.composition is not None:
+            state.fields["material_fraction"], info["composition_substeps"] = self.composition.advance(
+                state.grid, state.fields["material_fraction"], flow.vx, flow.vy, dt)
+            sw.material = self.composition.marker_material(state.grid, state.fields["material_fraction"], sw.x, sw.y)
+            clock.tick("composition")
+        if self.population is not None:
+            fields = {}
+            if self.thermal is not None and sw.schema["temperature"].new_value == "grid":
+                fields["temperature"] = ("basic", state.fields["temperature"])
+            info["population"] = self.population.plan(state.grid, sw, fields).apply_to(state.grid, sw)
+        else:
+            outside = ~state.grid.contains(sw.x, sw.y)
+            if outside.any():
+                sw.remove(outside)
+            info["population"] = {"outflow": int(outside.sum())}
+        clock.tick("population")
 
     def _coming_dt(self, requested: float | None) -> float | None:
         """Best estimate of the step about to be taken, before the flow is known (s).

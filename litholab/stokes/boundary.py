@@ -21,12 +21,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..grid import StaggeredGrid
+from ..grid import SIDES, StaggeredGrid
 from ..registry import check_name, register_names
 from ..validation import check_finite, check_positive
-
-#: Names of the four sides.
-SIDES = ("left", "right", "bottom", "top")
 
 
 @dataclass(frozen=True)

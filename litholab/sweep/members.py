@@ -80,11 +80,11 @@ class Member:
         Folder name (:func:`member_key`).
     overrides : dict
         ``{section.key: value}`` of this member, in the scene's units.
-    seeds : dict
-        ``{section.key: seed}`` set by the sweep (:func:`member_scenes`).
     scene : dict or None
         The member's scene; None if the overrides could not be applied (then
         ``error`` says why).
+    seeds : dict
+        ``{section.key: seed}`` set by the sweep (:func:`member_scenes`).
     error : str or None
         Why the overrides could not be applied.
     """
@@ -93,8 +93,8 @@ class Member:
     position: tuple
     key: str
     overrides: dict
-    seeds: dict = field(default_factory=dict)
     scene: dict | None = None
+    seeds: dict = field(default_factory=dict)
     error: str | None = None
 
     @property
@@ -218,7 +218,7 @@ def member_scenes(scene: Mapping, overrides, *, seed: str = "member") -> tuple[l
         keys[key] = index
         seeds = {} if seed == "scene" else {path: _derived_seed(base, path, values)
                                             for path, base in base_seeds.items() if path not in values}
-        member = Member(index, position, key, values, seeds)
+        member = Member(index, position, key, values, seeds=seeds)
         try:
             member.scene = apply_overrides(scene, {**values, **seeds})
         except (ValueError, TypeError) as err:

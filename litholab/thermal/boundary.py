@@ -16,12 +16,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from litholab.grid import StaggeredGrid
+from litholab.grid import SIDES, StaggeredGrid
 from litholab.registry import check_name, register_names
 from litholab.validation import check_choice, check_finite
-
-#: Sides of the box, in the order used everywhere in this package.
-SIDES = ("left", "right", "bottom", "top")
 
 
 @dataclass(frozen=True)
