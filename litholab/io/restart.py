@@ -32,6 +32,7 @@ restart file, is refused in one line. Loading a restart file runs no code.
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 from collections.abc import Mapping
@@ -231,6 +232,8 @@ def write_checkpoint(path, *, scene: Mapping, step: int, snapshots: Mapping[str,
         tmp.unlink(missing_ok=True)
         if isinstance(err, OSError) and (err.filename is None or err.filename == str(tmp)):
             raise OSError(err.errno, err.strerror or str(err), str(path)) from err  # name the restart file
+        if isinstance(err, RuntimeError) and str(err).startswith("NetCDF:"):   # a full disk, a size limit
+            raise OSError(errno.EIO, f"{err} while writing (is the disk full?)", str(path)) from err
         raise
     return path
 

@@ -182,7 +182,7 @@ def test_invalid_and_failing_members_are_recorded_and_the_others_complete(tmp_pa
     assert list(ds.status.values) == ["complete", "failed", "failed"]
     assert ds.error.values[1] == ("ValueError: scene [hillslope] linear_diffusivity must be a number >= 0 m2/yr, "
                                   "got -1.0")
-    assert ds.error.values[2].startswith("ValueError: materials: unknown material 'granite'")
+    assert ds.error.values[2].startswith("ValueError: layers/sediment: unknown material 'granite'")
     assert np.isfinite(ds.mean_elevation.values[0]) and np.isnan(ds.mean_elevation.values[1:]).all()
     assert ds.sizes == {"member": 3} and ds["hillslope.linear_diffusivity"].dims == ("member",)
     with xr.open_dataset(tmp_path / "s" / "summary.nc") as written:
