@@ -3,8 +3,8 @@
 The package has three parts:
 
 * a numerical core (:mod:`litholab.column`, :mod:`litholab.markers`,
-  :mod:`litholab.stokes`, :mod:`litholab.thermal`) that uses numpy, scipy and
-  numba and knows nothing of Landlab;
+  :mod:`litholab.stokes`, :mod:`litholab.thermal`, :mod:`litholab.model`) that
+  uses numpy, scipy and numba and knows nothing of Landlab;
 * thin Landlab components (:mod:`litholab.components`) that adapt the core to a
   grid's fields;
 * I/O (:mod:`litholab.io`) that turns model state into CF-style xarray Datasets
@@ -13,7 +13,8 @@ The package has three parts:
 Above these sit the scenes (:mod:`litholab.scenes`) and what drives them
 (sweeps, verification, benchmarks, the command line). The full import order,
 from this module's constants up to the command line, is stated once and
-enforced by ``tests/test_layers.py``.
+enforced by ``tests/test_layers.py``; ``docs/architecture.md`` draws it, with
+one time step and one coupled step file by file.
 
 Units are SI inside the core (m, s, kg, Pa; temperature in kelvin in the 1D and
 2D cores alike); at the Landlab boundary time is in years and temperature in

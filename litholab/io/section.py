@@ -262,7 +262,7 @@ def map_dataset(grid, names: Iterable[str], *, materials=None, info: Mapping | N
         sample.
     m_sp : float, optional
         Stream-power exponent, for the units of ``rock__erodibility``
-        (:func:`~litholab.io.landscape.erodibility_units`).
+        (:func:`~litholab.io.conventions.erodibility_units`).
 
     Returns
     -------
