@@ -138,6 +138,10 @@ FAMILIES: dict[str, Family] = {
         "the kinematic boundary that shortens a section scene, [kinematics] kind",
         "a litholab.scenes.kinematics.Kinematics: conditions(grid, kinematics, surface) and plate_share",
         "litholab.scenes.kinematics"),
+    "landscape_uplift": Family(
+        "the rock uplift pattern of the landscape scene, [uplift] kind",
+        "a callable (grid, the checked [uplift] table) -> rock uplift rate at every node (m/yr)",
+        "litholab.scenes.landscape"),
     "sweep_seed": Family(
         "how the members of a parameter sweep are seeded",
         "a str naming the rule of litholab.sweep.members", "litholab.sweep.members"),

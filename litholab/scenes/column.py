@@ -42,7 +42,6 @@ import numpy as np
 
 from litholab import SECONDS_PER_YEAR, ZERO_CELSIUS
 from litholab.column import MM_PER_YR, Column, ExhumationRate
-from litholab.column.thermal import ADVECTION_SCHEMES
 from litholab.io import MarkerWriter, SnapshotWriter, scene_attrs
 from litholab.io.column import MARKER_VARIABLES, column_marker_snapshot, column_snapshot
 from litholab.io.figures import pyplot, save_png
@@ -73,9 +72,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "grid": {"thickness_m": Number(REQUIRED, "m", gt=0), "nodes": Integer(REQUIRED, ge=3)},
     "exhumation": {"rate_mm_per_yr": Numbers(0.0, "mm/yr", scalar=True), "times_myr": Numbers(None, "Myr")},
     "thermal": {"scheme": String("implicit", family="thermal_scheme"),
-                "advection": String("centred", choices=ADVECTION_SCHEMES),
+                "advection": String("centred", family="column_heat_advection"),
                 "top_temperature_c": Number(0.0, "degC", gt=-ZERO_CELSIUS),
-                "base": String("temperature", choices=("temperature", "heat_flux")),
+                "base": String("temperature", family="column_base"),
                 "base_value": Number(1300.0, "degC with base = 'temperature', W/m^2 with base = 'heat_flux'"),
                 "heat_production": Boolean(False), "substep": Boolean(False)},
     "transport": {"method": String(None, family="transport"), "integrator": String("rk4", family="integrator"),

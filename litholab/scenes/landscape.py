@@ -47,13 +47,13 @@ from pathlib import Path
 import numpy as np
 
 from litholab import SECONDS_PER_YEAR
-from litholab.column.thermal import ADVECTION_SCHEMES
 from litholab.components import LithosphereColumns
 from litholab.components.fields import GridFields
 from litholab.io import SnapshotWriter, scene_attrs
 from litholab.io.figures import pyplot, save_png
 from litholab.io.landscape import landscape_snapshot
 from litholab.persist import capture, restore
+from litholab.registry import choose, register
 from litholab.scenes.eroders import map_eroders
 from litholab.scenes.schema import (
     Boolean,
@@ -87,14 +87,14 @@ SCHEMA: dict[str, dict[str, Key]] = {
              "initial_relief": Number(1.0, "m", ge=0), "seed": Integer(0, ge=0)},
     "time": {"dt": Number(1000.0, "yr", gt=0), "duration": Number(None, "yr", gt=0),
              "output_interval": Number(None, "yr", gt=0)},
-    "uplift": {"kind": String("block", choices=("block", "tilted")), "rate": Number(1e-3, "m/yr", ge=0),
+    "uplift": {"kind": String("block", family="landscape_uplift"), "rate": Number(1e-3, "m/yr", ge=0),
                "rate_min": Number(0.0, "m/yr", ge=0)},
     "lithosphere": {
         "layers": Key("any"), "sediment": String(None), "column_depth": Number(30.0e3, "m", gt=0),
         "number_of_levels": Integer(61, ge=3), "surface_temperature": Number(0.0, "degC", gt=-273.15),
         "basal_temperature": Number(None, "degC", gt=-273.15), "basal_heat_flux": Number(None, "W/m^2"),
         "heat_production": Boolean(False), "thermal_scheme": String("crank-nicolson", family="thermal_scheme"),
-        "advection": String("centred", choices=ADVECTION_SCHEMES),
+        "advection": String("centred", family="column_heat_advection"),
         "rock_transport": String("interface", family="transport"), "markers_per_cell": Integer(40, ge=1),
         "temperature_depth": Number(1000.0, "m", ge=0), "thermal_timestep": Number(None, "yr", gt=0)},
     "thermochron": {"systems": Names([]), "interval": Number(1.0e5, "yr", gt=0),
@@ -202,17 +202,26 @@ def build_grid(section: dict):
 
 
 def uplift_rate(grid, section: dict) -> np.ndarray:
-    """Rock uplift rate at every node (m/yr) from ``[uplift]``.
-
-    ``block``: ``rate`` everywhere; ``tilted``: from ``rate_min`` at x = 0 to
-    ``rate`` at the right edge, linear in x.
-    """
+    """Rock uplift rate at every node (m/yr) from ``[uplift]``: its ``kind``, a member of ``landscape_uplift``."""
     u = check_table("uplift", section, SCHEMA["uplift"])
-    if u["kind"] == "block":
-        return np.full(grid.number_of_nodes, u["rate"])
+    return choose("landscape_uplift", u["kind"], "[uplift] kind")(grid, u)
+
+
+def _block_uplift(grid, u: Mapping) -> np.ndarray:
+    """``rate`` everywhere (m/yr)."""
+    return np.full(grid.number_of_nodes, u["rate"])
+
+
+def _tilted_uplift(grid, u: Mapping) -> np.ndarray:
+    """From ``rate_min`` at the left edge to ``rate`` at the right edge, linear in x (m/yr)."""
     low, rate = u["rate_min"], u["rate"]
     x = grid.x_of_node
     return low + (rate - low) * (x - x.min()) / (x.max() - x.min())
+
+
+register("landscape_uplift", "block", _block_uplift, description="the same rock uplift rate at every node")
+register("landscape_uplift", "tilted", _tilted_uplift,
+         description="a rate growing linearly with x from rate_min at the left edge to rate at the right")
 
 
 def thermochron_options(section: dict) -> dict:
