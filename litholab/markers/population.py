@@ -38,7 +38,6 @@ from .swarm import MarkerSwarm, random_in_cells
 __all__ = ["Inflow", "PopulationChange", "PopulationControl", "Stratigraphy", "markers_per_cell"]
 
 
-
 @dataclass(frozen=True)
 class Stratigraphy:
     """Rock type by elevation outside a side of the domain: the layering that enters there.

@@ -153,7 +153,6 @@ class SolCx(_OnStaggeredGrid):
         return vx, vy, p
 
 
-
 @dataclass(frozen=True)
 class SolKz(_OnStaggeredGrid):
     """SolKz: ``eta = exp(2 B y)``, ``rho = -sin(km y) cos(kn x)``, free slip.
