@@ -54,25 +54,9 @@ from litholab.io.figures import pyplot, save_png
 from litholab.io.landscape import landscape_snapshot
 from litholab.persist import capture, restore
 from litholab.registry import choose, register
+from litholab.scenes import schema as checks
 from litholab.scenes.eroders import map_eroders
-from litholab.scenes.schema import (
-    Boolean,
-    Integer,
-    Key,
-    Names,
-    Number,
-    String,
-    check_keys,
-    check_materials,
-    check_scene_sections,
-    check_substeps,
-    check_table,
-    landlab_processes,
-    layer_stack,
-    output_every,
-    section_table,
-    time_steps,
-)
+from litholab.scenes.schema import Boolean, Integer, Key, Names, Number, String
 from litholab.scenes.summary import map_summary
 from litholab.thermochron.tracking import age_fields, check_systems
 from litholab.validation import check_positive
@@ -110,7 +94,7 @@ _PNG_FIELDS = {
 
 
 def _grid_spec(section: Mapping) -> dict:
-    g = check_table("grid", section, SCHEMA["grid"])
+    g = checks.check_table("grid", section, SCHEMA["grid"])
     shape = g["shape"]
     if (not isinstance(shape, (list, tuple)) or len(shape) != 2
             or not all(isinstance(n, numbers.Integral) and not isinstance(n, bool) for n in shape) or min(shape) < 3):
@@ -142,17 +126,18 @@ def validate(scene: Mapping) -> dict:
         :data:`~litholab.scenes.schema.MAX_SUBSTEPS` sub-steps. Messages
         name the key as the scene writes it, the value and its unit.
     """
-    check_scene_sections(scene, _SECTIONS)
+    checks.check_scene_sections(scene, _SECTIONS)
     if "lithosphere" not in scene:
         raise ValueError("a landscape scene must have a [lithosphere] section (the columns under the nodes)")
-    spec = {name: check_table(name, section_table(scene, name), schema) for name, schema in SCHEMA.items()
+    spec = {name: checks.check_table(name, checks.section_table(scene, name), schema) for name, schema in SCHEMA.items()
             if name != "grid"}
-    spec["grid"] = _grid_spec(section_table(scene, "grid"))
-    raw_lith = section_table(scene, "lithosphere")
+    spec["grid"] = _grid_spec(checks.section_table(scene, "grid"))
+    raw_lith = checks.section_table(scene, "lithosphere")
     lith = {k: v for k, v in spec["lithosphere"].items() if k in raw_lith}
     depth = spec["lithosphere"]["column_depth"]
     if "layers" in lith:
-        lith["layers"] = layer_stack("lithosphere", "layers", lith["layers"], base=depth, base_key="column_depth")
+        lith["layers"] = checks.layer_stack("lithosphere", "layers", lith["layers"], base=depth,
+                                            base_key="column_depth")
     if lith.get("basal_temperature") is not None and lith.get("basal_heat_flux") is not None:
         raise ValueError(f"scene [lithosphere] gives basal_temperature = {lith['basal_temperature']!r} degC and "
                          f"basal_heat_flux = {lith['basal_heat_flux']!r} W/m^2; give one of them")
@@ -160,22 +145,23 @@ def validate(scene: Mapping) -> dict:
         raise ValueError(f"scene [lithosphere] temperature_depth = {spec['lithosphere']['temperature_depth']:g} m "
                          f"must lie in [0, column_depth = {depth:g}] m")
     spec["lithosphere"] = lith
-    spec["materials"] = check_materials(scene.get("materials"))
+    spec["materials"] = checks.check_materials(scene.get("materials"))
     spec["thermochron"]["systems"] = check_systems(spec["thermochron"]["systems"], "scene [thermochron] systems")
-    spec["flow"], spec["fluvial"], spec["hillslope"] = landlab_processes(scene)
+    spec["flow"], spec["fluvial"], spec["hillslope"] = checks.landlab_processes(scene)
 
     t = spec["time"]
     dt = t["dt"]
     duration = 100 * dt if t["duration"] is None else t["duration"]
-    spec["steps"] = time_steps("time", "dt", dt, "duration", duration, "yr")
+    spec["steps"] = checks.time_steps("time", "dt", dt, "duration", duration, "yr")
     spec["every"] = max(1, round(spec["steps"] / 10))
     if t["output_interval"] is not None:
-        spec["every"] = output_every("time", "dt", dt, "output_interval", t["output_interval"], "yr")
+        spec["every"] = checks.output_every("time", "dt", dt, "output_interval", t["output_interval"], "yr")
     if spec["hillslope"] is not None:
         kd, dx = spec["hillslope"]["linear_diffusivity"], spec["grid"]["spacing"]
         stable = 0.15 * dx * dx / kd if kd > 0 else math.inf   # LinearDiffuser's internal stable step
-        check_substeps(dt / stable, f"[time] dt = {dt:g} yr with [hillslope] linear_diffusivity = {kd:g} m2/yr on "
-                                    f"[grid] spacing = {dx:g} m (LinearDiffuser's stable step {stable:.4g} yr)")
+        checks.check_substeps(dt / stable, f"[time] dt = {dt:g} yr with [hillslope] linear_diffusivity = {kd:g} "
+                                           f"m2/yr on [grid] spacing = {dx:g} m (LinearDiffuser's stable step "
+                                           f"{stable:.4g} yr)")
     return spec
 
 
@@ -203,7 +189,7 @@ def build_grid(section: dict):
 
 def uplift_rate(grid, section: dict) -> np.ndarray:
     """Rock uplift rate at every node (m/yr) from ``[uplift]``: its ``kind``, a member of ``landscape_uplift``."""
-    u = check_table("uplift", section, SCHEMA["uplift"])
+    u = checks.check_table("uplift", section, SCHEMA["uplift"])
     return choose("landscape_uplift", u["kind"], "[uplift] kind")(grid, u)
 
 
@@ -236,7 +222,7 @@ def thermochron_options(section: dict) -> dict:
     ...
     ValueError: scene [thermochron] systems must be one of 'ahe', 'zhe', 'mar', 'aft', got 'he'
     """
-    tc = check_table("thermochron", section, SCHEMA["thermochron"])
+    tc = checks.check_table("thermochron", section, SCHEMA["thermochron"])
     systems = check_systems(tc["systems"], "scene [thermochron] systems")
     if not systems:
         return {}
@@ -250,7 +236,7 @@ def _check_column_substeps(columns: LithosphereColumns, spec: Mapping, rate: np.
     interval = max(dt, spec["lithosphere"].get("thermal_timestep") or 0.0)   # the columns' advance (yr)
     speed = float(np.max(np.abs(rate))) / SECONDS_PER_YEAR                   # rock uplift ~ exhumation (m/s)
     nsub = column.substeps_needed(interval * SECONDS_PER_YEAR, speed)
-    check_substeps(nsub, f"[time] dt = {dt:g} yr with [lithosphere] thermal_scheme = "
+    checks.check_substeps(nsub, f"[time] dt = {dt:g} yr with [lithosphere] thermal_scheme = "
                          f"{column.thermal!r} and rock_transport = {column.transport!r} at "
                          f"{speed * SECONDS_PER_YEAR:g} m/yr of rock uplift")
 
@@ -274,13 +260,13 @@ def build_processes(grid, scene: dict):
         :data:`~litholab.scenes.schema.MAX_SUBSTEPS` sub-steps.
     """
     spec = validate(scene)
-    rate = uplift_rate(grid, section_table(scene, "uplift"))
+    rate = uplift_rate(grid, checks.section_table(scene, "uplift"))
     columns = LithosphereColumns(
         grid,
         material_overrides=spec["materials"],
         rock_uplift_rate=rate,
         **spec["lithosphere"],
-        **thermochron_options(section_table(scene, "thermochron")),
+        **thermochron_options(checks.section_table(scene, "thermochron")),
     )
     _check_column_substeps(columns, spec, rate)
     steps = [*map_eroders(grid, spec["flow"], spec["fluvial"], spec["hillslope"]), ("lithosphere", columns)]
@@ -384,16 +370,16 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
     from litholab.io.restart import Checkpointer, start_or_resume
     from litholab.scenes import progress_bar
 
-    check_keys("scene", scene, _SECTIONS)
+    checks.check_keys("scene", scene, _SECTIONS)
     time = dict(scene.get("time", {}))
-    check_keys("time", time, ["dt", "duration", "output_interval"])
+    checks.check_keys("time", time, ["dt", "duration", "output_interval"])
     dt = float(check_positive("[time] dt", time.get("dt", 1000.0), "yr"))
     duration = float(check_positive("[time] duration", time.get("duration", 100 * dt), "yr"))
     interval = float(check_positive("[time] output_interval", time.get("output_interval", duration / 10), "yr"))
     nsteps = int(round(duration / dt))
     every = max(1, int(round(interval / dt)))
     output = dict(scene.get("output", {}))
-    check_keys("output", output, ["maps", "column_temperature", "png"])
+    checks.check_keys("output", output, ["maps", "column_temperature", "png"])
     fields = list(output.get("maps", ["topographic__elevation", "rock_type__id", "rock__cumulative_exhumation"]))
 
     grid = build_grid(dict(scene.get("grid", {})))
