@@ -21,6 +21,7 @@ import os
 from collections.abc import Mapping
 from pathlib import Path
 
+from litholab.io.conventions import CONVENTIONS
 from litholab.scenes.kinds import kind_schema
 from litholab.sweep.members import Member, scene_kind
 from litholab.sweep.overrides import format_value
@@ -143,7 +144,7 @@ def build_summary(members: list[Member], dims: Mapping, records: Mapping[str, Ma
         ds[f"seed:{k}"] = (names, s, {"units": "1", "long_name": f"{k} of the member (set by the sweep)"})
     status = fields["status"]
     ds.attrs.update({
-        "Conventions": "CF-1.8", "title": f"litholab sweep of scene {scene.get('name', '?')!r}",
+        "Conventions": CONVENTIONS, "title": f"litholab sweep of scene {scene.get('name', '?')!r}",
         "source": f"litholab {__version__}", "history": f"{now()} written by litholab.sweep",
         "scene_json": json.dumps(scene, sort_keys=True),
         "members": len(members), "members_complete": int(sum(1 for s in status.flat if s == "complete")),
