@@ -25,7 +25,7 @@ def plasticity_record(case, method, resolution, metric, value, reference, error,
     resolution : sequence of int
         Cells in x and y.
     value, reference, error : float or None
-        Measured value, its reference and the error between them (None where there is none).
+        The case's computed value, its reference value and the error between them (None where a case has none).
     wall : float
         Wall time of the run (s).
     order : float, optional
