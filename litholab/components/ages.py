@@ -185,7 +185,7 @@ class MarkerAges(SurfaceAges):
         if time.size < 2:
             return {}
         values = self.ages(time, temp, (index >= 0) & np.all(np.isfinite(temp), axis=1))
-        self.sample_depth = np.where(index >= 0, surface.depth_below_surface(sw)[safe], np.nan)
+        self.sample_depth = np.where(index >= 0, surface.depth_below_surface(sw, safe), np.nan)
         self.sample_values, self.sample_ids = values, sw.ids[safe]
         return values
 

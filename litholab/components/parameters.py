@@ -133,7 +133,7 @@ def section_geometry(depth, air_thickness, number_of_columns, number_of_rows, h0
     if np.min(h0) <= -depth:
         raise ValueError(f"depth must reach below the lowest surface ({np.min(h0):g} m), got {depth!r}")
     if number_of_columns is None:
-        number_of_columns = max(2, int(support - 1) if support > 2 else 2)
+        number_of_columns = max(2, int(support) - 1)
     for name, n in (("number_of_columns", number_of_columns), ("number_of_rows", number_of_rows)):
         if isinstance(n, bool) or int(n) != n or n < 2:
             raise ValueError(f"{name} must be an integer >= 2 cells, got {n!r}")

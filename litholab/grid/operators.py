@@ -82,6 +82,11 @@ def strain_rates(grid: StaggeredGrid, vx, vy) -> tuple[np.ndarray, np.ndarray, n
 
 
 def pressure_to_basic(grid: StaggeredGrid, field: np.ndarray) -> np.ndarray:
-    """Carry a cell-centre field to the basic nodes: mean of the (up to four) adjacent cells."""
-    padded = np.pad(np.asarray(field, dtype=float), 1, mode="edge")
-    return 0.25 * (padded[:-1, :-1] + padded[1:, :-1] + padded[:-1, 1:] + padded[1:, 1:])
+    """Carry a cell-centre field to the basic nodes: mean of the (up to four) adjacent cells.
+
+    ``field`` has shape ``(..., ny, nx)``; leading axes (e.g. one per
+    material) are carried along, the result has shape ``(..., ny + 1, nx + 1)``.
+    """
+    field = np.asarray(field, dtype=float)
+    padded = np.pad(field, [(0, 0)] * (field.ndim - 2) + [(1, 1), (1, 1)], mode="edge")
+    return 0.25 * (padded[..., :-1, :-1] + padded[..., 1:, :-1] + padded[..., :-1, 1:] + padded[..., 1:, 1:])

@@ -24,6 +24,7 @@ from dataclasses import dataclass, fields, replace
 import numpy as np
 
 from ..grid import StaggeredGrid
+from ..grid.operators import pressure_to_basic
 from ..markers import Inflow, MarkerSwarm, PopulationControl, grid_to_markers, marker_velocity
 from ..materials import MaterialTable
 from ..registry import check_name, choose
@@ -104,10 +105,7 @@ class Section:
         or the largest of the cell fractions averaged to the node.
         """
         if self.upwind:
-            f = np.asarray(self.model.fields["material_fraction"], dtype=float)
-            padded = np.pad(f, ((0, 0), (1, 1), (1, 1)), mode="edge")
-            nodes = 0.25 * (padded[:, :-1, :-1] + padded[:, 1:, :-1] + padded[:, :-1, 1:] + padded[:, 1:, 1:])
-            return nodes.argmax(axis=0)
+            return pressure_to_basic(self.grid, self.model.fields["material_fraction"]).argmax(axis=0)
         sw = self.model.markers
         return node_material(self.grid, sw.x, sw.y, sw.material, len(self.materials))
 

@@ -322,9 +322,10 @@ class SurfaceErosion:
             return np.full(index.size, default, dtype=np.int64)
         return sw.material[index].astype(np.int64)
 
-    def depth_below_surface(self, sw) -> np.ndarray:
-        """Depth of every marker below the rock surface (m; negative above it)."""
-        return np.interp(sw.x, self.chain.x, self.chain.y) - sw.y
+    def depth_below_surface(self, sw, index=None) -> np.ndarray:
+        """Depth below the rock surface (m; negative above it) of every marker, or of the markers ``index``."""
+        x, y = (sw.x, sw.y) if index is None else (sw.x[index], sw.y[index])
+        return np.interp(x, self.chain.x, self.chain.y) - y
 
 
 def nearest_found(x, found) -> np.ndarray:
