@@ -260,5 +260,52 @@ def node_field_attrs(grid, name: str, info=None, m_sp: float | None = None) -> d
     return field_attrs(name, grid.field_units(name, at="node"), info, m_sp=m_sp)
 
 
+def node_fields(grid, names, *, info: Mapping | None = None, m_sp: float | None = None, materials=None,
+                computed_mask=None, computed_comment: str = "") -> dict:
+    """Landlab node fields as Dataset variables on ``(y, x)``, masked where nothing is computed.
+
+    Parameters
+    ----------
+    grid : landlab.RasterModelGrid
+        The map grid.
+    names : iterable of str
+        Node fields to write (as the scene's ``[output] maps`` spells them);
+        a name the grid lacks raises a ValueError (:func:`node_field_attrs`).
+    info : mapping, optional
+        A component's ``_info``: its ``doc`` is the ``long_name``, and the
+        fields it writes (:func:`component_outputs`) are masked by
+        ``computed_mask``.
+    m_sp : float, optional
+        Stream-power exponent, for the units of ``rock__erodibility``.
+    materials : MaterialTable, optional
+        Names the rock types of ``rock_type__id`` (CF ``flag_values``/``flag_meanings``).
+    computed_mask : array_like of bool, optional
+        Nodes where the component computes nothing (NaN or ``_FillValue``
+        there); None: its fields are masked like every other, at the closed nodes.
+    computed_comment : str, optional
+        What ``computed_mask`` masks, for the fields' ``comment``.
+
+    Returns
+    -------
+    dict
+        ``{name: (("y", "x"), values, attrs)}``, ready for :class:`xarray.Dataset`.
+    """
+    computed = component_outputs(info)
+    closed = closed_nodes(grid)
+    data = {}
+    for name in names:
+        attrs = node_field_attrs(grid, name, info, m_sp)
+        if name in computed and computed_mask is not None:
+            values, extra = mask_nodes(grid.at_node[name], computed_mask, computed_comment)
+        else:
+            values, extra = mask_nodes(grid.at_node[name], closed, "the closed nodes")
+        attrs.update(extra)
+        if name == "rock_type__id" and materials is not None:
+            attrs.update(flag_values=np.arange(len(materials), dtype=np.int32), flag_meanings=" ".join(materials.names))
+        data[name] = (("y", "x"), values.reshape(tuple(grid.shape)), attrs)
+    return data
+
+
 __all__ = ["CONVENTIONS", "INT_FILL", "STANDARD_NAMES", "closed_nodes", "component_outputs", "depth_coord",
-           "erodibility_units", "field_attrs", "mask_nodes", "node_field_attrs", "raster_coords", "udunits"]
+           "erodibility_units", "field_attrs", "mask_nodes", "node_field_attrs", "node_fields", "raster_coords",
+           "udunits"]

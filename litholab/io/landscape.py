@@ -20,14 +20,7 @@ from collections.abc import Iterable
 import numpy as np
 import xarray as xr
 
-from litholab.io.conventions import (
-    closed_nodes,
-    component_outputs,
-    depth_coord,
-    mask_nodes,
-    node_field_attrs,
-    raster_coords,
-)
+from litholab.io.conventions import depth_coord, node_fields, raster_coords
 
 
 def landscape_snapshot(grid, columns, fields: Iterable[str], column_temperature: bool, *,
@@ -70,24 +63,10 @@ def landscape_snapshot(grid, columns, fields: Iterable[str], column_temperature:
         ``[output] maps`` spells it).
     """
     coords = raster_coords(grid)
-    info = getattr(columns, "_info", {})
-    computed = component_outputs(info)
     no_column = np.ones(grid.number_of_nodes, dtype=bool)
     no_column[np.asarray(columns.column_nodes)] = False
-    closed = closed_nodes(grid)
-    data = {}
-    for name in fields:
-        attrs = node_field_attrs(grid, name, info, m_sp)
-        if name in computed:
-            values, extra = mask_nodes(grid.at_node[name], no_column,
-                                       "the boundary nodes, which have no lithosphere column")
-        else:
-            values, extra = mask_nodes(grid.at_node[name], closed, "the closed nodes")
-        attrs.update(extra)
-        if name == "rock_type__id":  # CF flags: the file names its rock types
-            attrs.update(flag_values=np.arange(len(columns.materials), dtype=np.int32),
-                         flag_meanings=" ".join(columns.materials.names))
-        data[name] = (("y", "x"), values.reshape(grid.shape), attrs)
+    data = node_fields(grid, fields, info=getattr(columns, "_info", {}), m_sp=m_sp, materials=columns.materials,
+                       computed_mask=no_column, computed_comment="the boundary nodes, which have no lithosphere column")
     if column_temperature:
         coords["depth"] = depth_coord(columns.depth)
         temp = np.full((grid.number_of_nodes, columns.depth.size), np.nan)

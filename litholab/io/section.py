@@ -36,9 +36,7 @@ from litholab import SECONDS_PER_YEAR
 from litholab.io.conventions import (
     STANDARD_NAMES,
     closed_nodes,
-    component_outputs,
-    mask_nodes,
-    node_field_attrs,
+    node_fields,
     raster_coords,
     udunits,
 )
@@ -273,30 +271,14 @@ def map_dataset(grid, names: Iterable[str], *, materials=None, info: Mapping | N
         says which. A name that is not a node field of ``grid`` raises a
         ValueError.
     """
-    coords = raster_coords(grid)
-    info = dict(info or {})
-    computed = component_outputs(info)
-    shape = tuple(grid.shape)
-    closed = closed_nodes(grid)
-    outside = np.zeros_like(closed)
+    outside = None
     if x_extent is not None:
         x = np.asarray(grid.x_of_node)
         tol = 1e-9 * max(abs(float(x_extent[1]) - float(x_extent[0])), 1.0)
-        outside = (x < float(x_extent[0]) - tol) | (x > float(x_extent[1]) + tol)
-    data = {}
-    for name in names:
-        attrs = node_field_attrs(grid, name, info, m_sp)
-        if name in computed and x_extent is not None:
-            arr, extra = mask_nodes(grid.at_node[name], closed | outside,
-                                    "the closed nodes and the nodes outside the section's x extent")
-        else:
-            arr, extra = mask_nodes(grid.at_node[name], closed, "the closed nodes")
-        attrs.update(extra)
-        if name == "rock_type__id" and materials is not None:
-            attrs.update(flag_values=np.arange(len(materials), dtype=np.int32),
-                         flag_meanings=" ".join(materials.names))
-        data[name] = (("y", "x"), arr.reshape(shape), attrs)
-    return xr.Dataset(data, coords=coords)
+        outside = closed_nodes(grid) | (x < float(x_extent[0]) - tol) | (x > float(x_extent[1]) + tol)
+    data = node_fields(grid, names, info=info, m_sp=m_sp, materials=materials, computed_mask=outside,
+                       computed_comment="the closed nodes and the nodes outside the section's x extent")
+    return xr.Dataset(data, coords=raster_coords(grid))
 
 
 def profile_dataset(profile_x, surface_elevation, *, x_dim: str = "x_profile") -> xr.Dataset:
