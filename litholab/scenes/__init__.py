@@ -35,8 +35,7 @@ from collections.abc import Mapping
 from importlib import resources
 from pathlib import Path
 
-from litholab.registry import check_name
-from litholab.scenes.kinds import kind_runner, kind_validator
+from litholab.scenes.kinds import kind_runner, kind_validator, run_name, scene_kind
 
 #: The built-in scene that ``default`` (and ``make demo``) runs.
 DEFAULT_SCENE = "section"
@@ -139,9 +138,11 @@ def run_scene(scene: Mapping, out_dir: str | Path, *, progress: bool = True, ove
         Replace every file of an earlier (or interrupted) run of the scene.
     resume : bool, optional
         Continue an interrupted run from its checkpoint (the last snapshot it
-        completed); the files it completes are bit for bit those of an
-        uninterrupted run. The scene must be the one the checkpoint was
-        written for. Excludes ``overwrite``.
+        completed); the files it completes are those of an uninterrupted
+        run, bit for bit where the solves start afresh at every step and
+        within the solver tolerance where a solver reuses its factorisation
+        (:mod:`litholab.io.restart`). The scene must be the one the
+        checkpoint was written for. Excludes ``overwrite``.
     keep_checkpoint : bool, optional
         Keep the restart file ``<name>.restart.nc`` when the run completes.
 
@@ -166,10 +167,9 @@ def run_scene(scene: Mapping, out_dir: str | Path, *, progress: bool = True, ove
     from litholab.io.output import RunOutput
     from litholab.io.restart import check_scene
 
-    kind = check_name("scene_kind", scene.get("model", {}).get("kind"), "scene [model] kind")
-    run = kind_runner(kind)
+    run = kind_runner(scene_kind(scene))
     out_dir = Path(out_dir)
-    name = scene.get("name") or kind
+    name = run_name(scene)
     with RunOutput(out_dir, name, overwrite=overwrite, resume=resume, keep_checkpoint=keep_checkpoint) as out:
         if out.resuming:
             check_scene(out.checkpoint_path, scene)

@@ -48,6 +48,7 @@ from litholab.io.figures import pyplot, save_png
 from litholab.materials import load_materials
 from litholab.persist import capture, restore
 from litholab.registry import names
+from litholab.scenes.kinds import run_name
 from litholab.scenes.schema import (
     REQUIRED,
     Boolean,
@@ -301,7 +302,7 @@ def run(scene: dict, out_dir: Path, *, progress: bool = True) -> list[Path]:
         raise ValueError(
             f"scene [output] markers = true needs [transport] method = 'markers', got {column.transport!r}"
         )
-    name = str(scene.get("name", "column"))
+    name = run_name(scene, "column")
     out_dir = Path(out_dir)
     attrs = scene_attrs(scene)
     attrs.update(column.materials.to_attrs())

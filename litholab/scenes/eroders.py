@@ -1,14 +1,13 @@
-"""The Landlab processes a scene runs on its map, as small named steps.
+"""The Landlab processes a scene runs on its map, each with ``run_one_step(dt)`` (dt in years).
 
-Each step has ``run_one_step(dt)`` (dt in years) and a ``component``; the
-scenes build the ones their ``[flow]``, ``[fluvial]`` and ``[hillslope]``
+The scenes build the ones their ``[flow]``, ``[fluvial]`` and ``[hillslope]``
 sections name, in that order, with :func:`map_eroders`:
 
-* :class:`RouteFlow` -- ``FlowAccumulator`` (flow directions, drainage area;
-  it takes no time step);
-* :class:`StreamPower` -- ``FastscapeEroder`` with ``K_sp`` the surface rock's
-  ``rock__erodibility`` field, which the litholab components keep up to date;
-* :class:`Hillslope` -- ``LinearDiffuser``.
+* ``FlowAccumulator`` (flow directions, drainage area) through
+  :class:`RouteFlow`, since it takes no time step;
+* ``FastscapeEroder`` with ``K_sp`` the surface rock's ``rock__erodibility``
+  field, which the litholab components keep up to date;
+* ``LinearDiffuser``.
 
 These Landlab components keep no state of their own between steps besides the
 grid's fields (a restart restores the fields).
@@ -20,7 +19,7 @@ from collections.abc import Mapping
 
 
 class RouteFlow:
-    """``FlowAccumulator(grid, **options)``: routes flow and accumulates drainage area; ``dt`` is unused."""
+    """``FlowAccumulator(grid, **options)`` as a timed step: routes flow and accumulates drainage area."""
 
     def __init__(self, grid, **options):
         from landlab.components import FlowAccumulator
@@ -32,40 +31,18 @@ class RouteFlow:
         self.component.run_one_step()
 
 
-class StreamPower:
-    """``FastscapeEroder(grid, K_sp="rock__erodibility", **options)``: stream-power erosion by the surface rock."""
-
-    def __init__(self, grid, **options):
-        from landlab.components import FastscapeEroder
-
-        self.component = FastscapeEroder(grid, K_sp="rock__erodibility", **options)
-
-    def run_one_step(self, dt: float) -> None:
-        """Erode for ``dt`` years."""
-        self.component.run_one_step(dt)
-
-
-class Hillslope:
-    """``LinearDiffuser(grid, **options)``: linear hillslope diffusion."""
-
-    def __init__(self, grid, **options):
-        from landlab.components import LinearDiffuser
-
-        self.component = LinearDiffuser(grid, **options)
-
-    def run_one_step(self, dt: float) -> None:
-        """Diffuse for ``dt`` years."""
-        self.component.run_one_step(dt)
-
-
 def map_eroders(grid, flow: Mapping | None, fluvial: Mapping | None, hillslope: Mapping | None) -> list:
     """``[(name, step), ...]`` of the processes named (None: not built), in the order they run."""
+    from landlab.components import FastscapeEroder, LinearDiffuser
+
     steps = []
-    for name, kind, options in (("flow", RouteFlow, flow), ("fluvial", StreamPower, fluvial),
-                                ("hillslope", Hillslope, hillslope)):
-        if options is not None:
-            steps.append((name, kind(grid, **options)))
+    if flow is not None:
+        steps.append(("flow", RouteFlow(grid, **flow)))
+    if fluvial is not None:
+        steps.append(("fluvial", FastscapeEroder(grid, K_sp="rock__erodibility", **fluvial)))
+    if hillslope is not None:
+        steps.append(("hillslope", LinearDiffuser(grid, **hillslope)))
     return steps
 
 
-__all__ = ["Hillslope", "RouteFlow", "StreamPower", "map_eroders"]
+__all__ = ["RouteFlow", "map_eroders"]

@@ -48,7 +48,7 @@ class SceneKind(Protocol):
     A kind is registered in the family ``scene_kind`` as a module (by
     :class:`ModuleKind`), an object with these attributes, or a bare callable
     with the signature of :meth:`run`. Only :meth:`run` is required; a kind
-    without one of the optional members (:data:`OPTIONAL`) simply does not
+    without one of the optional members (``validate``, ``summary``, ``SCHEMA``) does not
     offer it: :func:`kind_validator` and :func:`kind_summary` then return
     None and :func:`kind_schema` an empty mapping.
 
@@ -102,10 +102,6 @@ class SceneKind(Protocol):
             ``units`` and ``long_name`` attributes
             (:mod:`litholab.scenes.summary`).
         """
-
-
-#: The members of :class:`SceneKind` that a kind may leave out.
-OPTIONAL: tuple[str, ...] = ("validate", "summary", "SCHEMA")
 
 
 class ModuleKind:
@@ -273,5 +269,32 @@ for _name, (_module, _description) in BUILTIN_KINDS.items():
     register("scene_kind", _name, ModuleKind(_name, _module), description=_description)
 del _name, _module, _description
 
-__all__ = ["BUILTIN_KINDS", "OPTIONAL", "ModuleKind", "SceneKind", "kind_provider", "kind_runner", "kind_schema",
-           "kind_summary", "kind_validator"]
+def scene_kind(scene: Mapping):
+    """Return the ``[model] kind`` of ``scene`` as written, or None if ``[model]`` is not a table.
+
+    Examples
+    --------
+    >>> scene_kind({"model": {"kind": "landscape"}}), scene_kind({"model": 1}), scene_kind({})
+    ('landscape', None, None)
+    """
+    model = scene.get("model")
+    return model.get("kind") if isinstance(model, Mapping) else None
+
+
+def run_name(scene: Mapping, kind: str | None = None) -> str:
+    """The name of a run of ``scene``: its ``name``, else its kind (``kind`` or its ``[model] kind``).
+
+    The run's files are ``<name>.nc``, ``<name>.lock``, ... (:class:`~litholab.io.output.RunOutput`).
+
+    Examples
+    --------
+    >>> run_name({"name": "alps", "model": {"kind": "section"}}), run_name({"name": "", "model": {"kind": "section"}})
+    ('alps', 'section')
+    >>> run_name({}, "column")
+    'column'
+    """
+    return str(scene.get("name") or kind or scene_kind(scene))
+
+
+__all__ = ["BUILTIN_KINDS", "ModuleKind", "SceneKind", "kind_provider", "kind_runner", "kind_schema",
+           "kind_summary", "kind_validator", "run_name", "scene_kind"]

@@ -39,7 +39,6 @@ are built by :mod:`litholab.io.landscape` and written by
 
 from __future__ import annotations
 
-import math
 import numbers
 from collections.abc import Mapping
 from pathlib import Path
@@ -56,10 +55,10 @@ from litholab.persist import capture, restore
 from litholab.registry import choose, register
 from litholab.scenes import schema as checks
 from litholab.scenes.eroders import map_eroders
+from litholab.scenes.kinds import run_name
 from litholab.scenes.schema import Boolean, Integer, Key, Names, Number, String
 from litholab.scenes.summary import map_summary
 from litholab.thermochron.tracking import age_fields, check_systems
-from litholab.validation import check_positive
 
 _SECTIONS = ("description", "name", "model", "grid", "time", "uplift", "flow", "fluvial", "hillslope",
              "lithosphere", "materials", "thermochron", "output")
@@ -156,12 +155,7 @@ def validate(scene: Mapping) -> dict:
     spec["every"] = max(1, round(spec["steps"] / 10))
     if t["output_interval"] is not None:
         spec["every"] = checks.output_every("time", "dt", dt, "output_interval", t["output_interval"], "yr")
-    if spec["hillslope"] is not None:
-        kd, dx = spec["hillslope"]["linear_diffusivity"], spec["grid"]["spacing"]
-        stable = 0.15 * dx * dx / kd if kd > 0 else math.inf   # LinearDiffuser's internal stable step
-        checks.check_substeps(dt / stable, f"[time] dt = {dt:g} yr with [hillslope] linear_diffusivity = {kd:g} "
-                                           f"m2/yr on [grid] spacing = {dx:g} m (LinearDiffuser's stable step "
-                                           f"{stable:.4g} yr)")
+    checks.check_hillslope_step(spec["hillslope"], dt, spec["grid"]["spacing"])
     return spec
 
 
@@ -187,10 +181,16 @@ def build_grid(section: dict):
     return grid
 
 
-def uplift_rate(grid, section: dict) -> np.ndarray:
-    """Rock uplift rate at every node (m/yr) from ``[uplift]``: its ``kind``, a member of ``landscape_uplift``."""
-    u = checks.check_table("uplift", section, SCHEMA["uplift"])
-    return choose("landscape_uplift", u["kind"], "[uplift] kind")(grid, u)
+def uplift_rate(grid, uplift: dict) -> np.ndarray:
+    """Rock uplift rate at every node (m/yr) from the checked ``[uplift]``: its ``kind`` (family ``landscape_uplift``).
+
+    Examples
+    --------
+    >>> from landlab import RasterModelGrid
+    >>> uplift_rate(RasterModelGrid((3, 3)), {"kind": "block", "rate": 1e-3}).tolist()[:2]
+    [0.001, 0.001]
+    """
+    return choose("landscape_uplift", uplift["kind"], "[uplift] kind")(grid, uplift)
 
 
 def _block_uplift(grid, u: Mapping) -> np.ndarray:
@@ -210,23 +210,20 @@ register("landscape_uplift", "tilted", _tilted_uplift,
          description="a rate growing linearly with x from rate_min at the left edge to rate at the right")
 
 
-def thermochron_options(section: dict) -> dict:
-    """Keyword arguments of :class:`LithosphereColumns` from ``[thermochron]`` (empty without systems).
+def thermochron_options(thermochron: dict) -> dict:
+    """Keyword arguments of :class:`LithosphereColumns` from the checked ``[thermochron]`` (empty without systems).
 
     Examples
     --------
-    >>> thermochron_options({"systems": ["ahe"], "interval": 2e5})
+    >>> thermochron_options({"systems": ("ahe",), "interval": 2e5, "spinup": 0.0})
     {'thermochronometers': ('ahe',), 'age_interval': 200000.0, 'age_spinup': 0.0}
-    >>> thermochron_options({"systems": ["he"]})
-    Traceback (most recent call last):
-    ...
-    ValueError: scene [thermochron] systems must be one of 'ahe', 'zhe', 'mar', 'aft', got 'he'
+    >>> thermochron_options({"systems": (), "interval": 2e5, "spinup": 0.0})
+    {}
     """
-    tc = checks.check_table("thermochron", section, SCHEMA["thermochron"])
-    systems = check_systems(tc["systems"], "scene [thermochron] systems")
-    if not systems:
+    if not thermochron["systems"]:
         return {}
-    return {"thermochronometers": systems, "age_interval": tc["interval"], "age_spinup": tc["spinup"]}
+    return {"thermochronometers": tuple(thermochron["systems"]), "age_interval": thermochron["interval"],
+            "age_spinup": thermochron["spinup"]}
 
 
 def _check_column_substeps(columns: LithosphereColumns, spec: Mapping, rate: np.ndarray) -> None:
@@ -241,8 +238,8 @@ def _check_column_substeps(columns: LithosphereColumns, spec: Mapping, rate: np.
                          f"{speed * SECONDS_PER_YEAR:g} m/yr of rock uplift")
 
 
-def build_processes(grid, scene: dict):
-    """Validate the scene and build the Landlab processes it names, in the order they run.
+def build_processes(grid, spec: dict):
+    """Build the Landlab processes the checked scene ``spec`` (:func:`validate`) names, in the order they run.
 
     Returns
     -------
@@ -254,19 +251,17 @@ def build_processes(grid, scene: dict):
 
     Raises
     ------
-    ValueError, TypeError
-        Anything :func:`validate` refuses, and a step ``[time] dt`` that the
-        columns would split into more than
+    ValueError
+        For a step ``[time] dt`` that the columns would split into more than
         :data:`~litholab.scenes.schema.MAX_SUBSTEPS` sub-steps.
     """
-    spec = validate(scene)
-    rate = uplift_rate(grid, checks.section_table(scene, "uplift"))
+    rate = uplift_rate(grid, spec["uplift"])
     columns = LithosphereColumns(
         grid,
         material_overrides=spec["materials"],
         rock_uplift_rate=rate,
         **spec["lithosphere"],
-        **thermochron_options(checks.section_table(scene, "thermochron")),
+        **thermochron_options(spec["thermochron"]),
     )
     _check_column_substeps(columns, spec, rate)
     steps = [*map_eroders(grid, spec["flow"], spec["fluvial"], spec["hillslope"]), ("lithosphere", columns)]
@@ -352,8 +347,8 @@ def write_age_maps(grid, columns: LithosphereColumns, out_dir: Path, stem: str, 
 def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
     """Run a ``landscape`` scene; return the NetCDF file and the PNG maps written.
 
-    At every snapshot the run writes its checkpoint (the grid with its
-    fields, the Landlab components and the columns); inside a
+    At every snapshot the run writes its checkpoint (the grid's fields and
+    the columns; the eroders keep nothing else); inside a
     :class:`~litholab.io.output.RunOutput` entered with ``resume=True`` it
     continues from there (:mod:`litholab.io.restart`).
 
@@ -370,23 +365,15 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
     from litholab.io.restart import Checkpointer, start_or_resume
     from litholab.scenes import progress_bar
 
-    checks.check_keys("scene", scene, _SECTIONS)
-    time = dict(scene.get("time", {}))
-    checks.check_keys("time", time, ["dt", "duration", "output_interval"])
-    dt = float(check_positive("[time] dt", time.get("dt", 1000.0), "yr"))
-    duration = float(check_positive("[time] duration", time.get("duration", 100 * dt), "yr"))
-    interval = float(check_positive("[time] output_interval", time.get("output_interval", duration / 10), "yr"))
-    nsteps = int(round(duration / dt))
-    every = max(1, int(round(interval / dt)))
-    output = dict(scene.get("output", {}))
-    checks.check_keys("output", output, ["maps", "column_temperature", "png"])
-    fields = list(output.get("maps", ["topographic__elevation", "rock_type__id", "rock__cumulative_exhumation"]))
-
-    grid = build_grid(dict(scene.get("grid", {})))
-    steps, columns = build_processes(grid, scene)
+    spec = validate(scene)
+    dt, nsteps, every = spec["time"]["dt"], spec["steps"], spec["every"]
+    output = spec["output"]
+    fields = list(output["maps"] or ["topographic__elevation", "rock_type__id", "rock__cumulative_exhumation"])
+    grid = build_grid(checks.section_table(scene, "grid"))
+    steps, columns = build_processes(grid, spec)
     fields += [name for name in age_fields(columns.thermochronometers) if name not in fields]
-    stem = str(scene.get("name", "landscape"))
-    column_temperature = bool(output.get("column_temperature", True))
+    stem = run_name(scene, "landscape")
+    m_sp = spec["fluvial"]["m_sp"] if spec["fluvial"] is not None else None
     attrs = {**scene_attrs(scene), **columns.materials.to_attrs()}
     with RunOutput(out_dir, stem) as out:
         checkpoints = Checkpointer(out, scene)
@@ -397,8 +384,8 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
         with SnapshotWriter(out.file(f"{stem}.nc"), attrs, title=f"litholab landscape scene {stem!r}") as writer:
 
             def save(n: int):
-                m_sp = scene["fluvial"].get("m_sp", 0.5) if "fluvial" in scene else None
-                writer.append(n * dt, landscape_snapshot(grid, columns, fields, column_temperature, m_sp=m_sp))
+                writer.append(n * dt, landscape_snapshot(grid, columns, fields, output["column_temperature"],
+                                                         m_sp=m_sp))
                 state = {"grid": capture(GridFields(grid)), "columns": capture(columns)}
                 checkpoints.save(n, state, time=n * dt, grid=writer)
 
@@ -410,7 +397,7 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
                     bar.update()
                     if n % every == 0 or n == nsteps:
                         save(n)
-        if output.get("png", True):
+        if output["png"]:
             write_maps(grid, columns, out_dir, stem, file=out.file)
             write_age_maps(grid, columns, out_dir, stem, file=out.file)
         return out.commit()

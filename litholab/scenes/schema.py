@@ -578,6 +578,21 @@ def landlab_processes(scene: Mapping, diffusivity_default: float = 0.01) -> tupl
     return flow, fluvial, hillslope
 
 
+def check_hillslope_step(hillslope: Mapping | None, dt: float, spacing: float) -> None:
+    """Refuse a ``dt`` (yr) that ``LinearDiffuser`` would split into more than :data:`MAX_SUBSTEPS` steps.
+
+    ``hillslope`` is the checked ``[hillslope]`` table (None: no diffusion),
+    ``spacing`` the map's node spacing (m). LinearDiffuser's explicit scheme
+    sub-steps at ``0.15 dx^2 / kd``.
+    """
+    if hillslope is None:
+        return
+    kd = hillslope["linear_diffusivity"]
+    stable = 0.15 * spacing * spacing / kd if kd > 0 else math.inf
+    check_substeps(dt / stable, f"[time] dt = {dt:g} yr with [hillslope] linear_diffusivity = {kd:g} m2/yr on "
+                                f"[grid] spacing = {spacing:g} m (LinearDiffuser's stable step {stable:.4g} yr)")
+
+
 def layer_stack(section: str, key: str, layers, *, default=None, base: float | None = None,
                 base_key: str = "") -> list[tuple[str, float | None]]:
     """Check a ``layers`` list ``[[material, bottom depth (m)], ..., [material]]``; return ``(name, depth)`` pairs.
@@ -632,7 +647,7 @@ def layer_stack(section: str, key: str, layers, *, default=None, base: float | N
 
 
 __all__ = ["DEPRESSION_FINDERS", "FLOW_DIRECTORS", "MAX_STEPS", "MAX_SUBSTEPS", "REQUIRED", "ROUTE_TO_ONE",
-           "Boolean", "Integer", "Key", "Names", "Number", "Numbers", "String", "Table", "check_keys",
-           "check_materials", "check_scene_sections", "check_substeps", "check_table", "check_value",
+           "Boolean", "Integer", "Key", "Names", "Number", "Numbers", "String", "Table", "check_hillslope_step",
+           "check_keys", "check_materials", "check_scene_sections", "check_substeps", "check_table", "check_value",
            "landlab_processes", "layer_stack", "material_schema", "output_every", "section_table", "time_steps",
            "where"]

@@ -59,7 +59,6 @@ the section. The run writes ``<name>.nc`` (every snapshot flushed),
 
 from __future__ import annotations
 
-import math
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
@@ -71,6 +70,7 @@ from litholab.components.fields import GridFields
 from litholab.io import MarkerWriter, SnapshotWriter, scene_attrs
 from litholab.persist import capture, restore
 from litholab.scenes.eroders import map_eroders
+from litholab.scenes.kinds import run_name
 from litholab.scenes.kinematics import plate_boundaries, plate_speed
 from litholab.scenes.schema import (
     FLOW_SCHEMA,
@@ -81,6 +81,7 @@ from litholab.scenes.schema import (
     Names,
     Number,
     String,
+    check_hillslope_step,
     check_materials,
     check_scene_sections,
     check_substeps,
@@ -233,11 +234,7 @@ def time_table(t: Mapping, kinematics: Mapping, width: float, section: Mapping) 
 def map_processes(scene: Mapping, dt: float, spacing: float) -> tuple[dict | None, dict | None, dict | None]:
     """The Landlab processes of the map; refuses a ``dt`` (yr) LinearDiffuser would split too finely."""
     flow, fluvial, hillslope = landlab_processes(scene, diffusivity_default=0.5)
-    if hillslope is not None:
-        kd = hillslope["linear_diffusivity"]
-        stable = 0.15 * spacing * spacing / kd if kd > 0 else math.inf   # LinearDiffuser's internal stable step
-        check_substeps(dt / stable, f"[time] dt = {dt:g} yr with [hillslope] linear_diffusivity = {kd:g} m2/yr on "
-                                    f"[grid] spacing = {spacing:g} m (LinearDiffuser's stable step {stable:.4g} yr)")
+    check_hillslope_step(hillslope, dt, spacing)
     return flow, fluvial, hillslope
 
 
@@ -297,7 +294,7 @@ def parse_family(scene: Mapping, schema: Mapping, *, default_layers, push_depth=
     kinematics = _kinematics(k, width, s["depth"])
     times = time_table(v["time"], kinematics, width, section)
     flow, fluvial, hillslope = map_processes(scene, times["dt"], grid["spacing"])
-    name = scene.get("name", kind) or kind
+    name = run_name(scene, kind)
     return SectionScene(grid, section, kinematics, times, flow, fluvial, hillslope, {}, name, dict(scene)), v
 
 

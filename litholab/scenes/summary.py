@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from litholab.scenes.kinds import run_name
+
 
 def _scalar(value, units: str, long_name: str):
     """A 0-d DataArray of ``value`` with its ``units`` and ``long_name``."""
@@ -28,7 +30,7 @@ def _scalar(value, units: str, long_name: str):
     return xr.DataArray(float(value), attrs={"units": units, "long_name": long_name})
 
 
-def run_file(out_dir: str | Path, scene: Mapping, default: str | None = None) -> Path:
+def run_file(out_dir: str | Path, scene: Mapping, kind: str | None = None) -> Path:
     """Return the path of the NetCDF file ``<name>.nc`` of the run of ``scene`` in ``out_dir``.
 
     Parameters
@@ -36,9 +38,9 @@ def run_file(out_dir: str | Path, scene: Mapping, default: str | None = None) ->
     out_dir : str or pathlib.Path
         The run's output folder.
     scene : mapping
-        The scene that ran; ``name`` names its files.
-    default : str, optional
-        The name when the scene has none (default: the scene's ``[model] kind``).
+        The scene that ran; its run name (:func:`~litholab.scenes.kinds.run_name`) names its files.
+    kind : str, optional
+        The scene's kind when it may not say (default: its ``[model] kind``).
 
     Returns
     -------
@@ -50,8 +52,7 @@ def run_file(out_dir: str | Path, scene: Mapping, default: str | None = None) ->
     >>> run_file("out", {"model": {"kind": "landscape"}}).as_posix()
     'out/landscape.nc'
     """
-    name = scene.get("name", scene.get("model", {}).get("kind") if default is None else default)
-    return Path(out_dir) / f"{name}.nc"
+    return Path(out_dir) / f"{run_name(scene, kind)}.nc"
 
 
 def map_summary(out_dir: str | Path, scene: Mapping) -> dict:

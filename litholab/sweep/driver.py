@@ -17,6 +17,7 @@ from pathlib import Path
 
 from litholab.registry import check_name
 from litholab.scenes import load_scene, validate_scene
+from litholab.scenes.kinds import run_name, scene_kind
 from litholab.sweep.execution import execute, portable_kind, run_member
 from litholab.sweep.members import Member, member_scenes
 from litholab.sweep.records import MEMBERS, RECORD, error_text, member_complete, read_json
@@ -125,10 +126,8 @@ def run(scene, overrides, *, out, workers: int | None = None, scheduler=None, pr
     if not isinstance(scene, Mapping):
         scene = load_scene(scene, validate=False)
     scene = dict(scene)
-    model = scene.get("model", {})
-    kind = check_name("scene_kind", model.get("kind") if isinstance(model, Mapping) else None,
-                      "scene [model] kind")
-    name = str(scene.get("name") or kind)
+    kind = check_name("scene_kind", scene_kind(scene), "scene [model] kind")
+    name = run_name(scene, kind)
     members, dims = member_scenes(scene, overrides, seed=seed)
     out = Path(out)
     folder = out / MEMBERS

@@ -37,7 +37,7 @@ from pathlib import Path
 from litholab.io.restart import checkpoint_name
 from litholab.registry import describe, get, names, register
 from litholab.scenes import run_scene
-from litholab.scenes.kinds import BUILTIN_KINDS, kind_summary
+from litholab.scenes.kinds import BUILTIN_KINDS, kind_summary, run_name, scene_kind
 from litholab.sweep.records import RECORD, error_text, now, read_json, run_complete, write_json
 
 #: Environment of the worker processes of the LocalCluster that :func:`litholab.sweep.run` starts: one
@@ -210,7 +210,7 @@ def portable_kind(kind) -> tuple | None:
 
 def _register_kind(scene: Mapping, runner) -> None:
     """Register the scene's kind in this (worker) process from ``(entry, description)`` if it is not here."""
-    kind = scene.get("model", {}).get("kind")
+    kind = scene_kind(scene)
     if runner is not None and isinstance(kind, str) and kind not in names("scene_kind"):
         register("scene_kind", kind, runner[0], description=runner[1])
 
@@ -258,7 +258,7 @@ def _run_once(scene: dict, member_dir: Path, name: str, same_scene: bool, overwr
 
 def _member_summary(member_dir: Path, scene: Mapping) -> dict:
     """The kind's summary of the finished member as ``{name: {"value": float, "attrs": {str: str}}}``."""
-    func = kind_summary(scene.get("model", {}).get("kind"))
+    func = kind_summary(scene_kind(scene))
     if func is None:
         return {}
     out = {}
@@ -313,7 +313,7 @@ def run_member(task: Mapping) -> dict:
         member_dir.mkdir(parents=True, exist_ok=True)
         if scene is None:
             raise _Invalid(task.get("error") or "the member has no scene")
-        name = str(scene.get("name") or scene.get("model", {}).get("kind"))
+        name = run_name(scene)
         _register_kind(scene, task.get("runner"))
         # an earlier attempt is continued only if it ran this very scene (its record says so)
         same_scene = read_json(member_dir / RECORD).get("scene_sha") == record["scene_sha"]

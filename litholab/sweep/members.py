@@ -28,7 +28,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 from litholab.registry import check_name, register_names
-from litholab.scenes.kinds import kind_schema
+from litholab.scenes.kinds import kind_schema, scene_kind
 from litholab.sweep.overrides import apply_overrides, canonical, check_key, check_unique, format_value, plain
 
 #: Characters of a member's key that are replaced (by ``_``) in its readable part.
@@ -101,18 +101,6 @@ class Member:
     def scene_sha(self) -> str:
         """SHA-256 of the member's scene (canonical JSON), '' without a scene."""
         return "" if self.scene is None else hashlib.sha256(canonical(self.scene).encode()).hexdigest()
-
-
-def scene_kind(scene: Mapping):
-    """Return the ``[model] kind`` of ``scene`` as written, or None if ``[model]`` is not a table.
-
-    Examples
-    --------
-    >>> scene_kind({"model": {"kind": "landscape"}}), scene_kind({"model": 1}), scene_kind({})
-    ('landscape', None, None)
-    """
-    model = scene.get("model")
-    return model.get("kind") if isinstance(model, Mapping) else None
 
 
 def seed_keys(scene: Mapping) -> dict[str, int]:

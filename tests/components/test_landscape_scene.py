@@ -80,7 +80,7 @@ def test_what_the_scene_does_not_name_is_not_built_or_written(tmp_path):
         assert set(ds.data_vars) == {"topographic__elevation", "rock_type__id"}
         assert "depth" not in ds.dims
     grid = landscape.build_grid(scene["grid"])
-    steps, _ = landscape.build_processes(grid, scene)
+    steps, _ = landscape.build_processes(grid, landscape.validate(scene))
     assert [name for name, _ in steps] == ["flow", "fluvial", "lithosphere"]
 
 

@@ -195,7 +195,7 @@ def test_substeps_beyond_the_limit_are_refused_in_every_kind():
     grid = landscape_kind.build_grid(land["grid"])
     with pytest.raises(ValueError, match=r"scene \[time\] dt = 1e\+08 yr with \[lithosphere\] thermal_scheme = "
                                          r"'explicit'.* sub-steps per step, more than the 1000 allowed"):
-        landscape_kind.build_processes(grid, land)
+        landscape_kind.build_processes(grid, landscape_kind.validate(land))
 
     land = small("landscape")
     land["hillslope"]["linear_diffusivity"] = 1.0e5
