@@ -306,13 +306,11 @@ def run(scene: dict, out_dir: Path, *, progress: bool = True) -> list[Path]:
     out_dir = Path(out_dir)
     attrs = scene_attrs(scene)
     attrs.update(column.materials.to_attrs())
-    profiles = []
     with RunOutput(out_dir, name) as out:
         checkpoints = Checkpointer(out, scene)
         restored = checkpoints.load()
         if restored is not None:
             restore(column, restored.state["column"])
-            profiles = _profiles(restored.state["profiles"])
         nc_path = out.file(f"{name}.nc")
         markers_path = out.file(f"{name}_markers.nc") if want_markers else None
         with SnapshotWriter(nc_path, attrs, title=f"litholab column scene {name}", time_units="yr") as writer, \
@@ -325,9 +323,7 @@ def run(scene: dict, out_dir: Path, *, progress: bool = True) -> list[Path]:
                 writer.append(t_yr, column_snapshot(column, 0))
                 if mwriter is not None:
                     mwriter.append(t_yr, column_marker_snapshot(column))
-                profiles.append((t_myr, column.temperature[0].copy(), column.material[0].copy()))
-                checkpoints.save(step, {"column": capture(column), "profiles": _profile_arrays(profiles)},
-                                 time=t_myr, grid=writer, markers=mwriter)
+                checkpoints.save(step, {"column": capture(column)}, time=t_myr, grid=writer, markers=mwriter)
 
             done = start_or_resume(restored, save, grid=writer, markers=mwriter)
             # Steps go in chunks that end at fixed step numbers (every snapshot and every hundredth of the
@@ -343,33 +339,27 @@ def run(scene: dict, out_dir: Path, *, progress: bool = True) -> list[Path]:
                     if done % every == 0 or done == nsteps:
                         save(done)
         if output.get("plot", True):
-            plot_profiles(profiles, column, out.file(f"{name}.png"), name)
+            plot_profiles(nc_path, column, out.file(f"{name}.png"), name)
         return out.commit()
 
 
-def _profile_arrays(profiles) -> dict:
-    """The PNG's profiles as restart state: time (Myr), temperature (K) and material id per snapshot."""
-    return {"time": np.array([t for t, _, _ in profiles]), "temperature": np.array([T for _, T, _ in profiles]),
-            "material": np.array([m for _, _, m in profiles])}
+def plot_profiles(snapshots: Path, column: Column, path: Path, title: str) -> Path:
+    """Plot temperature (degC) and rock type against depth at up to five snapshot times; return the PNG path.
 
-
-def _profiles(state) -> list:
-    """:func:`_profile_arrays` back as ``[(time, temperature, material), ...]``."""
-    return [(float(t), np.array(T), np.array(m))
-            for t, T, m in zip(np.atleast_1d(state["time"]), state["temperature"], state["material"])]
-
-
-def plot_profiles(profiles, column: Column, path: Path, title: str) -> Path:
-    """Plot temperature (degC) and rock type against depth at up to five times; return the PNG path.
-
-    ``profiles`` holds ``(time in Myr, temperature in K, material id)`` per snapshot.
+    ``snapshots`` is the run's ``<name>.nc`` (:func:`~litholab.io.column.column_snapshot`
+    of column 0 at every snapshot, time in yr).
     """
+    import xarray as xr
+
+    with xr.open_dataset(snapshots) as ds:
+        times_myr = ds["time"].values / 1.0e6
+        temperature, material = ds["temperature"].values, ds["material"].values
     plt = pyplot()
-    pick = np.unique(np.linspace(0, len(profiles) - 1, min(5, len(profiles))).round().astype(int))
+    pick = np.unique(np.linspace(0, len(times_myr) - 1, min(5, len(times_myr))).round().astype(int))
     fig, (ax_t, ax_m) = plt.subplots(1, 2, figsize=(8, 5), sharey=True)
     depth_km = column.depth / 1e3
     for i in pick:
-        t, temp, mat = profiles[i]
+        t, temp, mat = times_myr[i], temperature[i], material[i]
         ax_t.plot(temp - ZERO_CELSIUS, depth_km, label=f"{t:.3g} Myr")
         ax_m.step(mat, depth_km, where="mid", label=f"{t:.3g} Myr")
     ax_t.set_xlabel("temperature (degC)")
