@@ -37,17 +37,15 @@ def _wrote(paths: Iterable[Path]) -> None:
 def _cmd_run(args) -> int:
     # Outputs that are locked by another run or exist are refused before the scene
     # is validated or the models are imported, so that the refusal is immediate;
-    # the scene runner's own RunOutput joins the lock taken here.
+    # the scene runner's own RunOutput joins the lock taken here, and run_scene
+    # refuses a changed scene on resume before anything is built.
     from litholab.io.output import RunOutput
-    from litholab.io.restart import check_scene
     from litholab.scenes import load_scene, run_scene, validate_scene
 
     scene = load_scene(args.scene, validate=False)
     options = dict(overwrite=args.overwrite, resume=args.resume, keep_checkpoint=args.keep_checkpoint)
     output = RunOutput(args.out, scene.get("name"), **options)
     output.check()
-    if args.resume:  # a changed scene is refused before anything is built
-        check_scene(output.checkpoint_path, scene)
     validate_scene(scene)
     with output:
         paths = run_scene(scene, args.out, progress=not args.no_progress, **options)

@@ -151,7 +151,7 @@ def _read_group(group) -> dict:
             out[attr[4:]] = group.getncattr(attr)
     for name, var in group.variables.items():
         var.set_auto_maskandscale(False)
-        value = np.array(var[...]) if var.ndim else np.asarray(var[...])
+        value = np.asarray(var[...])
         if name in booleans:
             value = value.astype(bool)
         out[name] = value.item() if value.ndim == 0 else value
@@ -253,7 +253,7 @@ def read_checkpoint(path, *, state: bool = True) -> Checkpoint:
 
     path = Path(path)
     if not path.is_file():
-        raise FileNotFoundError(2, "No such file or directory", str(path))
+        raise FileNotFoundError(errno.ENOENT, os.strerror(errno.ENOENT), str(path))
     try:
         nc = netCDF4.Dataset(path)
     except OSError as err:
@@ -286,7 +286,11 @@ def check_scene(path, scene: Mapping) -> Checkpoint:
     SceneChanged
         Naming every scene key that differs (up to five) and the value in the restart file.
     """
-    ckpt = read_checkpoint(path, state=False)
+    return _same_scene(path, read_checkpoint(path, state=False), scene)
+
+
+def _same_scene(path, ckpt: Checkpoint, scene: Mapping) -> Checkpoint:
+    """``ckpt`` (read from ``path``) if it was written for ``scene``; else raise :class:`SceneChanged`."""
     diff = scene_differences(ckpt.header.get("scene", {}), scene)
     if diff:
         more = f"; and {len(diff) - 5} more" if len(diff) > 5 else ""
@@ -346,8 +350,7 @@ class Checkpointer:
             return None
         if not self.path.is_file():
             raise NothingToResume(f"nothing to resume: {self.path} does not exist")
-        check_scene(self.path, self.scene)
-        return read_checkpoint(self.path)
+        return _same_scene(self.path, read_checkpoint(self.path), self.scene)
 
     def save(self, step: int, state: Mapping, *, time: float | None = None, **writers) -> Path:
         """Write the restart file after a snapshot: ``state`` after ``step`` steps, and each writer's ``count``.

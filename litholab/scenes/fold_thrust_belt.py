@@ -53,8 +53,9 @@ import numpy as np
 from litholab import SECONDS_PER_YEAR
 from litholab.io import SnapshotWriter, scene_attrs
 from litholab.persist import capture, restore
+from litholab.registry import names
 from litholab.scenes import section as family
-from litholab.scenes.kinematics import stratigraphy_inflow
+from litholab.scenes.kinematics import inward_velocities, plate_boundaries, stratigraphy_inflow
 from litholab.scenes.schema import Boolean, Key, Names, String
 from litholab.scenes.section import SectionScene
 
@@ -99,18 +100,24 @@ def validate(scene: Mapping) -> None:
     parse(scene)
 
 
-def _top_of(layer: str):
-    """The default ``push_depth``: the bottom of the layer above ``layer`` (m)."""
-    def push_depth(layers):
-        names = [name for name, _ in layers]
-        if layer not in names:
-            return None   # refused by parse, naming [transport] layer
-        above = names.index(layer) - 1
-        if above < 0:
-            raise ValueError(f"scene [kinematics] push_depth must be given when the tracked layer {layer!r} is the "
-                             "top layer (by default the rock above the layer is pushed)")
-        return layers[above][1]
-    return push_depth
+def _tracked_layer(layers, layer: str) -> int:
+    """Index of the tracked ``[transport] layer`` in the ``[section] layers``; refuses one not among them."""
+    stack = [name for name, _ in layers]
+    if layer not in stack:
+        raise ValueError(f"scene [transport] layer must be one of the [section] layers {stack}, got {layer!r}")
+    return stack.index(layer)
+
+
+def _push_depth(layers, tables) -> float | None:
+    """The default ``push_depth`` of ``cover_push``: the bottom of the layer above the tracked one (m)."""
+    if tables["kinematics"]["kind"] != "cover_push":
+        return None
+    layer = tables["transport"]["layer"]
+    above = _tracked_layer(layers, layer) - 1
+    if above < 0:
+        raise ValueError(f"scene [kinematics] push_depth must be given when the tracked layer {layer!r} is the "
+                         "top layer (by default the rock above the layer is pushed)")
+    return layers[above][1]
 
 
 def parse(scene: Mapping) -> FoldThrustBeltScene:
@@ -124,19 +131,14 @@ def parse(scene: Mapping) -> FoldThrustBeltScene:
         ``layers``; the message names the section and the key as the scene
         spells them.
     """
-    transport = scene.get("transport", {})
-    layer = transport.get("layer", "evaporite") if isinstance(transport, Mapping) else "evaporite"
     spec, v = family.parse_family(scene, SCHEMA, default_layers=DEFAULT_LAYERS, kind="fold_thrust_belt",
-                                  push_depth=_top_of(layer if isinstance(layer, str) else "evaporite"))
+                                  push_depth=_push_depth)
     tr = v["transport"]
     methods = tuple(tr["methods"])
     if not methods or len(set(methods)) != len(methods):
-        raise ValueError(f"scene [transport] methods must name each of {['markers', 'upwind']} at most once and "
-                         f"at least one, got {list(tr['methods'])!r}")
-    names = [name for name, _ in spec.section["layers"]]
-    if tr["layer"] not in names:
-        raise ValueError(f"scene [transport] layer must be one of the [section] layers {names}, "
-                         f"got {tr['layer']!r}")
+        raise ValueError(f"scene [transport] methods must name each of {list(names('material_transport'))} at "
+                         f"most once and at least one, got {list(tr['methods'])!r}")
+    _tracked_layer(spec.section["layers"], tr["layer"])
     spec.section["thermal"] = False
     return FoldThrustBeltScene(**{**vars(spec), "output": {"png": v["output"]["png"]}}, methods=methods,
                                layer=tr["layer"])
@@ -157,14 +159,10 @@ class MethodRun:
     method : str
     run : litholab.scenes.section.SectionRun
         The built map, section and eroders.
-    layer_id : int
-        Material id of the tracked layer.
     initial_area : float
         The layer's area at the start (m^2 per unit width).
     inflow_area : float
         The layer's area that entered through the sides so far (m^2 per unit width).
-    build_s : float
-        Wall seconds spent building it (the first method built also pays for importing Landlab).
     wall_s : float
         Wall seconds spent stepping it.
     stokes_solves : int
@@ -175,27 +173,21 @@ class MethodRun:
     restart_fields = ("run", "inflow_area", "stokes_solves", "wall_s")
 
     def __init__(self, spec: FoldThrustBeltScene, method: str):
-        t0 = time.perf_counter()
         layers, air = spec.section["layers"], spec.section["air"]
 
         def inflow(sgrid, materials):     # the markers' rock that enters is the initial layering
-            bc = family.plate_boundaries(spec.kinematics)(sgrid)
+            bc = plate_boundaries(spec.kinematics)(sgrid)
             return stratigraphy_inflow(bc, sgrid, layers, materials, materials.id(air))
 
         self.run = family.build(spec, material_transport=method, inflow=inflow if method == "markers" else ())
         self.method, self.layer = method, spec.layer
-        self.layer_id = self.section.materials.id(spec.layer)
-        bc = self.section.model.stokes.bc
-        # inflow velocity through the left and right sides at each cell row (m/s, positive inward)
-        self._left = np.broadcast_to(np.asarray(bc.left.normal_velocity, dtype=float), (self.sgrid.ny,))
-        self._right = np.broadcast_to(np.asarray(bc.right.normal_velocity, dtype=float), (self.sgrid.ny,))
+        self._inward = inward_velocities(self.section.model.stokes.bc, self.sgrid)
         self.initial_area = float(self.fraction().sum()) * self.sgrid.dx * self.sgrid.dy
         if not self.initial_area > 0:
             raise ValueError(f"scene [transport] layer {spec.layer!r} has no area on the section grid: make it at "
                              "least one cell row thick")
         self.inflow_area = 0.0
         self.stokes_solves = 0
-        self.build_s = time.perf_counter() - t0
         self.wall_s = 0.0
 
     grid = property(lambda self: self.run.grid, doc="The Landlab map.")
@@ -211,8 +203,9 @@ class MethodRun:
         t0 = time.perf_counter()
         f = self.fraction()
         dt_s = dt * SECONDS_PER_YEAR
-        self.inflow_area += float(np.sum(np.maximum(self._left, 0.0) * f[:, 0])
-                                  + np.sum(np.maximum(-self._right, 0.0) * f[:, -1])) * self.sgrid.dy * dt_s
+        left, right = self._inward
+        self.inflow_area += float(np.sum(np.maximum(left, 0.0) * f[:, 0])
+                                  + np.sum(np.maximum(right, 0.0) * f[:, -1])) * self.sgrid.dy * dt_s
         self.run.step(dt)
         self.stokes_solves += sum(int(r.info.get("picard_iterations", 1)) for r in self.section.last_reports)
         self.wall_s += time.perf_counter() - t0

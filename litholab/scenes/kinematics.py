@@ -149,6 +149,13 @@ def plate_speed(kinematics: Mapping) -> float:
     return kinematics["convergence_rate"] * choose("section_kinematics", kinematics["kind"]).plate_share
 
 
+def inward_velocities(bc: BoundaryConditions, sgrid) -> tuple[np.ndarray, np.ndarray]:
+    """Velocity into the section through its left and right sides at every cell row (m/s, positive inward)."""
+    left = np.broadcast_to(np.asarray(bc.left.normal_velocity, dtype=float), (sgrid.ny,))
+    right = np.broadcast_to(np.asarray(bc.right.normal_velocity, dtype=float), (sgrid.ny,))
+    return left, -right
+
+
 def stratigraphy_inflow(bc: BoundaryConditions, sgrid, layers, materials, air: int, surfaces=(0.0, 0.0)):
     """Population-control inflows through the left and right sides that carry the initial layering in.
 
@@ -174,14 +181,13 @@ def stratigraphy_inflow(bc: BoundaryConditions, sgrid, layers, materials, air: i
     """
     ids = tuple(materials.id(name) for name, _ in layers)
     bottoms = tuple(float(b) for _, b in layers[:-1])
-    left = np.broadcast_to(np.asarray(bc.left.normal_velocity, dtype=float), (sgrid.ny,))
-    right = np.broadcast_to(np.asarray(bc.right.normal_velocity, dtype=float), (sgrid.ny,))
+    left, right = inward_velocities(bc, sgrid)
     out = []
-    for side, rows, surface in (("left", left > 0.0, surfaces[0]), ("right", right < 0.0, surfaces[1])):
+    for side, rows, surface in (("left", left > 0.0, surfaces[0]), ("right", right > 0.0, surfaces[1])):
         if rows.any():
             out.append(Inflow(side, stratigraphy=Stratigraphy(surface, ids, bottoms, keep=(air,)), rows=rows))
     return out
 
 
-__all__ = ["Kinematics", "basal_discontinuity", "boundary_conditions", "cover_push", "plate_boundaries",
-           "plate_speed", "side_inflow", "stratigraphy_inflow"]
+__all__ = ["Kinematics", "basal_discontinuity", "boundary_conditions", "cover_push", "inward_velocities",
+           "plate_boundaries", "plate_speed", "side_inflow", "stratigraphy_inflow"]

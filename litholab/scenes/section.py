@@ -264,8 +264,9 @@ def _kinematics(k: Mapping, width: float, depth: float) -> dict:
 def parse_family(scene: Mapping, schema: Mapping, *, default_layers, push_depth=None, kind: str) -> tuple:
     """Validate a scene of the section family; return ``(SectionScene without output, checked tables)``.
 
-    ``push_depth`` gives the kind's default ``[kinematics] push_depth`` as a
-    function of the layers (None: the section's depth).
+    ``push_depth(layers, tables)`` gives the kind's default ``[kinematics]
+    push_depth`` (m) from the checked layers and tables, or None: the
+    section's depth.
     """
     check_scene_sections(scene, sections_of(schema))
     tables = {name: section_table(scene, name) for name in schema}
@@ -288,8 +289,8 @@ def parse_family(scene: Mapping, schema: Mapping, *, default_layers, push_depth=
         "stokes": _stokes_options(v["stokes"]),
     }
     k = dict(v["kinematics"])
-    if k["push_depth"] is None and push_depth is not None and k["kind"] == "cover_push":
-        k["push_depth"] = push_depth(layers)
+    if k["push_depth"] is None and push_depth is not None:
+        k["push_depth"] = push_depth(layers, v)
     width = v["grid"]["width"]
     kinematics = _kinematics(k, width, s["depth"])
     times = time_table(v["time"], kinematics, width, section)
@@ -451,6 +452,7 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
     spec = parse(scene)
     built = build(spec)
     out, times, stem = spec.output, spec.time, spec.name
+    m_sp = None if spec.fluvial is None else spec.fluvial["m_sp"]
     attrs = {**scene_attrs(spec.raw), **built.section.materials.to_attrs(),
              "section_kinematics": f"{spec.kinematics['kind']} at {spec.kinematics['convergence_rate']:g} m/yr"}
     with RunOutput(Path(out_dir), stem) as files:
@@ -467,7 +469,6 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
 
             def save(n: int):
                 t_yr = n * times["dt"]
-                m_sp = None if spec.fluvial is None else spec.fluvial.get("m_sp", 0.5)
                 writer.append(t_yr, section_snapshot(section, grid, out["maps"], fields=out["section"], m_sp=m_sp))
                 if markers_writer is not None:
                     markers_writer.append(t_yr, section_marker_snapshot(section.markers, stride=out["marker_stride"]))
