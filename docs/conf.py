@@ -41,17 +41,6 @@ exclude_patterns = ["_build", "_templates"]
 
 # -- The API reference -------------------------------------------------------
 
-#: Modules (and packages, with everything under them) left out of the API
-#: reference, by full name, e.g. ``"litholab.linalg"``: a module whose docstrings
-#: do not build yet while it is being restructured. Empty: every public module
-#: is documented.
-API_EXCLUDED_MODULES: list[str] = []
-
-
-def _is_excluded(name: str) -> bool:
-    return any(name == e or name.startswith(e + ".") for e in API_EXCLUDED_MODULES)
-
-
 def _shadowed_modules() -> list[str]:
     """Public submodules whose name in their package is another object.
 
@@ -63,13 +52,13 @@ def _shadowed_modules() -> list[str]:
     """
     shadowed = []
     for info in pkgutil.walk_packages(litholab.__path__, "litholab."):
-        if not info.ispkg or _is_excluded(info.name) or any(p.startswith("_") for p in info.name.split(".")):
+        if not info.ispkg or any(p.startswith("_") for p in info.name.split(".")):
             continue
         package = importlib.import_module(info.name)
         for sub in pkgutil.iter_modules(package.__path__):
             name = f"{info.name}.{sub.name}"
             attr = getattr(package, sub.name, None)
-            if not (sub.name.startswith("_") or _is_excluded(name) or attr is None or inspect.ismodule(attr)):
+            if not (sub.name.startswith("_") or attr is None or inspect.ismodule(attr)):
                 shadowed.append(name)
     return shadowed
 
@@ -102,7 +91,7 @@ for _name in API_SHADOWED_MODULES:
     _write_module_page(_name, GENERATED)
 # the module template (_templates/autosummary/module.rst) skips the excluded
 # submodules and links the shadowed ones to the pages written above
-autosummary_context = {"api_excluded_modules": API_EXCLUDED_MODULES, "api_shadowed_modules": API_SHADOWED_MODULES}
+autosummary_context = {"api_shadowed_modules": API_SHADOWED_MODULES}
 
 # A package page documents what the package itself defines; what its __init__
 # re-exports (its __all__) is documented once, on the page of the defining module.

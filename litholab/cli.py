@@ -137,10 +137,10 @@ def _cmd_scenes(args) -> int:
 
 def _cmd_families(args) -> int:
     from litholab.registry import FAMILIES, describe
+    from litholab.validation import check_choice
 
-    unknown = [name for name in args.families if name not in FAMILIES]
-    if unknown:
-        raise ValueError(f"FAMILY must be one of {', '.join(map(repr, FAMILIES))}, got {unknown[0]!r}")
+    for name in args.families:
+        check_choice("FAMILY", name, FAMILIES)
     for i, family in enumerate(args.families or FAMILIES):
         spec = FAMILIES[family]
         print(("\n" if i else "") + f"{family}: {spec.description}")

@@ -17,7 +17,7 @@ a scene file.
 
 A user adds a member from their own module, without editing litholab:
 
->>> from litholab.registry import register, get, names, unregister
+>>> from litholab.registry import describe, get, register, unregister
 >>> @register("integrator", "doctest-euler", description="forward Euler, for a doctest")
 ... def my_euler():
 ...     return "an integrator"
@@ -154,6 +154,8 @@ FAMILIES: dict[str, Family] = {
 _MEMBERS: dict[str, dict[str, Any]] = {}
 _DESCRIPTIONS: dict[str, dict[str, str]] = {}
 _LOADED: set[str] = set()
+#: Families whose members are names their module dispatches on (:func:`register_names`): no member can be added.
+_CLOSED: set[str] = set()
 
 
 def _check_family(family: str) -> str:
@@ -213,8 +215,9 @@ def register(family: str, name: str, obj: Any = _DECORATE, *, description: str, 
     Raises
     ------
     ValueError
-        For an empty name, a description that is not one non-empty line, or
-        a name already taken by another member (without ``replace``).
+        For an empty name, a description that is not one non-empty line, a
+        name already taken by another member (without ``replace``), or a new
+        name in a closed family (:func:`register_names`).
     """
     if not isinstance(name, str) or not name:
         raise ValueError(f"a {family} member's name must be a non-empty string, got {name!r}")
@@ -223,6 +226,9 @@ def register(family: str, name: str, obj: Any = _DECORATE, *, description: str, 
     members = _load(family)
 
     def add(member):
+        if family in _CLOSED and name not in members:
+            raise ValueError(f"{family} is a closed family: its members {list(members)} are the names "
+                             f"{FAMILIES[family].module} dispatches on; {name!r} cannot be added")
         if name in members and not replace and not _same(members[name], member):
             raise ValueError(f"{family} {name!r} is already registered; pass replace=True to replace it")
         members[name] = member
@@ -234,6 +240,10 @@ def register(family: str, name: str, obj: Any = _DECORATE, *, description: str, 
 
 def register_names(family: str, descriptions: Mapping[str, str]) -> tuple[str, ...]:
     """Register members that are their own names (the module dispatches on them); return the family's names.
+
+    The family is then closed: :func:`register` refuses a name the module
+    does not dispatch on, which would pass :func:`check_name` and then
+    behave like none of the members.
 
     Parameters
     ----------
@@ -249,6 +259,7 @@ def register_names(family: str, descriptions: Mapping[str, str]) -> tuple[str, .
     """
     for name, description in descriptions.items():
         register(family, name, name, description=description)
+    _CLOSED.add(family)
     return names(family)
 
 

@@ -60,3 +60,13 @@ def test_litholab_families_lists_every_family_and_member(capsys):
     assert capsys.readouterr().out.startswith("integrator: ")
     assert main(["families", "integrators"]) == 2
     assert "FAMILY must be one of 'integrator'" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("family", ["thermal_boundary", "velocity_boundary", "column_base", "sweep_seed"])
+def test_a_family_of_dispatched_names_is_closed(family):
+    before = registry.names(family)
+    with pytest.raises(ValueError, match=rf"{family} is a closed family: its members .* 'test-new' cannot be added"):
+        registry.register(family, "test-new", "test-new", description="a name no module dispatches on")
+    assert registry.names(family) == before
+    again = registry.describe(family)[before[0]]
+    assert registry.register(family, before[0], before[0], description=again) == before[0]

@@ -17,7 +17,7 @@ from collections.abc import Mapping
 import numpy as np
 
 from litholab import SECONDS_PER_YEAR
-from litholab.registry import check_name, choose, names, register
+from litholab.registry import choose, names, register
 from litholab.thermochron.tracking import MarkerHistory, age_fields, check_systems, path_ages
 from litholab.validation import check_positive
 
@@ -99,7 +99,7 @@ class SurfaceAges:
         if self.systems and not thermal:
             raise ValueError(f"thermochronometers {list(self.systems)} need the section's heat: pass thermal=True")
         self.interval = float(check_positive("age_interval", interval, "yr")) / 1.0e6
-        self.at_record = choose("age_update", check_name("age_update", update, "age_update"))
+        self.at_record = choose("age_update", update, "age_update")
         self.options = check_age_options(options, self.systems)
         self.fields = age_fields(self.systems)
         self.history = None

@@ -26,7 +26,7 @@ import numpy as np
 from landlab import RasterModelGrid
 from landlab.grid.nodestatus import NodeStatus
 
-from litholab.registry import check_name, choose, register
+from litholab.registry import choose, register
 from litholab.validation import check_finite
 
 
@@ -85,7 +85,7 @@ class MapProfile:
         if nrows < 3:
             raise ValueError(f"grid must have at least 3 rows of nodes (core nodes between two boundary rows), "
                              f"got {nrows}")
-        self._reduce = choose("surface_profile", check_name("surface_profile", surface, "surface"))
+        self._reduce = choose("surface_profile", surface, "surface")
         self.surface = surface
         if profile_row is None:
             profile_row = nrows // 2

@@ -117,7 +117,8 @@ def _pid_alive(pid: int) -> bool:
     return True
 
 
-def _now() -> str:
+def utc_now() -> str:
+    """The current UTC time, ISO 8601 to the second (the time stamps of manifests and sweep records)."""
     return datetime.now(UTC).isoformat(timespec="seconds")
 
 
@@ -135,9 +136,13 @@ def _remove_part(part: Path) -> None:
         _remove(path)
 
 
-def _write_json_atomic(path: Path, data: dict) -> None:
+def write_json_atomic(path: Path, data: dict) -> None:
+    """Write ``data`` as JSON to ``path`` atomically: a temporary file of this process, then renamed.
+
+    Values JSON does not know (a path, a numpy scalar) are written as their ``str``.
+    """
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(data, indent=1) + "\n")
+    tmp.write_text(json.dumps(data, indent=1, default=str) + "\n")
     os.replace(tmp, path)
 
 
@@ -162,7 +167,7 @@ class _Run:
         self.old: list[str] = []        # files of the earlier run, removed or replaced at commit
         self.committed: list[Path] | None = None
         self.users = 0
-        self.started = _now()
+        self.started = utc_now()
 
     # ---------------------------------------------------------------- lock
     def acquire(self) -> None:
@@ -308,10 +313,10 @@ class _Run:
         if self.resume:
             data["resumed"] = True
         if status != "running":
-            data["finished"] = _now()
+            data["finished"] = utc_now()
         if error:
             data["error"] = error
-        _write_json_atomic(self.manifest_path, data)
+        write_json_atomic(self.manifest_path, data)
 
     def file(self, filename: str) -> Path:
         if self.committed is not None:
@@ -510,4 +515,5 @@ class RunOutput:
         return self._active().commit()
 
 
-__all__ = ["PART", "OutputExists", "OutputLocked", "RunOutput", "check_run_name", "marker_snapshot_dir", "part_name"]
+__all__ = ["PART", "OutputExists", "OutputLocked", "RunOutput", "check_run_name", "marker_snapshot_dir", "part_name",
+           "utc_now", "write_json_atomic"]

@@ -11,14 +11,13 @@ the other members.
 
 from __future__ import annotations
 
-import numbers
 from collections.abc import Mapping
 from pathlib import Path
 
 from litholab.registry import check_name
 from litholab.scenes import load_scene, validate_scene
 from litholab.scenes.kinds import run_name, scene_kind
-from litholab.sweep.execution import execute, portable_kind, run_member
+from litholab.sweep.execution import check_workers, execute, portable_kind, run_member
 from litholab.sweep.members import Member, member_scenes
 from litholab.sweep.records import MEMBERS, RECORD, error_text, member_complete, read_json
 from litholab.sweep.summary import SUMMARY, build_summary, write_summary
@@ -29,9 +28,8 @@ def _check_cluster(workers, scheduler) -> None:
     if workers is not None and scheduler is not None:
         raise ValueError(f"give workers (a LocalCluster) or scheduler (a running cluster), not both; got "
                          f"workers={workers!r}, scheduler={scheduler!r}")
-    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, numbers.Integral)
-                                or workers < 1):
-        raise ValueError(f"workers must be a positive integer (worker processes), got {workers!r}")
+    if workers is not None:
+        check_workers(workers)
 
 
 def _plan(members: list[Member], folder: Path, name: str, overwrite: bool) -> tuple[dict, list[dict]]:
@@ -44,7 +42,7 @@ def _plan(members: list[Member], folder: Path, name: str, overwrite: bool) -> tu
     for m in members:
         member_dir = folder / m.key
         record = read_json(member_dir / RECORD)
-        if not overwrite and member_complete(member_dir, name):
+        if not overwrite and member_complete(member_dir, name, record):
             if record.get("scene_sha") == m.scene_sha:
                 records[m.key] = record
                 continue

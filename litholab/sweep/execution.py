@@ -34,11 +34,12 @@ import uuid
 from collections.abc import Mapping
 from pathlib import Path
 
+from litholab.io.output import utc_now, write_json_atomic
 from litholab.io.restart import checkpoint_name
 from litholab.registry import describe, get, names, register
 from litholab.scenes import run_scene
 from litholab.scenes.kinds import BUILTIN_KINDS, kind_summary, run_name, scene_kind
-from litholab.sweep.records import RECORD, error_text, now, read_json, run_complete, write_json
+from litholab.sweep.records import RECORD, error_text, read_json, run_complete
 
 #: Environment of the worker processes of the LocalCluster that :func:`litholab.sweep.run` starts: one
 #: thread per worker for BLAS, OpenMP (Landlab's kernels) and numba, so that workers do not compete for
@@ -56,6 +57,12 @@ def _distributed():
         raise ImportError("a sweep runs on dask.distributed, which is not installed: pip install "
                           "'litholab[sweep]' (or 'dask[distributed]')") from err
     return distributed
+
+
+def check_workers(workers) -> None:
+    """Refuse ``workers`` that is not a positive integer (worker processes)."""
+    if isinstance(workers, bool) or not isinstance(workers, numbers.Integral) or workers < 1:
+        raise ValueError(f"workers must be a positive integer (worker processes), got {workers!r}")
 
 
 def local_cluster(workers: int, **kwargs):
@@ -89,8 +96,7 @@ def local_cluster(workers: int, **kwargs):
     distributed = _distributed()
     import dask
 
-    if isinstance(workers, bool) or not isinstance(workers, numbers.Integral) or workers < 1:
-        raise ValueError(f"workers must be a positive integer (worker processes), got {workers!r}")
+    check_workers(workers)
     options = dict(n_workers=int(workers), threads_per_worker=1, processes=True, dashboard_address=":0",
                    env=dict(WORKER_ENV))
     options.update(kwargs)
@@ -127,13 +133,17 @@ class _Progress:
             self.bar.close()
 
 
+def _base_record(task: Mapping, status: str, error: str = "") -> dict:
+    """The fields of a member's record that its task gives, with ``status`` and ``error`` (no files, no summary)."""
+    return {"key": task["key"], "overrides": [[k, v] for k, v in task["overrides"].items()],
+            "seeds": dict(task.get("seeds", {})), "scene_sha": task.get("scene_sha", ""),
+            "status": status, "error": error, "wall_time": math.nan, "files": [], "summary": {}}
+
+
 def _lost_record(task: Mapping, err: BaseException) -> dict:
     """The record of a task that raised on the cluster (its workers died too often), written to its folder."""
-    record = {"key": task["key"], "overrides": [[k, v] for k, v in task["overrides"].items()],
-              "seeds": task.get("seeds", {}), "scene_sha": task.get("scene_sha", ""),
-              "status": "failed", "error": error_text(err), "wall_time": math.nan, "files": [],
-              "summary": {}}
-    write_json(Path(task["dir"]) / RECORD, record)
+    record = _base_record(task, "failed", error_text(err))
+    write_json_atomic(Path(task["dir"]) / RECORD, record)
     return record
 
 
@@ -178,7 +188,7 @@ def execute(tasks: list[dict], *, workers, scheduler, progress: bool, desc: str)
             task = futures[future]
             try:
                 record = future.result()
-            except Exception as err:
+            except Exception as err:  # the task died with its workers (KilledWorker) or was lost
                 record = _lost_record(task, err)
             records.append(record)
             bar.update(record)
@@ -233,7 +243,7 @@ def _take_lock_of_dead_worker(member_dir: Path, name: str) -> bool:
         return False
     try:
         live = get_client().run(lambda: (socket.gethostname(), os.getpid()))
-    except Exception:
+    except Exception:  # not on a worker, or the scheduler cannot be asked: leave the lock
         return False
     if (info.get("host"), info.get("pid")) in {tuple(v) for v in live.values()}:
         return False
@@ -286,9 +296,9 @@ def run_member(task: Mapping) -> dict:
     task : mapping
         ``scene`` (the member's scene), ``dir`` (its folder), ``key``,
         ``overrides``, ``seeds``, ``scene_sha``, ``overwrite`` (bool), and
-        ``runner``: the registry entry of a scene kind that is not built in
-        (:func:`portable_kind`), registered in the worker's process when it
-        has no such kind.
+        ``runner``: ``(registry entry, description)`` of a scene kind that is
+        not built in (:func:`portable_kind`; None for a built-in one),
+        registered in the worker's process when it has no such kind.
 
     Returns
     -------
@@ -305,10 +315,8 @@ def run_member(task: Mapping) -> dict:
     start = time.perf_counter()
     member_dir = Path(task["dir"])
     scene = task.get("scene")
-    record = {"key": task["key"], "overrides": [[k, v] for k, v in task["overrides"].items()],
-              "seeds": dict(task.get("seeds", {})), "scene_sha": task.get("scene_sha", ""),
-              "status": "running", "error": "", "wall_time": math.nan, "files": [], "summary": {},
-              "host": socket.gethostname(), "pid": os.getpid(), "litholab": __version__, "started": now()}
+    record = {**_base_record(task, "running"), "host": socket.gethostname(), "pid": os.getpid(),
+              "litholab": __version__, "started": utc_now()}
     try:
         member_dir.mkdir(parents=True, exist_ok=True)
         if scene is None:
@@ -317,7 +325,7 @@ def run_member(task: Mapping) -> dict:
         _register_kind(scene, task.get("runner"))
         # an earlier attempt is continued only if it ran this very scene (its record says so)
         same_scene = read_json(member_dir / RECORD).get("scene_sha") == record["scene_sha"]
-        write_json(member_dir / RECORD, record)
+        write_json_atomic(member_dir / RECORD, record)
         overwrite = bool(task.get("overwrite"))
         try:
             files = _run_once(scene, member_dir, name, same_scene, overwrite)
@@ -330,15 +338,15 @@ def run_member(task: Mapping) -> dict:
         record["status"] = "complete"
     except _Invalid as err:
         record["status"], record["error"] = "failed", str(err)
-    except Exception as err:
+    except Exception as err:  # a failed member is a result of the sweep, recorded with its message
         record["status"], record["error"] = "failed", error_text(err)
     record["wall_time"] = time.perf_counter() - start
-    record["finished"] = now()
+    record["finished"] = utc_now()
     try:
-        write_json(member_dir / RECORD, record)
+        write_json_atomic(member_dir / RECORD, record)
     except OSError as err:
         record["status"], record["error"] = "failed", error_text(err)
     return record
 
 
-__all__ = ["WORKER_ENV", "execute", "local_cluster", "portable_kind", "run_member"]
+__all__ = ["WORKER_ENV", "check_workers", "execute", "local_cluster", "portable_kind", "run_member"]

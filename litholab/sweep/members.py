@@ -80,11 +80,11 @@ class Member:
         Folder name (:func:`member_key`).
     overrides : dict
         ``{section.key: value}`` of this member, in the scene's units.
+    seeds : dict
+        ``{section.key: seed}`` set by the sweep (:func:`member_scenes`).
     scene : dict or None
         The member's scene; None if the overrides could not be applied (then
         ``error`` says why).
-    seeds : dict
-        ``{section.key: seed}`` set by the sweep (:func:`member_scenes`).
     error : str or None
         Why the overrides could not be applied.
     """
@@ -93,8 +93,8 @@ class Member:
     position: tuple
     key: str
     overrides: dict
-    scene: dict | None = None
     seeds: dict = field(default_factory=dict)
+    scene: dict | None = None
     error: str | None = None
 
     @property
@@ -221,4 +221,4 @@ SEED_MODES = register_names("sweep_seed", {
     "scene": "every member keeps the scene's seeds"})
 
 
-__all__ = ["SEED_MODES", "Member", "member_key", "member_scenes", "scene_kind", "seed_keys"]
+__all__ = ["SEED_MODES", "Member", "member_key", "member_scenes", "seed_keys"]

@@ -13,8 +13,7 @@ member scene, by its SHA-256).
 from __future__ import annotations
 
 import json
-import os
-from datetime import UTC, datetime
+from collections.abc import Mapping
 from pathlib import Path
 
 #: Folder of the members inside a sweep's output folder.
@@ -29,13 +28,6 @@ def read_json(path: Path) -> dict:
         return json.loads(path.read_text())
     except (OSError, ValueError):
         return {}
-
-
-def write_json(path: Path, data: dict) -> None:
-    """Write ``data`` to ``path`` atomically (a temporary file of this process, then renamed)."""
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(json.dumps(data, indent=1, default=str) + "\n")
-    os.replace(tmp, path)
 
 
 def run_complete(member_dir: str | Path, name: str) -> bool:
@@ -59,29 +51,22 @@ def run_complete(member_dir: str | Path, name: str) -> bool:
             and all((member_dir / f).is_file() for f in files))
 
 
-def member_complete(member_dir: str | Path, name: str, scene_sha: str | None = None) -> bool:
-    """Whether a member is complete: its run finished and its record says ``complete`` (for ``scene_sha``).
+def member_complete(member_dir: str | Path, name: str, record: Mapping | None = None) -> bool:
+    """Whether a member is complete: its record says ``complete`` and its run finished.
 
     Parameters
     ----------
     member_dir, name
         As for :func:`run_complete`.
-    scene_sha : str, optional
-        SHA-256 of the member's scene (:attr:`litholab.sweep.Member.scene_sha`);
-        None accepts a record of any scene.
+    record : mapping, optional
+        The member's record (``member.json``) if already read; default read from ``member_dir``.
 
     Returns
     -------
     bool
     """
-    record = read_json(Path(member_dir) / RECORD)
-    return (record.get("status") == "complete" and run_complete(member_dir, name)
-            and (scene_sha is None or record.get("scene_sha") == scene_sha))
-
-
-def now() -> str:
-    """The current UTC time, ISO 8601 to the second (the records' and the summary's time stamps)."""
-    return datetime.now(UTC).isoformat(timespec="seconds")
+    record = read_json(Path(member_dir) / RECORD) if record is None else record
+    return record.get("status") == "complete" and run_complete(member_dir, name)
 
 
 def error_text(err: BaseException) -> str:
@@ -96,4 +81,4 @@ def error_text(err: BaseException) -> str:
     return " ".join(f"{type(err).__name__}: {text}".split())[:2000]
 
 
-__all__ = ["MEMBERS", "RECORD", "error_text", "member_complete", "now", "read_json", "run_complete", "write_json"]
+__all__ = ["MEMBERS", "RECORD", "error_text", "member_complete", "read_json", "run_complete"]

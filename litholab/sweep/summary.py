@@ -22,10 +22,11 @@ from collections.abc import Mapping
 from pathlib import Path
 
 from litholab.io.conventions import CONVENTIONS
+from litholab.io.output import utc_now
 from litholab.scenes.kinds import kind_schema
 from litholab.sweep.members import Member, scene_kind
 from litholab.sweep.overrides import format_value
-from litholab.sweep.records import MEMBERS, now
+from litholab.sweep.records import MEMBERS
 
 #: The sweep's summary Dataset, inside its output folder.
 SUMMARY = "summary.nc"
@@ -145,7 +146,7 @@ def build_summary(members: list[Member], dims: Mapping, records: Mapping[str, Ma
     status = fields["status"]
     ds.attrs.update({
         "Conventions": CONVENTIONS, "title": f"litholab sweep of scene {scene.get('name', '?')!r}",
-        "source": f"litholab {__version__}", "history": f"{now()} written by litholab.sweep",
+        "source": f"litholab {__version__}", "history": f"{utc_now()} written by litholab.sweep",
         "scene_json": json.dumps(scene, sort_keys=True),
         "members": len(members), "members_complete": int(sum(1 for s in status.flat if s == "complete")),
         "members_failed": int(sum(1 for s in status.flat if s == "failed")),

@@ -147,6 +147,7 @@ def test_auto_drops_a_failing_back_end_once(monkeypatch):
     if not pardiso_available():
         pytest.fail("pypardiso is part of this environment and must be importable")
     original = registry.get("linear_solver", "pardiso")
+    description = registry.describe("linear_solver")["pardiso"]
     registry.register("linear_solver", "pardiso", _Failing, replace=True, description="a test member")
     try:
         _Failing.calls = 0
@@ -156,7 +157,7 @@ def test_auto_drops_a_failing_back_end_once(monkeypatch):
         first = solve_stokes(g, eb, ep, density_vy=rho, gravity=1.0, solver=ws)
         second = solve_stokes(g, eb, ep, density_vy=rho, gravity=1.0, solver=ws)
     finally:
-        registry.register("linear_solver", "pardiso", original, replace=True, description="a test member")
+        registry.register("linear_solver", "pardiso", original, replace=True, description=description)
     assert _Failing.calls == 1
     assert first.info["backend"] == second.info["backend"] == "superlu"
     assert "pardiso failed (synthetic failure)" in first.info["fallback"]
