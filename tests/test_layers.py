@@ -3,8 +3,9 @@
 The package is cut into layers; a module may import modules of its own layer or
 of a lower one, never of a higher one, and no two modules (or two packages of
 the table) may import each other, directly or round a longer loop. The table
-:data:`LAYERS` below is the one statement of that order (the README's "Layout"
-describes it); every module of ``litholab/`` must fall in an entry of it.
+:data:`LAYERS` below is the one statement of that order (the layer tables of
+the README's "Layout" and of ``docs/architecture.md`` describe it, and a test
+checks that they agree); every module of ``litholab/`` must fall in an entry of it.
 
 The check reads the source with :mod:`ast` and imports nothing: every
 ``import`` and ``from ... import`` counts, at module level, inside functions and
@@ -23,6 +24,8 @@ import re
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
+
+import pytest
 
 PACKAGE_ROOT = Path(__file__).resolve().parents[1] / "litholab"
 
@@ -51,11 +54,6 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
 """The layers from the bottom up: ``(name, entries)``; an entry is a module or package, matched by its dotted
 name or as a prefix of its submodules (the longest entry wins; ``litholab`` itself matches only the root
 ``__init__``)."""
-
-KNOWN_UNTIL_MERGED: frozenset[tuple[str, str]] = frozenset()
-"""Imports tolerated until a parallel change lands: ``(importer, imported)``, each a module or package that the
-importing and the imported module lie in."""
-
 
 @dataclass(frozen=True)
 class Edge:
@@ -126,16 +124,6 @@ def scan(root: Path) -> tuple[dict[str, Path], tuple[Edge, ...]]:
     return modules, tuple(imports(modules))
 
 
-def _within(module: str, name: str) -> bool:
-    """True when ``module`` is ``name`` or one of its submodules."""
-    return module == name or module.startswith(name + ".")
-
-
-def tolerated(edge: Edge, known=KNOWN_UNTIL_MERGED) -> bool:
-    """True when ``edge`` lies in one of the ``known`` ``(importer, imported)`` pairs."""
-    return any(_within(edge.importer, a) and _within(edge.imported, b) for a, b in known)
-
-
 def layer_of(module: str, layers=LAYERS) -> tuple[int, str] | None:
     """``(layer index, entry)`` of ``module``: the longest entry that names it or contains it; None if none does."""
     best = None
@@ -202,8 +190,7 @@ def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
     return loops
 
 
-def check(root: Path = PACKAGE_ROOT, layers=LAYERS, extra: tuple[Edge, ...] = (),
-          known: frozenset[tuple[str, str]] = KNOWN_UNTIL_MERGED) -> list[str]:
+def check(root: Path = PACKAGE_ROOT, layers=LAYERS, extra: tuple[Edge, ...] = ()) -> list[str]:
     """Every breach of the layer order in the package at ``root``, one message each (empty when it holds).
 
     Parameters
@@ -214,11 +201,9 @@ def check(root: Path = PACKAGE_ROOT, layers=LAYERS, extra: tuple[Edge, ...] = ()
         The layer table, as :data:`LAYERS`.
     extra : tuple of Edge
         Imports added to those found in the source (to show the check failing).
-    known : frozenset
-        ``(importer, imported)`` pairs tolerated, as :data:`KNOWN_UNTIL_MERGED`.
     """
     modules, found = scan(root)
-    edges = [e for e in found + tuple(extra) if not tolerated(e, known)]
+    edges = [*found, *extra]
     problems = []
     for module in modules:
         if layer_of(module, layers) is None:
@@ -253,13 +238,6 @@ def test_layers_hold():
     assert not problems, "the layer order is broken:\n" + "\n".join(problems)
 
 
-def test_known_until_merged_edges_still_exist():
-    """A tolerated pair that the source no longer imports must leave :data:`KNOWN_UNTIL_MERGED`."""
-    _, edges = scan(PACKAGE_ROOT)
-    stale = sorted(pair for pair in KNOWN_UNTIL_MERGED if not any(tolerated(e, {pair}) for e in edges))
-    assert not stale, f"stale entries of KNOWN_UNTIL_MERGED: {stale}"
-
-
 def test_check_fails_on_an_upward_import():
     """One injected import from the grid up to the model breaks the order (and makes a loop)."""
     upward = Edge("litholab.grid", "litholab.model", "litholab/grid/__init__.py", 1)
@@ -268,15 +246,16 @@ def test_check_fails_on_an_upward_import():
     assert any(p.startswith("import cycle between modules:") and "litholab.grid" in p for p in problems)
 
 
-def test_readme_describes_the_table():
-    """The README's layer table names every entry of :data:`LAYERS` in its layer, and nothing in another."""
-    rows = re.findall(r"^\| L(\d+) \|(.*)\|$", (PACKAGE_ROOT.parent / "README.md").read_text(encoding="utf-8"),
-                      flags=re.MULTILINE)
-    assert [int(i) for i, _ in rows] == list(range(len(LAYERS)))
+@pytest.mark.parametrize("document, row", [("README.md", r"^\| L(\d+) \|(.*)\|$"),
+                                           ("docs/architecture.md", r"^\| (\d+) \| ([^|]*)\|")])
+def test_the_documents_describe_the_table(document, row):
+    """The layer tables of the README and the architecture page name every entry of :data:`LAYERS` in its layer."""
+    rows = re.findall(row, (PACKAGE_ROOT.parent / document).read_text(encoding="utf-8"), flags=re.MULTILINE)
+    assert sorted(int(i) for i, _ in rows) == list(range(len(LAYERS)))
     for i, text in rows:
         named = {n if n == "litholab" else f"litholab.{n}" for n in re.findall(r"`([\w.]+)`", text)}
-        assert set(LAYERS[int(i)][1]) <= named, f"README layer L{i} leaves out {set(LAYERS[int(i)][1]) - named}"
-        assert all((layer_of(n) or (None,))[0] == int(i) for n in named), f"README layer L{i} names {named}"
+        assert set(LAYERS[int(i)][1]) <= named, f"{document} layer {i} leaves out {set(LAYERS[int(i)][1]) - named}"
+        assert all((layer_of(n) or (None,))[0] == int(i) for n in named), f"{document} layer {i} names {named}"
 
 
 def _write(root: Path, files: dict[str, str]) -> Path:

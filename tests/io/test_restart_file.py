@@ -63,6 +63,14 @@ def test_a_restart_file_opens_with_xarray_and_holds_the_state_by_name(kept):
 def test_the_file_holds_no_code_and_reads_back_what_was_captured(kept):
     raw = kept.read_bytes()
     assert b"pickle" not in raw and b"marshal" not in raw
+
+    def kinds(group):      # every variable is numbers or text: nothing opaque that a reader would have to run
+        yield from ((name, v.dtype) for name, v in group.variables.items())
+        for sub in group.groups.values():
+            yield from kinds(sub)
+    with netCDF4.Dataset(kept) as nc:
+        found = list(kinds(nc))
+    assert found and all(dtype is str or np.dtype(dtype).kind in "biuf" for _, dtype in found), found
     ckpt = restart.read_checkpoint(kept)
     state = ckpt.state["section"]["_section"]["model"]
     assert state["state"]["time"] > 0 and isinstance(state["state"]["previous_dt"], float)
