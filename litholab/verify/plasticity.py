@@ -28,10 +28,11 @@ from ..model import Model, StokesFlow
 from ..stokes import BoundaryConditions
 from ..stokes.boundary import Side
 from .plasticity_benchmarks import shear_band_angle, spiegelman_2016
-from .plasticity_record import plasticity_record
 from .report import Record, timed
 from .taper import critical_taper
 from .weak_layer import weak_layer_diffusion
+
+GROUP = "plasticity"
 
 #: Set-up of ``yield_stress`` (SI units): box, strain-rate invariant, mean pressure and the material.
 YIELD_BOX = dict(width=100e3, height=100e3, strain_rate=1e-15, pressure=1e8, creep_viscosity=1e24,
@@ -76,7 +77,7 @@ def yield_stress(quick: bool) -> list[Record]:
             tau_ii = 2.0 * f["viscosity_pressure"] * eps_ii
             tau_y = c * np.cos(np.radians(phi)) + np.maximum(f["pressure"], 0.0) * np.sin(np.radians(phi))
             rel = float(np.max(np.abs(tau_ii - tau_y) / tau_y))
-            records.append(plasticity_record(
+            records.append(Record.of(GROUP,
                 "yield_stress", "drucker-prager/softened" if softened else "drucker-prager", [n, n], "tau_ii_rel",
                 float(tau_ii.mean()), float(tau_y.mean()), rel, wall, order=float("nan"),
                 cohesion_Pa=c, friction_angle_deg=phi, pressure_Pa=float(f["pressure"].mean()),

@@ -46,8 +46,9 @@ from ..model.state import ModelState
 from ..stokes import BoundaryConditions
 from ..stokes.assembly import assemble, pressure_scale
 from ..stokes.boundary import Side, resolve
-from .plasticity_record import plasticity_record
 from .report import Record, timed
+
+GROUP = "plasticity"
 
 #: Seconds per year (365.25 days), for the published velocities in mm/yr.
 YEAR = 365.25 * 24 * 3600.0
@@ -274,7 +275,7 @@ def shear_band_angle(quick: bool) -> list[Record]:
                 if fit is not None:
                     extra.update(fit_rms_cells=fit["rms"] / grid.dx, fit_n_rows=fit["rows"],
                                  x_at_base_km=fit["x_at_base"] / 1e3)
-                records.append(plasticity_record("shear_band_angle", f"{mode}/{band}", layer_cells,
+                records.append(Record.of(GROUP, "shear_band_angle", f"{mode}/{band}", layer_cells,
                                                  "angle_to_sigma1_deg", angle, ref["arthur"], err, wall,
                                                  order=float("nan"), **extra))
     return records
@@ -397,7 +398,7 @@ def _spiegelman_record(state, stokes, sol, wall, method, eta1, u0, shape, cap, r
     rk = momentum_residual(state, stokes, sol.vx, sol.vy, sol.fields["pressure"])
     info = sol.info
     res = info["picard_residuals"]
-    return plasticity_record(
+    return Record.of(GROUP,
         "spiegelman_2016", f"{method}/eta1={eta1:.0e}", [nx, ny], "momentum_residual_rel", rk / r1, None, None,
         wall, order=float("nan"),
         picard_iterations=info["picard_iterations"], picard_residuals=res,

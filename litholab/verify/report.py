@@ -66,6 +66,28 @@ class Record:
     order: float | None = None
     extra: dict = field(default_factory=dict)
 
+    @classmethod
+    def of(cls, group: str, case: str, method: str, resolution, metric: str, value, reference, error, wall,
+           order=None, **extra) -> Record:
+        """A record of ``group`` from numbers of any numeric type: value, reference and error as float or None.
+
+        The arguments are the fields' (``wall`` is :attr:`wall_s`, in s);
+        ``resolution`` a sequence is stored as a list; ``**extra`` becomes :attr:`extra`.
+
+        Examples
+        --------
+        >>> r = Record.of("stokes", "solcx", "nodal", (32, 32), "L1_vx", np.float32(1.5), None, 0.25, 0.1)
+        >>> r.resolution, type(r.value).__name__, r.reference
+        ([32, 32], 'float', None)
+        """
+        def number(x):
+            return None if x is None else float(x)
+
+        return cls(case=case, group=group, method=method,
+                   resolution=list(resolution) if isinstance(resolution, (list, tuple)) else resolution,
+                   metric=metric, value=number(value), reference=number(reference), error=number(error),
+                   wall_s=float(wall), order=order, extra=extra)
+
     def to_json(self) -> dict:
         """Return the record as a JSON-ready dict with the shared keys."""
         d = asdict(self)

@@ -28,6 +28,8 @@ user would, and returning records in the shared format:
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 from litholab import SECONDS_PER_YEAR
@@ -39,11 +41,7 @@ GROUP = "section"
 KELVIN = 273.15
 
 
-def _record(case, method, resolution, metric, value, reference, error, wall, **extra):
-    return Record(case=case, group=GROUP, method=method, resolution=list(resolution), metric=metric,
-                  value=None if value is None else float(value),
-                  reference=None if reference is None else float(reference),
-                  error=None if error is None else float(error), wall_s=float(wall), extra=extra)
+_record = partial(Record.of, GROUP)
 
 
 def _section(*args, **kwargs):

@@ -7,6 +7,8 @@ the analytic or published reference and the wall time, side by side.
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 from ..grid import StaggeredGrid
@@ -23,11 +25,7 @@ GROUP = "stokes"
 SECONDS_PER_YEAR = 365.25 * 24 * 3600.0
 
 
-def _record(case, method, resolution, metric, value, reference, error, wall, **extra):
-    return Record(case=case, group=GROUP, method=method, resolution=list(resolution), metric=metric,
-                  value=None if value is None else float(value),
-                  reference=None if reference is None else float(reference),
-                  error=None if error is None else float(error), wall_s=float(wall), extra=extra)
+_record = partial(Record.of, GROUP)
 
 
 #: Density (kg/m^3) standing in for a density of 0 (sticky air, the light fluid of a non-dimensional

@@ -40,6 +40,8 @@ come back when the flow is reversed; the markers' layer comes back sharp.
 
 from __future__ import annotations
 
+from functools import partial
+
 import numpy as np
 
 from ..grid import StaggeredGrid
@@ -59,11 +61,7 @@ WEAK_LAYER = dict(side=100e3, base=0.25, thickness=3.0 / 32.0, speed=1e-9, durat
 MATRIX, LAYER = 0, 1
 
 
-def _record(method, n, metric, value, reference, error, wall, **extra):
-    return Record(case="weak_layer_diffusion", group=GROUP, method=method, resolution=[n, n], metric=metric,
-                  value=None if value is None else float(value),
-                  reference=None if reference is None else float(reference),
-                  error=None if error is None else float(error), wall_s=float(wall), extra=extra)
+_record = partial(Record.of, GROUP, "weak_layer_diffusion")
 
 
 def vortex_flow(grid: StaggeredGrid, speed: float) -> tuple[np.ndarray, np.ndarray]:
@@ -145,8 +143,9 @@ def weak_layer_diffusion(quick: bool) -> list[Record]:
                          fraction_max_returned=out["fraction_range"][1], **common)
             if method == "markers":
                 extra["tolerance"] = p["markers_area_tolerance"]
-            records.append(_record(method, n, "area_error", folded["area_error"], 0.0, abs(folded["area_error"]),
+            records.append(_record(method, [n, n], "area_error", folded["area_error"], 0.0, abs(folded["area_error"]),
                                    wall, **extra))
-            records.append(_record(method, n, "centroid_error_m", out["centroid_error"], 0.0, out["centroid_error"],
-                                   wall, centroid_error_cells=out["centroid_error"] / grid.dx, **common))
+            records.append(_record(method, [n, n], "centroid_error_m", out["centroid_error"], 0.0,
+                                   out["centroid_error"], wall,
+                                   centroid_error_cells=out["centroid_error"] / grid.dx, **common))
     return records
