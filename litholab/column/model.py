@@ -186,6 +186,9 @@ class Column:
         self.dz = self.thickness / (self.nlev - 1)
         self.depth = np.linspace(0.0, self.thickness, self.nlev)
         layers = list(layers)
+        if not layers:
+            raise ValueError("layers must name at least one material, got []")
+        self.layer_ids = np.array([self._material_id("layers", name) for name in layers], dtype=np.int32)
         interfaces = self._interfaces(layers, interfaces)
         if transport is None and len(layers) > 1:
             raise ValueError(
@@ -229,10 +232,7 @@ class Column:
         self.parallel = DEFAULT if parallel is None else parallel
 
     def _interfaces(self, layers: list, interfaces) -> np.ndarray:
-        """The layers' ids (:attr:`layer_ids`) and their interfaces as ``(ncol, nlayers - 1)`` depths (m), checked."""
-        if not layers:
-            raise ValueError("layers must name at least one material, got []")
-        self.layer_ids = np.array([self._material_id("layers", name) for name in layers], dtype=np.int32)
+        """The interfaces between the ``layers`` as ``(ncol, nlayers - 1)`` depths (m), checked."""
         interfaces = np.asarray(interfaces, dtype=float)
         if interfaces.size != len(layers) - 1 and interfaces.shape != (self.ncol, len(layers) - 1):
             raise ValueError(
@@ -241,8 +241,9 @@ class Column:
             )
         nif = len(layers) - 1
         interfaces = np.broadcast_to(interfaces.reshape(-1, nif) if nif else np.zeros((1, 0)), (self.ncol, nif)).copy()
-        for row in interfaces:
-            check_increasing("interfaces", row, "m")
+        rising = np.all(np.isfinite(interfaces), axis=1) & np.all(np.diff(interfaces, axis=1) > 0.0, axis=1)
+        if not rising.all():     # the message of the first column whose interfaces do not increase
+            check_increasing("interfaces", interfaces[np.argmin(rising)], "m")
         if interfaces.size and (interfaces.min() <= 0.0 or interfaces.max() >= self.thickness):
             raise ValueError(
                 f"interfaces must lie inside the column (0, {self.thickness:g}) m, got {interfaces.ravel().tolist()}"

@@ -205,7 +205,7 @@ class MarkerTransport(_FractionTransport):
         or the minimum above the population.
     """
 
-    restart_fields = ("markers", "_fractions")
+    restart_fields = ("markers",)
 
     def __init__(self, layout: ColumnLayout):
         super().__init__(layout)
@@ -222,6 +222,10 @@ class MarkerTransport(_FractionTransport):
 
     def _move(self, displacement):
         self._fractions = self.markers.step(displacement)
+
+    def after_restore(self) -> None:
+        """The fractions are the markers' last ones (:mod:`litholab.persist`)."""
+        self._fractions = self.markers._fractions
 
     def material_at(self, depth):
         """Material id of the marker nearest to ``depth`` (m, per column), shape (ncol,)."""

@@ -469,8 +469,7 @@ class LithosphereColumns(AgeRecords, Component):
         """
         history = self._require_history()
         extra = None
-        last = float(history.time[-1])
-        if current and self._advance_time / 1.0e6 > last * (1.0 + 1e-12) + 1e-12:
+        if current:
             extra = (self._advance_time / 1.0e6, self._column.temperature, self._record_exhumation)
         try:
             time, depth, temp, _ = history.surface_paths(extra)

@@ -24,8 +24,9 @@ Modules
 -------
 operators
     :func:`~litholab.grid.operators.velocity_on_basic`,
-    :func:`~litholab.grid.operators.strain_rates` and
-    :func:`~litholab.grid.operators.pressure_to_basic`: fields carried between
+    :func:`~litholab.grid.operators.strain_rates`,
+    :func:`~litholab.grid.operators.pressure_to_basic` and
+    :func:`~litholab.grid.operators.basic_to_pressure`: fields carried between
     the node families.
 """
 

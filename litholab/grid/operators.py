@@ -9,7 +9,8 @@ between the families where the processes exchange them:
   advection of temperature, adiabatic heating);
 * :func:`strain_rates`: the deviatoric strain rates of the velocity field
   (shear heating, strain-rate-dependent rheology);
-* :func:`pressure_to_basic`: a cell-centre field averaged to the basic nodes.
+* :func:`pressure_to_basic`: a cell-centre field averaged to the basic nodes;
+  :func:`basic_to_pressure` the other way.
 
 The root-mean-square velocity of the convection benchmarks is
 :func:`litholab.stokes.diagnostics.vrms`.
@@ -79,6 +80,20 @@ def strain_rates(grid: StaggeredGrid, vx, vy) -> tuple[np.ndarray, np.ndarray, n
     exy[0, :], exy[-1, :] = exy[1, :], exy[-2, :]
     exy[:, 0], exy[:, -1] = exy[:, 1], exy[:, -2]
     return exx, eyy, exy
+
+
+def basic_to_pressure(field: np.ndarray) -> np.ndarray:
+    """Carry a basic-node field to the cell centres: mean of each cell's four corners.
+
+    ``field`` has shape ``(..., ny + 1, nx + 1)``; the result ``(..., ny, nx)``.
+
+    Examples
+    --------
+    >>> basic_to_pressure(np.array([[0.0, 2.0], [4.0, 6.0]])).tolist()
+    [[3.0]]
+    """
+    f = np.asarray(field, dtype=float)
+    return 0.25 * (f[..., :-1, :-1] + f[..., 1:, :-1] + f[..., :-1, 1:] + f[..., 1:, 1:])
 
 
 def pressure_to_basic(grid: StaggeredGrid, field: np.ndarray) -> np.ndarray:

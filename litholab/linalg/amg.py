@@ -9,7 +9,8 @@ Mandel & Brezina 1996, Computing 56, 179-196; ``pyamg``, Bell, Olson & Schroder
 Schur complement by the diagonal ``C - diag(B diag(A)^-1 G)``, which on the
 staggered grid is the viscosity-scaled pressure mass matrix (``1/eta`` of the
 cell's faces). It is an approximate inverse (``exact = False``): flexible
-GMRES takes tens of iterations with it, and ``"auto"`` never chooses it.
+GMRES iterates with it to ``rtol`` rather than refining a direct solve, and
+``"auto"`` never chooses it.
 """
 
 from __future__ import annotations

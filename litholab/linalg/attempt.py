@@ -171,15 +171,17 @@ class SolveAttempt:
         self.stages.append("refactorised")
         return True
 
-    def iterate(self, factor, maxiter: int) -> bool:
-        """FGMRES with ``factor`` built on this system, from the current iterate; True if ``rtol`` is reached.
+    def iterate(self, factor) -> bool:
+        """FGMRES with ``factor`` built on this system, from the current iterate, up to :attr:`cap` iterations.
+
+        Returns True if ``rtol`` is reached.
 
         Raises
         ------
         SolverError
             If the preconditioned iteration produces non-finite values.
         """
-        return self._run(factor.solve, maxiter, predict=False)
+        return self._run(factor.solve, self.cap, predict=False)
 
     def iterate_kept(self, factor, row: np.ndarray, col: np.ndarray, maxiter: int) -> bool:
         """FGMRES with a kept ``factor`` built on another system scaled by ``row`` and ``col`` (stage ``"reused"``).
@@ -204,13 +206,13 @@ class SolveAttempt:
 
     def _run(self, precond, maxiter: int, predict: bool) -> bool:
         t = time.perf_counter()
-        self._y, hist, _ = fgmres(self.scaled.__matmul__, precond, self.bs, self._y, rtol=self.rtol,
-                                  maxiter=maxiter, predict=predict)
+        self._y, hist, converged = fgmres(self.scaled.__matmul__, precond, self.bs, self._y, rtol=self.rtol,
+                                          maxiter=maxiter, predict=predict)
         self._solve_s += time.perf_counter() - t
         self.last_iterations = len(hist) - 1
         self._iterations += self.last_iterations
         self._history.extend(hist if not self._history else hist[1:])
-        return hist[-1] <= self.rtol
+        return converged
 
     def solution(self) -> np.ndarray:
         """The unknowns ``x = C y`` in the caller's units.

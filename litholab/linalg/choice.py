@@ -67,9 +67,9 @@ def candidates(solver: str, unknowns: int | None = None, *, dropped=(), reuse: b
     An explicit name gives itself; ``"auto"`` gives the preferred back end by
     size followed by its fallbacks, less those in ``dropped`` (SuperLU, the
     last resort, is always kept). With ``reuse`` (a :class:`SolverWorkspace`
-    that keeps factorisations) pardiso is preferred at every size: its
-    refactorisation on a kept analysis is faster than SuperLU's from the
-    smallest grids up.
+    that keeps factorisations) pardiso is preferred at every size, because
+    it refactorises on a kept symbolic analysis and SuperLU cannot (the
+    measured ratios are in ``benchmarks/README.md``).
 
     Parameters
     ----------

@@ -15,7 +15,6 @@ recomputed at the end of every restart cycle.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -30,8 +29,7 @@ _RATE_AFTER = 3
 
 
 def fgmres(matvec, precond, b: np.ndarray, x0: np.ndarray | None = None, *, rtol: float = 1e-10,
-           maxiter: int = 100, restart: int = RESTART, budget_s: float | None = None,
-           predict: bool = False):
+           maxiter: int = 100, restart: int = RESTART, predict: bool = False):
     """Right-preconditioned flexible GMRES (Saad 1993) with restarts.
 
     The residual is that of the true system, ``||b - A x|| / ||b||``:
@@ -53,13 +51,9 @@ def fgmres(matvec, precond, b: np.ndarray, x0: np.ndarray | None = None, *, rtol
         Largest number of iterations (preconditioner applications).
     restart : int, optional
         Krylov vectors kept before a restart.
-    budget_s : float, optional
-        Stop once this wall time (s) is spent, or as soon as the observed rate
-        of convergence predicts that reaching ``rtol`` would take longer.
     predict : bool, optional
         Stop as soon as (after 3 iterations) the observed rate of convergence
-        predicts that ``rtol`` needs more than ``maxiter`` iterations (a
-        deterministic give-up, unlike ``budget_s``).
+        predicts that ``rtol`` needs more than ``maxiter`` iterations.
 
     Returns
     -------
@@ -83,7 +77,7 @@ def fgmres(matvec, precond, b: np.ndarray, x0: np.ndarray | None = None, *, rtol
     >>> ok, np.allclose(A @ x, 1.0), len(hist) <= 4
     (True, True, True)
     """
-    stop = _GiveUp(rtol, maxiter, predict, budget_s)
+    stop = _GiveUp(rtol, maxiter, predict)
     bnorm = float(np.linalg.norm(b))
     x, r, res = _start(matvec, b, x0, bnorm)
     history = [res]
@@ -196,28 +190,19 @@ class _Hessenberg:
 
 @dataclass
 class _GiveUp:
-    """When :func:`fgmres` stops short of ``rtol``: a predicted iteration count or a wall-time budget."""
+    """When :func:`fgmres` stops short of ``rtol``: with ``predict``, once the rate predicts more than ``maxiter``."""
 
     rtol: float
     maxiter: int
     predict: bool
-    budget_s: float | None
-    t0: float = field(default_factory=time.perf_counter)
     gave_up: bool = False
 
     def check(self, history: list) -> bool:
         """Whether to give up after the iterations in ``history`` (remembered in :attr:`gave_up`)."""
         it = len(history) - 1
-        over = False
-        if self.predict and it >= _RATE_AFTER and history[-1] > self.rtol:
-            over = it + _iterations_needed(history, self.rtol) > self.maxiter
-        if self.budget_s is not None:
-            spent = time.perf_counter() - self.t0
-            over = spent > self.budget_s
-            if it >= _RATE_AFTER and not over and history[-1] > self.rtol:
-                over = spent * (1.0 + _iterations_needed(history, self.rtol) / it) > self.budget_s
-        self.gave_up = over
-        return over
+        self.gave_up = (self.predict and it >= _RATE_AFTER and history[-1] > self.rtol
+                        and it + _iterations_needed(history, self.rtol) > self.maxiter)
+        return self.gave_up
 
 
 def _iterations_needed(history: list, rtol: float) -> float:

@@ -52,8 +52,8 @@ _pardiso_solver = None
 def shared_pardiso():
     """The process's one ``pypardiso.PyPardisoSolver`` (created on first use, then reused).
 
-    Creating a solver searches the file system for MKL (a fraction of a
-    second); :class:`PardisoFactor` uses only its library handle and keeps its
+    Creating a solver searches the file system for MKL, which is done once
+    per process; :class:`PardisoFactor` uses only its library handle and keeps its
     own MKL handle (``pt``) per factorisation, so the shared solver never holds
     a factorisation.
 

@@ -149,7 +149,7 @@ def _solve_fresh(attempt: SolveAttempt, x0: np.ndarray | None) -> np.ndarray:
     attempt.start_from(x0)
     factor = attempt.factorise()
     try:
-        ok = attempt.iterate(factor, attempt.cap)
+        ok = attempt.iterate(factor)
     finally:
         factor.free()
     x = attempt.solution()

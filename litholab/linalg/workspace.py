@@ -311,18 +311,21 @@ class SolverWorkspace:
         self.counts["setups"] += 1
 
     def _rebuild(self, entry: PatternEntry, attempt: SolveAttempt) -> bool:
-        """Steps 2 and 3: refactorise or factorise afresh, iterate, and keep the result."""
+        """Steps 2 and 3: refactorise or factorise afresh, iterate, and keep the result (without ``reuse``, free it)."""
         if not self._refactorise(entry, attempt):
             self._factorise(entry, attempt)
         try:
-            ok = attempt.iterate(entry.factor, attempt.cap)
+            ok = attempt.iterate(entry.factor)
             if not ok and attempt.stage == "refactorised":  # a stale analysis: one new factorisation
                 self._factorise(entry, attempt)
-                ok = attempt.iterate(entry.factor, attempt.cap)
+                ok = attempt.iterate(entry.factor)
         except SolverError:
             entry.free()
             raise
-        entry.keep(attempt)
+        if self.reuse:
+            entry.keep(attempt)
+        else:
+            entry.free()
         return ok
 
     def _entry(self, matrix, backend) -> PatternEntry:

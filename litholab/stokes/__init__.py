@@ -142,10 +142,9 @@ def _stabilisation(grid: StaggeredGrid, fssa, dt, rho, g: float):
     return theta * dt * g * gx, theta * dt * g * gy
 
 
-def _checked_grid(grid) -> StaggeredGrid:
+def _check_grid(grid) -> None:
     if not isinstance(grid, StaggeredGrid):
         raise TypeError(f"grid must be a StaggeredGrid, got {type(grid).__name__}")
-    return grid
 
 
 def _checked_conditions(bc) -> BoundaryConditions:
@@ -244,7 +243,8 @@ def solve_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=Non
     True
     """
     t0 = time.perf_counter()
-    nx, ny = _checked_grid(grid).nx, grid.ny
+    _check_grid(grid)
+    nx, ny = grid.nx, grid.ny
     eta_b = _field("eta_basic", eta_basic, (ny + 1, nx + 1), "Pa s", positive=True)
     eta_p = _field("eta_pressure", eta_pressure, (ny, nx), "Pa s", positive=True)
     g = float(check_positive("gravity", gravity, "m/s^2", allow_zero=True))

@@ -229,10 +229,10 @@ class SurfaceErosion:
         props: dict[str, np.ndarray] = {}
         if self._pending:
             self._pending = False
-            h = np.interp(sw.x, self.chain.x, self.chain.y)
+            depth = self.depth_below_surface(sw)
             is_air = sw.material == self.air
-            to_air = np.flatnonzero(~is_air & (sw.y > h))
-            to_sed = np.flatnonzero(is_air & (sw.y < h))
+            to_air = np.flatnonzero(~is_air & (depth < 0.0))
+            to_sed = np.flatnonzero(is_air & (depth > 0.0))
             if to_sed.size and self.sediment is None:
                 raise ValueError(f"the surface rose above air markers (deposition of {to_sed.size} markers), but "
                                  "sediment=None forbids deposition; name a sediment material")

@@ -319,9 +319,10 @@ class ColumnHistory:
         Parameters
         ----------
         current : (float, array_like, array_like), optional
-            ``(time, temperature, exhumation)``: a state after the last record
-            (Myr, K of shape (ncol, nz), m since the last record) used as the
-            paths' last point without being stored.
+            ``(time, temperature, exhumation)``: the state now (Myr, K of
+            shape (ncol, nz), m since the last record), used as the paths'
+            last point when it is after the last record (:func:`after_last`;
+            not stored).
 
         Returns
         -------
@@ -337,11 +338,8 @@ class ColumnHistory:
             temperature there is the base temperature).
         """
         time, temp, exh = self.time, self.temperature, self._exhumation[1: self._n]
-        if current is not None:
+        if current is not None and after_last(current[0], time):
             t_now, temp_now, exh_now = current
-            if self._n and not float(t_now) > time[-1]:
-                raise ValueError(f"current time must be after the last record ({float(time[-1])!r} Myr), "
-                                 f"got {t_now!r}")
             time = np.append(time, float(t_now))
             temp = np.concatenate([temp, np.asarray(temp_now, dtype=float)[None]])
             exh = np.concatenate([exh, np.broadcast_to(np.asarray(exh_now, dtype=float),
@@ -371,8 +369,8 @@ class ColumnHistory:
 def _nearest(x_from, y_from, x_to, y_to) -> np.ndarray:
     """Index into ``(x_from, y_from)`` of the point nearest each ``(x_to, y_to)`` (a k-d tree, exact).
 
-    The tree is built unbalanced with large leaves: built once per record for
-    one query batch, its construction and not its queries is what costs.
+    The tree is built unbalanced with large leaves: it serves one query batch
+    per record, so its construction, not its queries, is what to keep cheap.
     """
     from scipy.spatial import cKDTree
 
@@ -422,16 +420,17 @@ class MarkerHistory:
         for j, record in enumerate(self._values):
             values[j, : record.size] = record
         return {"times": np.asarray(self._times, dtype=float), "values": values, "lengths": lengths,
-                "slot_ids": self._slot_ids, "order": self._order, "sorted_ids": self._sorted_ids,
-                "first": self._first, "parent": self._parent}
+                "slot_ids": self._slot_ids, "first": self._first, "parent": self._parent}
 
     def restore_state(self, state) -> None:
         """Put back the records of :meth:`restart_state`."""
         times, values = np.atleast_1d(state["times"]), np.asarray(state["values"], dtype=float)
         self._times = [float(t) for t in times]
         self._values = [values[j, :n].copy() for j, n in enumerate(np.atleast_1d(state["lengths"]))]
-        for name in ("slot_ids", "order", "sorted_ids", "first", "parent"):
+        for name in ("slot_ids", "first", "parent"):
             setattr(self, f"_{name}", np.asarray(state[name], dtype=np.int64).reshape(-1))
+        self._order = np.argsort(self._slot_ids, kind="stable")      # the id lookup, as append builds it
+        self._sorted_ids = self._slot_ids[self._order]
 
     @property
     def time(self) -> np.ndarray:
@@ -531,10 +530,16 @@ class MarkerHistory:
             ok = s >= 0
             out[ok, j] = record[s[ok]]
         time = self.time
-        if current is not None and time.size and current[0] > time[-1] * (1.0 + 1e-12) + 1e-12:
+        if current is not None and time.size and after_last(current[0], time):
             time = np.append(time, float(current[0]))
             out = np.concatenate([out, np.asarray(current[1], dtype=float)[:, None]], axis=1)
         return time, out
 
 
-__all__ = ["ColumnHistory", "MarkerHistory", "age_fields", "check_systems", "path_ages", "surface_sample_paths"]
+def after_last(t: float, times) -> bool:
+    """Whether time ``t`` (Myr) comes after the last of the record ``times`` by more than round-off (or none is)."""
+    return len(times) == 0 or float(t) > float(times[-1]) * (1.0 + 1e-12) + 1e-12
+
+
+__all__ = ["ColumnHistory", "MarkerHistory", "after_last", "age_fields", "check_systems", "path_ages",
+           "surface_sample_paths"]

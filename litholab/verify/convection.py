@@ -22,7 +22,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from litholab.grid import StaggeredGrid
-from litholab.grid.operators import velocity_on_basic
+from litholab.grid.operators import basic_to_pressure, velocity_on_basic
 from litholab.materials.rheology import Constant, RheologyLaw, grid_viscosity
 from litholab.stokes import solve_stokes
 from litholab.stokes.diagnostics import vrms
@@ -109,7 +109,7 @@ def steady_convection(grid: StaggeredGrid, rayleigh: float, viscosity: RheologyL
     bc = benchmark_bc()
     T = initial_temperature(grid) if temperature is None else np.array(temperature, dtype=float)
     for step in range(1, int(max_steps) + 1):
-        centre = 0.25 * (T[:-1, :-1] + T[1:, :-1] + T[:-1, 1:] + T[1:, 1:])
+        centre = basic_to_pressure(T)
         eta_b, eta_p = grid_viscosity(law, T), grid_viscosity(law, centre)
         flow = solve_stokes(grid, eta_b, eta_p, body_force_y=boussinesq_force(grid, T, rayleigh), gravity=0.0,
                             solver=solver)

@@ -21,7 +21,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..grid import StaggeredGrid
-from ..grid.operators import strain_rates
+from ..grid.operators import basic_to_pressure, strain_rates
 from ..markers import MarkerSwarm
 from ..materials import Material, MaterialTable
 from ..model import Model, StokesFlow
@@ -72,7 +72,7 @@ def yield_stress(quick: bool) -> list[Record]:
             report, wall = timed(model.step, 1e10)
             f, grid = model.fields, model.state.grid
             exx, eyy, exy = strain_rates(grid, f["vx"], f["vy"])
-            exy_c = 0.25 * (exy[:-1, :-1] + exy[1:, :-1] + exy[:-1, 1:] + exy[1:, 1:])
+            exy_c = basic_to_pressure(exy)
             eps_ii = np.sqrt(0.5 * exx**2 + 0.5 * eyy**2 + exy_c**2)
             tau_ii = 2.0 * f["viscosity_pressure"] * eps_ii
             tau_y = c * np.cos(np.radians(phi)) + np.maximum(f["pressure"], 0.0) * np.sin(np.radians(phi))
