@@ -19,20 +19,8 @@ import xarray as xr
 from litholab import persist
 from litholab.io import restart
 from litholab.scenes import load_scene, run_scene
-from litholab.scenes import section as section_kind
 
-from .test_resume import _variables, assert_bit_for_bit, run_interrupted_and_resume
-
-
-def _fresh_factorisations(monkeypatch):
-    """Section-family runs whose Stokes solves start from a new factorisation (no kept workspace)."""
-    build = section_kind.build
-
-    def deterministic(*args, **kwargs):
-        built = build(*args, **kwargs)
-        built.section.model.stokes.reuse_solver = False
-        return built
-    monkeypatch.setattr(section_kind, "build", deterministic)
+from .test_resume import _variables, assert_bit_for_bit, fresh_factorisations, run_interrupted_and_resume
 
 
 @pytest.fixture(scope="module")
@@ -99,7 +87,7 @@ def test_the_next_patch_release_resumes_and_a_newer_format_is_refused(kept, tmp_
 
 
 def test_a_section_run_resumes_under_the_next_patch_release(monkeypatch, tmp_path, tiny_section_scene):
-    _fresh_factorisations(monkeypatch)
+    fresh_factorisations(monkeypatch)
     ref, out = tmp_path / "ref", tmp_path / "out"
     scene = tiny_section_scene(steps=4, png=False)
     run_scene(scene, ref, progress=False)
@@ -115,7 +103,7 @@ def test_a_section_run_resumes_under_the_next_patch_release(monkeypatch, tmp_pat
 
 
 def test_a_fold_thrust_belt_run_resumes_bit_for_bit_with_fresh_factorisations(monkeypatch, tmp_path):
-    _fresh_factorisations(monkeypatch)
+    fresh_factorisations(monkeypatch)
     scene = copy.deepcopy(load_scene("fold_thrust_belt"))
     scene["grid"].update(width=30.0e3)
     scene["section"].update(depth=6.0e3, air_thickness=3.0e3, rows=12, markers_per_cell=9,

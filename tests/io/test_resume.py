@@ -205,21 +205,26 @@ def test_a_landscape_run_resumes_bit_for_bit(monkeypatch, tmp_path):
     assert_bit_for_bit(ref / "landscape.nc", out / "landscape.nc")
 
 
+def fresh_factorisations(monkeypatch):
+    """Section-family runs whose Stokes solves start from a new factorisation (no kept workspace)."""
+    from litholab.scenes import section as kind
+
+    build = kind.build
+
+    def deterministic(*args, **kwargs):
+        built = build(*args, **kwargs)
+        built.section.model.stokes.reuse_solver = False
+        return built
+    monkeypatch.setattr(kind, "build", deterministic)
+
+
 def test_a_section_run_resumes_bit_for_bit_with_a_fresh_stokes_factorisation_each_step(monkeypatch, tmp_path,
                                                                                      tiny_section_scene):
     # The Stokes solver's workspace keeps its last factorisation (as a preconditioner and for a
     # numeric refactorisation); a checkpoint cannot hold it, so a resumed run with the workspace agrees
     # to the solver tolerance only (next test). With a new factorisation each solve the resumed run is
     # the uninterrupted one bit for bit.
-    from litholab.scenes import section as kind
-
-    build = kind.build
-
-    def deterministic(spec):
-        built = build(spec)
-        built.section.model.stokes.reuse_solver = False
-        return built
-    monkeypatch.setattr(kind, "build", deterministic)
+    fresh_factorisations(monkeypatch)
     ref, out = run_interrupted_and_resume(monkeypatch, tiny_section_scene(steps=4, png=False), tmp_path, 3)
     assert_bit_for_bit(ref / "section.nc", out / "section.nc")
     assert_bit_for_bit(ref / "section_markers.nc", out / "section_markers.nc")
