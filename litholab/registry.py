@@ -119,6 +119,10 @@ FAMILIES: dict[str, Family] = {
     "fraction_interpolation": Family(
         "how the Eulerian cell fractions are read at a marker",
         "a str naming the interpolation of litholab.model.composition", "litholab.model.composition"),
+    "surface_load": Family(
+        "where the Stokes density of the vy nodes at the rock surface comes from",
+        "a str naming the rule that litholab.model.surface_load applies (StokesFlow's surface_load)",
+        "litholab.model.surface_load"),
     "flow": Family(
         "the velocity of a 2D section",
         "a flow process class: solve(state, dt, temperature) -> FlowSolution", "litholab.model.flow"),

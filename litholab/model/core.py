@@ -163,6 +163,7 @@ class Model:
         if composition is not None and not isinstance(composition, UpwindComposition):
             raise TypeError(f"composition must be an UpwindComposition or None, got {type(composition).__name__}")
         self.state = ModelState(grid, markers, materials, composition=composition)
+        self.state.surface = surface  # the rock surface a flow may read (StokesFlow(surface_load="chain"))
         if composition is not None:
             self.state.fields["material_fraction"] = composition.initial_fraction(
                 grid, markers.x, markers.y, markers.material, len(materials))

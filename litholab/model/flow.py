@@ -26,6 +26,7 @@ from ..thermal.coupling import boussinesq_force, thermal_density
 from ..validation import check_finite, check_positive, check_shape
 from .anderson import AndersonMixer
 from .state import FlowSolution, ModelState
+from .surface_load import surface_load_density
 
 #: Marker -> node stencils of the viscosity averaging (family ``viscosity_stencil``).
 VISCOSITY_STENCILS = names("viscosity_stencil")
@@ -134,6 +135,15 @@ class StokesFlow:
         previous step taken; on a stably stratified surface a longer
         ``theta dt`` only damps more). None (default): off. Not in the
         Boussinesq mode.
+    surface_load : str, optional
+        Density of the vy nodes at the rock surface, a member of the family
+        ``surface_load`` (:mod:`litholab.model.surface_load`):
+        ``"markers"`` (default) the marker mean around every node;
+        ``"chain"`` the nodes the model's surface chain cuts take
+        ``f rho_rock + (1 - f) rho_air`` by the chain's fraction ``f`` below
+        them, the others only the markers of their own side, so that a
+        surface change finer than the markers loads Stokes at once (needs the
+        model's surface process; not in the Boussinesq mode).
 
     Viscosity comes from each material's rheology law
     (:attr:`litholab.materials.Material.law`), evaluated on the markers;
@@ -162,6 +172,7 @@ class StokesFlow:
     picard_acceleration: str = "none"
     anderson_depth: int = 5
     picard_strict: bool = False
+    surface_load: str = "markers"
     _workspace: object = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -188,6 +199,10 @@ class StokesFlow:
             if self.rayleigh is not None:
                 raise ValueError("fssa stabilises a free surface of marker density; it has no meaning in the "
                                  f"Boussinesq mode (rayleigh={self.rayleigh!r})")
+        check_name("surface_load", self.surface_load, "surface_load")
+        if self.surface_load != "markers" and self.rayleigh is not None:
+            raise ValueError(f"surface_load={self.surface_load!r} sets the density of the surface load; it has no "
+                             f"meaning in the Boussinesq mode (rayleigh={self.rayleigh!r}): use 'markers'")
 
     def solve(self, state: ModelState, dt: float | None = None, temperature: np.ndarray | None = None) -> FlowSolution:
         """Solve Stokes for the current markers.
@@ -216,7 +231,10 @@ class StokesFlow:
                                         self.reference_temperature)
             else:
                 rho_m = rho0
-            rho_vy, _ = markers_to_grid(grid, "vy", swarm.x, swarm.y, rho_m)
+            if self.surface_load == "chain":  # cut vy cells from the surface chain (litholab.model.surface_load)
+                rho_vy = surface_load_density(state, temperature, self.reference_temperature)
+            else:
+                rho_vy, _ = markers_to_grid(grid, "vy", swarm.x, swarm.y, rho_m)
             kwargs = dict(density_vy=rho_vy, gravity=self.gravity)
             if self.fssa is not None:
                 if dt is None:

@@ -44,6 +44,11 @@ class ModelState:
         with it ``fields["material_fraction"]`` (n_materials, ny, nx) is the
         rock type and the markers' ``material`` is not read by the equations.
         None: the markers carry the rock type.
+    surface : object or None
+        The model's surface process (``surface.chain`` the rock surface), for
+        the processes that read the surface (a flow's ``surface_load="chain"``);
+        None without one. Not kept in a restart file: the model keeps its
+        surface process.
 
     The per-marker material values every process reads come from
     :meth:`marker_values` and :meth:`marker_viscosity`: one code path for both
@@ -57,6 +62,7 @@ class ModelState:
     time: float = 0.0
     previous_dt: float | None = None
     composition: object = None
+    surface: object = None
 
     #: What a restart file keeps (:mod:`litholab.persist`): the fields of the last step, time and last step.
     restart_fields = ("fields", "time", "previous_dt")
