@@ -40,8 +40,10 @@ from .flow import PrescribedFlow, StokesFlow
 from .heat import Thermal
 
 #: Stokes options a section takes unless its caller says otherwise: a free surface needs the
-#: stabilisation of Kaus et al. (2010) at the time steps a coupled section takes.
-SECTION_STOKES_DEFAULTS: dict = {"fssa": 0.5}
+#: stabilisation of Kaus et al. (2010) at the time steps a coupled section takes, and its load
+#: comes from the surface chain in the cells it cuts (:mod:`litholab.model.surface_load`), so that
+#: erosion and deposition finer than the marker spacing load Stokes at once.
+SECTION_STOKES_DEFAULTS: dict = {"fssa": 0.5, "surface_load": "chain"}
 
 
 @dataclass
