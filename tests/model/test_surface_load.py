@@ -1,0 +1,148 @@
+"""The surface load finer than the markers: the chain rule of the vy density (litholab.model.surface_load)."""
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from litholab.grid import StaggeredGrid
+from litholab.markers import MarkerSwarm, markers_to_grid
+from litholab.materials import Material, MaterialTable
+from litholab.model import ModelState, StokesFlow, UpwindComposition
+from litholab.model.section import SECTION_STOKES_DEFAULTS, stokes_flow
+from litholab.model.surface_load import chain_density, surface_load_density
+from litholab.registry import names
+from litholab.surface import InterfaceChain, fraction_below
+from litholab.verify import section_load
+
+RHO_ROCK, RHO_AIR = 3000.0, 1.0
+
+
+def _table(alpha_rock=0.0):
+    return MaterialTable([Material("air", density=RHO_AIR, thermal_conductivity=1.0, heat_capacity=1.0),
+                          Material("rock", density=RHO_ROCK, thermal_conductivity=1.0, heat_capacity=1.0,
+                                   thermal_expansion=alpha_rock)])
+
+
+def _sides(grid, chain_x, chain_h, per_cell=16, jitter=0.5):
+    """Markers rock (id 1) below the chain and air (id 0) above it."""
+    sw = MarkerSwarm.regular(grid, per_cell, jitter=jitter, seed=3)
+    sw.material = (sw.y < np.interp(sw.x, chain_x, chain_h)).astype(np.int32)
+    return sw
+
+
+def _chain_rule(grid, chain_x, chain_h, sw):
+    rho = np.where(sw.material == 1, RHO_ROCK, RHO_AIR)
+    return chain_density(grid, chain_x, chain_h, sw.x, sw.y, rho, rho, (sw.material == 1).astype(float))
+
+
+def test_flat_chain_in_a_cell_gives_the_exact_mass_per_column_and_ignores_markers_across_it():
+    g = StaggeredGrid(3, 4, width=3.0, height=4.0)         # vy nodes at y = 0, 1, 2, 3, 4
+    h = 1.7                                                # cuts the node at y = 2: f = (1.7 - 1.5) / 1 = 0.2
+    xs, hs = [0.0, 3.0], [h, h]
+    sw = _sides(g, xs, hs)
+    rho = _chain_rule(g, xs, hs, sw)
+    expected_rows = [RHO_ROCK, RHO_ROCK, 0.2 * RHO_ROCK + 0.8 * RHO_AIR, RHO_AIR, RHO_AIR]
+    np.testing.assert_allclose(rho, np.repeat(np.array(expected_rows)[:, None], 3, axis=1), rtol=1e-14)
+    # the node at y = 1 lies wholly below the chain, but its bilinear stencil (y in [0, 2]) reaches the air
+    # markers above 1.7: the marker mean is lighter there, the chain rule counts that air only at y = 2
+    marker_rho, _ = markers_to_grid(g, "vy", sw.x, sw.y, np.where(sw.material == 1, RHO_ROCK, RHO_AIR))
+    assert np.all(marker_rho[1] < RHO_ROCK)
+    # mass per unit area of each column of control intervals [y0 - dy/2, y1 + dy/2]
+    exact = RHO_ROCK * (h - (g.y0 - 0.5 * g.dy)) + RHO_AIR * (g.y1 + 0.5 * g.dy - h)
+    np.testing.assert_allclose(rho.sum(axis=0) * g.dy, exact, rtol=1e-14)
+
+
+def test_column_load_of_a_tilted_chain_equals_the_integral_of_its_geometry():
+    g = StaggeredGrid(8, 6, width=8e3, height=6e3, x0=-1e3, y0=-4e3)
+    xs = np.linspace(g.x0, g.x1, 5)
+    hs = -1.3e3 + 0.21 * (xs - g.x0)                        # one straight line, crossing rows across the section
+    sw = _sides(g, xs, hs, per_cell=25)
+    rho = _chain_rule(g, xs, hs, sw)
+    # the area of rock under a straight chain over one column is dx times its height at the column's centre
+    edges = g.x_nodes
+    rock_area = 0.5 * (np.interp(edges[:-1], xs, hs) + np.interp(edges[1:], xs, hs)) - (g.y0 - 0.5 * g.dy)
+    column = g.height + g.dy
+    exact = RHO_ROCK * rock_area + RHO_AIR * (column - rock_area)
+    np.testing.assert_allclose(rho.sum(axis=0) * g.dy, exact, rtol=1e-13)
+    f = fraction_below(g, "vy", xs, hs)
+    assert np.any((f > 0) & (f < 1))
+    np.testing.assert_allclose(rho, f * RHO_ROCK + (1 - f) * RHO_AIR, rtol=1e-13)
+
+
+def test_a_node_without_rock_markers_takes_the_rock_density_below_it():
+    g = StaggeredGrid(2, 4, width=2.0, height=4.0)
+    xs, hs = [0.0, 2.0], [2.2, 2.2]                         # cuts the node at y = 2 (f = 0.7)
+    sw = _sides(g, xs, hs, jitter=0.0)
+    rock_rho = np.where(sw.y < 1.0, 2000.0, RHO_ROCK)       # the rock below y = 1 is lighter
+    keep = ~((sw.material == 1) & (sw.y >= 1.0))            # no rock marker reaches the nodes at y = 2 and above
+    rho = chain_density(g, xs, hs, sw.x[keep], sw.y[keep], rock_rho[keep], np.full(keep.sum(), RHO_AIR),
+                        (sw.material[keep] == 1).astype(float))
+    below, _ = markers_to_grid(g, "vy", sw.x[keep & (sw.material == 1)], sw.y[keep & (sw.material == 1)],
+                               rock_rho[keep & (sw.material == 1)], fill=np.nan)
+    np.testing.assert_allclose(rho[2], 0.7 * below[1] + 0.3 * RHO_AIR)
+
+
+def test_state_density_has_the_thermal_expansion_and_an_eulerian_composition_does_not_double_count_air():
+    g = StaggeredGrid(4, 5, width=4e3, height=5e3)
+    xs = np.linspace(0.0, 4e3, 9)
+    hs = 2.6e3 + 150.0 * np.sin(xs / 700.0)
+    sw = _sides(g, xs, hs)
+    T = np.full(len(sw), 1273.0)
+    alpha = 3e-5
+    surface = SimpleNamespace(chain=InterfaceChain(xs, hs), air=0)
+    hot = RHO_ROCK * (1 - alpha * (1273.0 - 273.0))
+    for composition in (None, UpwindComposition()):
+        state = ModelState(g, sw, _table(alpha), composition=composition, surface=surface)
+        if composition is not None:    # cut cells hold both air and rock: every marker there is a mixture
+            state.fields["material_fraction"] = composition.initial_fraction(g, sw.x, sw.y, sw.material, 2)
+            assert np.any(np.abs(state.marker_weights()[0] - 0.5) < 0.5)
+        rho = surface_load_density(state, T, 273.0)
+        f = fraction_below(g, "vy", xs, hs)
+        np.testing.assert_allclose(rho, f * hot + (1 - f) * RHO_AIR, rtol=1e-12)
+
+
+def test_chain_load_needs_a_surface_process_with_an_air_id():
+    g = StaggeredGrid(2, 2, width=1.0, height=1.0)
+    sw = MarkerSwarm.regular(g, 4)
+    with pytest.raises(ValueError, match=r"surface_load='chain'\) needs the model's surface process"):
+        surface_load_density(ModelState(g, sw, _table()))
+    chain = InterfaceChain([0.0, 1.0], [0.5, 0.5])
+    with pytest.raises(ValueError, match=r"surface process's air material id .*got None"):
+        surface_load_density(ModelState(g, sw, _table(), surface=SimpleNamespace(chain=chain)))
+
+
+def test_bad_inputs_are_refused_by_name():
+    g = StaggeredGrid(2, 2, width=1.0, height=1.0)
+    x = y = np.full(3, 0.5)
+    rho = np.ones(3)
+    with pytest.raises(ValueError, match=r"rock_weight must lie in \[0, 1\]"):
+        chain_density(g, [0.0, 1.0], [0.5, 0.5], x, y, rho, rho, np.array([0.0, 1.5, 1.0]))
+    with pytest.raises(ValueError, match=r"air_density must have one entry per marker, shape \(3,\)"):
+        chain_density(g, [0.0, 1.0], [0.5, 0.5], x, y, rho, rho[:2], rho)
+    with pytest.raises(ValueError, match="chain_x must be non-decreasing"):
+        chain_density(g, [1.0, 0.0], [0.5, 0.5], x, y, rho, rho, rho)
+
+
+def test_option_is_a_registry_family_refused_when_misspelt():
+    assert names("surface_load") == ("markers", "chain")
+    assert StokesFlow().surface_load == "markers"            # Stokes-only numbers stay the marker rule's
+    assert SECTION_STOKES_DEFAULTS["surface_load"] == "chain"
+    g = StaggeredGrid(2, 2, width=1.0, height=1.0)
+    assert stokes_flow(None, None, g).surface_load == "chain"
+    with pytest.raises(ValueError, match=r"surface_load must be one of 'markers', 'chain', got 'chian'"):
+        StokesFlow(surface_load="chian")
+    with pytest.raises(ValueError, match=r"surface_load must be one of 'markers', 'chain', got 'Chain'"):
+        stokes_flow({"surface_load": "Chain"}, None, g)
+    with pytest.raises(ValueError, match="no meaning in the Boussinesq mode"):
+        StokesFlow(surface_load="chain", rayleigh=1e4)
+
+
+def test_pure_relaxation_below_one_marker_spacing_at_the_viscous_rate():
+    """A cosine of 5 % of the marker spacing relaxes at rho g lambda / (4 pi eta) (Turcotte & Schubert 6-10)."""
+    nx, ny = 32, 40
+    amplitude = section_load.amplitude_for(0.05, ny)
+    info = section_load._decay_run(nx, ny, amplitude, diffusion=False, surface_load="chain")
+    assert info["amplitude_spacings"] == pytest.approx(0.05, rel=1e-3)
+    assert info["rate"] == pytest.approx(info["reference"], rel=section_load.TOLERANCE)
+    assert info["crameri_c"] < 1e-3          # the sticky air acts as a free surface (Crameri et al. 2012)
