@@ -120,8 +120,9 @@ FAMILIES: dict[str, Family] = {
         "how the Eulerian cell fractions are read at a marker",
         "a str naming the interpolation of litholab.model.composition", "litholab.model.composition"),
     "surface_load": Family(
-        "where the Stokes density of the vy nodes at the rock surface comes from",
-        "a str naming the rule that litholab.model.surface_load applies (StokesFlow's surface_load)",
+        "where the nodes at the rock surface take density (Stokes) and heat capacity (heat) from",
+        "a str naming the rule that litholab.model.surface_load applies (StokesFlow's surface_load, "
+        "Thermal's surface_heat)",
         "litholab.model.surface_load"),
     "flow": Family(
         "the velocity of a 2D section",

@@ -28,6 +28,7 @@ from ..thermal.sources import adiabatic_heating, shear_heating
 from ..thermal.transfer import temperature_change_to_markers, temperature_to_grid
 from ..validation import check_positive
 from .state import FlowSolution, HeatChange, ModelState
+from .surface_load import surface_heat_content
 
 
 @dataclass
@@ -72,6 +73,13 @@ class Thermal:
         Gravity (m/s^2) of the adiabatic term.
     solver : str, optional
         Linear-solver back end of the heat solve (``"auto"`` or a ``linear_solver`` member).
+    surface_heat : str, optional
+        A member of the family ``surface_load`` (:mod:`litholab.model.surface_load`):
+        ``"markers"`` (default) the basic nodes' ``rho c`` and temperature
+        are the markers' means around them; ``"chain"`` the nodes the model's
+        surface chain cuts mix the rock and the air markers' ``rho c`` and
+        heat content by the chain's fraction below them, the others take
+        only the markers of their own side (needs the model's surface process).
     """
 
     bc: ThermalBC = field(default_factory=ThermalBC)
@@ -83,9 +91,11 @@ class Thermal:
     max_dt_fraction: float | None = None
     gravity: float = 9.81
     solver: str = "auto"
+    surface_heat: str = "markers"
 
     def __post_init__(self):
         check_name("thermal_scheme", self.scheme, "thermal scheme")
+        check_name("surface_load", self.surface_heat, "surface_heat")
         check_positive("subgrid", self.subgrid, allow_zero=True)
         if self.max_dt_fraction is not None:
             check_positive("max_dt_fraction", self.max_dt_fraction)
@@ -100,12 +110,16 @@ class Thermal:
         grid, swarm, mats = state.grid, state.markers, state.materials
         rho_c = state.marker_values(mats.values("density") * mats.values("heat_capacity"))
         k = state.marker_values("thermal_conductivity")
-        T0 = temperature_to_grid(grid, swarm.x, swarm.y, swarm["temperature"], rho_c)
+        if self.surface_heat == "chain":  # the cells the surface chain cuts (litholab.model.surface_load)
+            node_rho_c, T0 = surface_heat_content(state, swarm["temperature"])
+        else:
+            T0 = temperature_to_grid(grid, swarm.x, swarm.y, swarm["temperature"], rho_c)
+            node_rho_c, _ = markers_to_grid(grid, "basic", swarm.x, swarm.y, rho_c)
         if self.subgrid > 0:  # markers relax towards imposed boundary temperatures (litholab.thermal.transfer)
             fixed, values = self.bc.fixed_nodes(grid)
             T0 = np.where(fixed, values, T0)
         fields = {"temperature": T0}
-        fields["rho_c"], _ = markers_to_grid(grid, "basic", swarm.x, swarm.y, rho_c)
+        fields["rho_c"] = node_rho_c
         fields["conductivity"], _ = markers_to_grid(grid, "basic", swarm.x, swarm.y, k)
         if self.radiogenic:
             fields["heat_production"], _ = markers_to_grid(grid, "basic", swarm.x, swarm.y,

@@ -1,17 +1,19 @@
-"""The Stokes load of the rock surface finer than the markers: density of the vy cells the surface chain cuts.
+"""The rock surface finer than the markers: the nodes the surface chain cuts, for Stokes and for heat.
 
 Markers turn from rock to air (or air to sediment) only once the surface
 passes them, so a surface change smaller than one marker spacing moves no
 marker density: the Stokes body force does not see it. The family
-``surface_load`` (:func:`litholab.registry.names`) names where the density of
-the vy nodes comes from:
+``surface_load`` (:func:`litholab.registry.names`) names where the nodes at
+the surface take their properties from (``StokesFlow(surface_load=...)``: the
+density of the vy nodes; ``Thermal(surface_heat=...)``: the heat capacity and
+temperature of the basic nodes):
 
 ``"markers"``
     The bilinear marker mean of every marker around the node
     (:func:`~litholab.markers.markers_to_grid`, Gerya 2019, ch. 8).
 ``"chain"``
     The rock surface (an :class:`~litholab.surface.InterfaceChain`) splits
-    each vy node's control interval ``[y - dy/2, y + dy/2]`` at the node's x
+    each node's control interval ``[y - dy/2, y + dy/2]`` at the node's x
     into the fraction ``f`` below it (:func:`~litholab.surface.fraction_below`)
     and ``1 - f`` above, and
 
@@ -34,9 +36,16 @@ the vy nodes comes from:
     (:mod:`litholab.verify.stokes`, Crameri et al. 2012's free-surface case),
     with the densities still from the markers.
 
+    For heat (:func:`surface_heat_content`) the same rule gives the basic
+    nodes' ``rho c`` and heat content ``rho c T``, the temperature their
+    ratio: with a sticky air of large heat capacity (the air's ``rho c``
+    holds the rock surface at the air's temperature), the marker mean lets
+    the air markers within a node's stencil pull the temperature and the
+    heat capacity of a node wholly in the rock towards the air's.
+
 Which markers are rock: every marker not of the air material (with an
 Eulerian composition, each marker's rock weight is ``1 -`` its air fraction,
-its rock density the non-air materials' mean by the fractions). The density
+its rock values the non-air materials' mean by the fractions). The density
 at a marker has the thermal expansion ``rho0 (1 - alpha (T - T0))`` that
 :class:`~litholab.model.StokesFlow` applies to the markers.
 """
@@ -51,12 +60,12 @@ from ..registry import register_names
 from ..thermal.coupling import thermal_density
 from ..validation import check_finite
 
-#: Members of the family ``surface_load`` (what :class:`~litholab.model.StokesFlow` dispatches on).
+#: Members of the family ``surface_load`` (what StokesFlow's ``surface_load`` and Thermal's ``surface_heat`` take).
 SURFACE_LOADS = register_names("surface_load", {
-    "markers": "the bilinear mean of every marker around the vy node (a surface change counts once it passes "
-               "a marker)",
-    "chain": "vy nodes cut by the surface chain mix the rock and the air markers' densities by the chain's "
-             "fraction f below the node; f = 1 or 0 nodes take only their own side's markers",
+    "markers": "the bilinear mean of every marker around the node (a surface change counts once it passes a "
+               "marker)",
+    "chain": "nodes cut by the surface chain mix the rock and the air markers' values by the chain's fraction f "
+             "below the node; nodes with f = 1 or 0 take only their own side's markers",
 })
 
 
@@ -168,8 +177,8 @@ def _side_mean(grid, family, x, y, density, weight, *, prefer_below: bool) -> np
     return out
 
 
-def surface_load_density(state, temperature=None, reference_temperature: float = 273.0) -> np.ndarray:
-    """The ``"chain"`` density on the vy nodes of a model state (kg/m^3, :func:`chain_density`).
+class MarkerSides:
+    """Each marker's share of rock and its rock and air values in a model state (the ``"chain"`` rule's input).
 
     Parameters
     ----------
@@ -177,43 +186,109 @@ def surface_load_density(state, temperature=None, reference_temperature: float =
         Its ``surface`` is the model's surface process: ``surface.chain`` (an
         :class:`~litholab.surface.InterfaceChain`, the rock surface) and
         ``surface.air`` (the material id of air).
-    temperature : ndarray, optional
-        Marker temperature (K) for the thermal expansion; None: none.
-    reference_temperature : float, optional
-        ``T0`` of the thermal expansion (K).
+    owner : str, optional
+        Who asks, for the error messages (``"StokesFlow(surface_load='chain')"``).
+
+    Attributes
+    ----------
+    rock_weight : ndarray
+        1 for a rock marker and 0 for an air marker; with an Eulerian
+        composition, 1 minus the air fraction at the marker.
 
     Raises
     ------
     ValueError
         Without a surface process, or one without an ``air`` material id.
     """
-    surface = getattr(state, "surface", None)
-    if surface is None:
-        raise ValueError("StokesFlow(surface_load='chain') needs the model's surface process (Model(surface=...)): "
-                         "its chain is the rock surface; use surface_load='markers' without one")
-    air = getattr(surface, "air", None)
-    if air is None or not isinstance(air, (int, np.integer)) or not 0 <= air < len(state.materials):
-        raise ValueError(f"StokesFlow(surface_load='chain') needs the surface process's air material id "
-                         f"(surface.air, an integer < {len(state.materials)}), got {air!r}")
-    mats, sw = state.materials, state.markers
-    rho0, alpha = mats.values("density"), mats.values("thermal_expansion")
-    weights = state.marker_weights()
-    if weights is None:
-        rock_weight = (sw.material != air).astype(float)
-        rock0, rock_alpha = rho0[sw.material], alpha[sw.material]
-    else:   # the non-air materials' mean by the fractions at each marker
-        solid = np.ones(len(mats), dtype=bool)
-        solid[air] = False
-        rock_weight = np.clip(weights[solid].sum(axis=0), 0.0, 1.0)
-        share = np.where(rock_weight > 0.0, rock_weight, 1.0)
-        rock0 = np.where(rock_weight > 0.0, rho0[solid] @ weights[solid] / share, rho0[air])
-        rock_alpha = np.where(rock_weight > 0.0, alpha[solid] @ weights[solid] / share, alpha[air])
-    air0, air_alpha = np.full(len(sw), rho0[air]), np.full(len(sw), alpha[air])
+
+    def __init__(self, state, owner: str = "surface_load='chain'"):
+        surface = getattr(state, "surface", None)
+        if surface is None:
+            raise ValueError(f"{owner} needs the model's surface process (Model(surface=...)): its chain is the rock "
+                             "surface; use 'markers' without one")
+        air = getattr(surface, "air", None)
+        if air is None or not isinstance(air, (int, np.integer)) or not 0 <= air < len(state.materials):
+            raise ValueError(f"{owner} needs the surface process's air material id (surface.air, an integer "
+                             f"< {len(state.materials)}), got {air!r}")
+        self.state, self.air, self.chain = state, int(air), surface.chain
+        self.weights = state.marker_weights()
+        sw = state.markers
+        if self.weights is None:
+            self.rock_weight = (sw.material != self.air).astype(float)
+        else:
+            self.solid = np.arange(len(state.materials)) != self.air
+            self.rock_weight = np.clip(self.weights[self.solid].sum(axis=0), 0.0, 1.0)
+
+    def values(self, per_material) -> tuple[np.ndarray, np.ndarray]:
+        """``(rock, air)`` value of a material property at every marker (``per_material`` one value per material).
+
+        A rock marker's own material's value (with a composition, the non-air
+        materials' mean by the fractions at the marker; the air's value where
+        it holds no rock), and the air's value at every marker.
+        """
+        v = np.asarray(per_material, dtype=float)
+        sw = self.state.markers
+        air = np.full(len(sw), v[self.air])
+        if self.weights is None:
+            return v[sw.material], air
+        a = self.rock_weight
+        mixed = v[self.solid] @ self.weights[self.solid] / np.where(a > 0.0, a, 1.0)
+        return np.where(a > 0.0, mixed, v[self.air]), air
+
+    def on_nodes(self, rock, air, family: str = "vy") -> np.ndarray:
+        """:func:`chain_density` of the per-marker ``rock`` and ``air`` values on ``family``."""
+        sw = self.state.markers
+        return chain_density(self.state.grid, self.chain.x, self.chain.y, sw.x, sw.y, rock, air, self.rock_weight,
+                             family=family)
+
+
+def surface_load_density(state, temperature=None, reference_temperature: float = 273.0) -> np.ndarray:
+    """The ``"chain"`` density on the vy nodes of a model state (kg/m^3, :func:`chain_density`).
+
+    Parameters
+    ----------
+    state : ModelState
+        With the model's surface process (:class:`MarkerSides`).
+    temperature : ndarray, optional
+        Marker temperature (K) for the thermal expansion
+        ``rho0 (1 - alpha (T - T0))`` of each side; None: none.
+    reference_temperature : float, optional
+        ``T0`` of the thermal expansion (K).
+    """
+    sides = MarkerSides(state, "StokesFlow(surface_load='chain')")
+    mats = state.materials
+    rock0, air0 = sides.values(mats.values("density"))
     if temperature is not None:
+        rock_alpha, air_alpha = sides.values(mats.values("thermal_expansion"))
         rock0 = thermal_density(rock0, rock_alpha, temperature, reference_temperature)
         air0 = thermal_density(air0, air_alpha, temperature, reference_temperature)
-    chain = surface.chain
-    return chain_density(state.grid, chain.x, chain.y, sw.x, sw.y, rock0, air0, rock_weight)
+    return sides.on_nodes(rock0, air0)
 
 
-__all__ = ["SURFACE_LOADS", "chain_density", "surface_load_density"]
+def surface_heat_content(state, temperature) -> tuple[np.ndarray, np.ndarray]:
+    """The ``"chain"`` heat capacity ``rho c`` (J/m^3/K) and temperature (K) on the basic nodes of a model state.
+
+    ``rho c`` is :func:`chain_density` of the markers' ``rho c`` (the table's
+    density times heat capacity, as the marker rule takes it), the node's
+    temperature its heat content over its heat capacity: the same rule for
+    ``rho c T``, divided by that ``rho c``. A node wholly below the surface
+    thus averages only the rock markers' temperature, by their heat content,
+    and the air's (usually huge) heat capacity stays in the nodes the chain
+    gives air to.
+
+    Parameters
+    ----------
+    state : ModelState
+        With the model's surface process (:class:`MarkerSides`).
+    temperature : ndarray
+        Marker temperature (K).
+    """
+    sides = MarkerSides(state, "Thermal(surface_heat='chain')")
+    mats = state.materials
+    rock, air = sides.values(mats.values("density") * mats.values("heat_capacity"))
+    T = check_finite("temperature", temperature, "K")
+    rho_c = sides.on_nodes(rock, air, "basic")
+    return rho_c, sides.on_nodes(rock * T, air * T, "basic") / rho_c
+
+
+__all__ = ["SURFACE_LOADS", "MarkerSides", "chain_density", "surface_heat_content", "surface_load_density"]
