@@ -38,6 +38,7 @@ from .composition import cell_fraction_from_markers, material_fractions, node_ma
 from .core import Model
 from .flow import PrescribedFlow, StokesFlow
 from .heat import Thermal
+from .surface_load import surface_heat_content
 
 #: Stokes options a section takes unless its caller says otherwise: a free surface needs the
 #: stabilisation of Kaus et al. (2010) at the time steps a coupled section takes, and its load
@@ -159,8 +160,14 @@ class Section:
         return self.materials.values("thermal_conductivity")[rock] * (t_below - t_top) / g.dy
 
     def grid_temperature(self) -> np.ndarray:
-        """Marker temperature on the basic nodes (K), weighted by ``rho c`` (by the fractions with a composition)."""
+        """Marker temperature on the basic nodes (K), weighted by ``rho c`` (by the fractions with a composition).
+
+        With the heat process's ``surface_heat="chain"``, the nodes at the
+        surface by the chain's rule (:func:`~litholab.model.surface_load.surface_heat_content`).
+        """
         state, sw = self.model.state, self.model.markers
+        if getattr(self.model.thermal, "surface_heat", "markers") == "chain":
+            return surface_heat_content(state, sw["temperature"])[1]
         mats = self.materials
         rho_c = state.marker_values(mats.values("density") * mats.values("heat_capacity"))
         return temperature_to_grid(self.grid, sw.x, sw.y, sw["temperature"], rho_c)
@@ -374,7 +381,8 @@ def build_section(x, surface, *, depth: float = 100.0e3, air_thickness: float = 
     heat = None
     if thermal:
         heat = Thermal(bc=ThermalBC(top=("temperature", surface_temperature),
-                                    bottom=("temperature", basal_temperature)), scheme=thermal_scheme)
+                                    bottom=("temperature", basal_temperature)), scheme=thermal_scheme,
+                       surface_heat="chain")
     if flow == "stokes":
         motion = stokes_flow(stokes, boundary_conditions, grid)
     else:
