@@ -1,6 +1,6 @@
-"""Verification of a surface load finer than the markers (group ``section``).
+"""Verification of surface changes finer than the markers: the Stokes load and the heat (group ``section``).
 
-Case (``CASES``):
+Cases (``CASES``):
 
 * ``load_below_spacing``: the set-up of ``relaxation_with_diffusion``
   (:data:`litholab.verify.section.RELAX`: a cosine topography of wavelength
@@ -18,12 +18,24 @@ Case (``CASES``):
   Metric ``decay_rate`` (1/yr); relative error, the tolerance (5 %), the
   amplitude in m and in marker spacings and Crameri et al. (2012)'s sticky-air
   measure ``C`` in ``extra``.
+* ``heat_below_spacing``: the heat of :data:`litholab.verify.section.GEOTHERM`
+  (rock under a sticky air of large heat capacity, a linear geotherm) at
+  rest, its surface lowered once by :data:`HEAT_DROP` marker spacings; the
+  surface heat flow after :data:`HEAT_TIME_YR` against the half-space
+  solution ``q = k G (1 + delta / sqrt(pi kappa t))`` (Carslaw & Jaeger: a
+  linear geotherm of gradient G whose surface layer delta is removed), with
+  the basic nodes' heat capacity and temperature from the chain
+  (``Thermal(surface_heat="chain")``) and from the markers (the foil).
+  Metric ``surface_heat_flow_W_m2``.
 
 The vertical marker spacing is ``dy / k``: the section's markers are
 :meth:`~litholab.markers.MarkerSwarm.regular`, ``k x k`` per cell with
 ``k = max(2, round(sqrt(markers_per_cell)))``, and ``dy`` is the section
 grid's row height (depth + amplitude + air over the rows), so an amplitude of
-``s`` spacings is ``A = s (depth + air) / (ny k - s)``.
+``s`` spacings is ``A = s (depth + air) / (ny k - s)`` (the section's top is
+the highest surface sample plus the air, which lies within
+``A (1 - cos(pi / nx))`` of ``A``; ``amplitude_spacings`` in ``extra`` is
+measured on the section's own grid).
 """
 
 from __future__ import annotations
@@ -32,8 +44,8 @@ from functools import partial
 
 import numpy as np
 
-from .report import Record, timed
-from .section import RELAX, _map, _section, _warm_up, relaxation_rates
+from .report import Record, fill_orders, timed
+from .section import GEOTHERM, RELAX, _map, _section, _warm_up, relaxation_rates
 
 GROUP = "section"
 
@@ -114,7 +126,8 @@ def _decay_run(nx: int, ny: int, amplitude: float, *, diffusion: bool, surface_l
     spacing = marker_spacing(sec.section_grid.dy)
     return dict(rate=float(rate), reference=r_relax + (r_diff if diffusion else 0.0), relax_rate=r_relax,
                 diffusion_rate=r_diff if diffusion else 0.0, amplitude_m=amplitude, marker_spacing_m=spacing,
-                amplitude_spacings=amplitude / spacing, amplitude_end_m=amp[-1], steps=p["steps"],
+                amplitude_spacings=amplitude / spacing, amplitude_start_m=amp[0], amplitude_end_m=amp[-1],
+                h=sec.section_grid.dy, steps=p["steps"],
                 dt_yr=p["dt_yr"], markers_per_cell=MARKERS_PER_CELL,
                 crameri_c=StickyAir(p["air"], p["air_viscosity"]).crameri_c(lam, p["viscosity"]))
 
@@ -143,7 +156,60 @@ def load_below_spacing(quick: bool) -> list[Record]:
             records.append(_record("load_below_spacing", f"{method}/A={spacings:g}spacing", (nx, ny), "decay_rate",
                                    rate, ref, abs(rate - ref), wall, relative_error=rel, surface_load=load,
                                    **judged, **info))
-    return records
+    return fill_orders(records)
 
 
-CASES = {"load_below_spacing": load_below_spacing}
+# --- heat of a surface lowered by less than a marker spacing ---------------------------------------
+
+#: The drop of the surface (marker spacings), the time of the heat-flow record (yr), the steps to it.
+HEAT_DROP, HEAT_TIME_YR, HEAT_STEPS = 0.3, 100e3, 20
+#: Markers per cell of the heat runs.
+HEAT_MARKERS_PER_CELL = 16
+
+
+def _heat_run(n: int, surface_heat: str) -> dict:
+    """GEOTHERM's section at rest, ``n`` rows of rock, its surface lowered once: the surface heat flow (W/m^2)."""
+    from litholab import SECONDS_PER_YEAR
+
+    p = GEOTHERM
+    dy = p["depth"] / n
+    nx = max(2, n // 2)
+    grid = _map(nx + 1, p["width"] / nx)
+    rock = {"density": p["density"], "thermal_conductivity": p["conductivity"],
+            "heat_capacity": p["heat_capacity"], "heat_production": 0.0}
+    sec = _section(grid, flow="kinematic", depth=p["depth"], air_thickness=2 * dy, number_of_columns=nx,
+                   number_of_rows=n + 2, layers=(("basement", None),), markers_per_cell=HEAT_MARKERS_PER_CELL,
+                   material_overrides={"basement": rock, "sediment": rock,
+                                       "sticky_air": {"thermal_conductivity": p["air_conductivity"],
+                                                      "heat_capacity": p["air_heat_capacity"]}},
+                   surface_temperature=p["top_degC"], basal_temperature=p["base_degC"])
+    sec.model.thermal.surface_heat = surface_heat
+    drop = HEAT_DROP * marker_spacing(sec.section_grid.dy, HEAT_MARKERS_PER_CELL)
+    z = grid.at_node["topographic__elevation"]
+    z[grid.core_nodes] -= drop
+    for _ in range(HEAT_STEPS):
+        sec.run_one_step(HEAT_TIME_YR / HEAT_STEPS)
+    q = float(np.mean(grid.at_node["surface__heat_flux"][grid.core_nodes]))
+    kappa = p["conductivity"] / (p["density"] * p["heat_capacity"])
+    gradient = (p["base_degC"] - p["top_degC"]) / p["depth"]
+    reference = p["conductivity"] * gradient * (1 + drop / np.sqrt(np.pi * kappa * HEAT_TIME_YR * SECONDS_PER_YEAR))
+    return dict(heat_flow=q, reference=float(reference), steady_heat_flow=p["conductivity"] * gradient,
+                h=sec.section_grid.dy, drop_m=drop, drop_spacings=HEAT_DROP, time_yr=HEAT_TIME_YR, steps=HEAT_STEPS,
+                air_heat_capacity=p["air_heat_capacity"], markers_per_cell=HEAT_MARKERS_PER_CELL)
+
+
+def heat_below_spacing(quick: bool) -> list[Record]:
+    """Surface heat flow after the surface drops by less than a marker spacing: chain against the marker foil."""
+    _warm_up()
+    records = []
+    for n in (20,) if quick else (20, 40):
+        for load in ("chain", "markers"):
+            info, wall = timed(_heat_run, n, load)
+            q, ref = info.pop("heat_flow"), info.pop("reference")
+            records.append(_record("heat_below_spacing", f"{load}/surface_heat", (max(2, n // 2), n + 2),
+                                   "surface_heat_flow_W_m2", q, ref, abs(q - ref), wall,
+                                   relative_error=abs(q - ref) / ref, surface_heat=load, **info))
+    return fill_orders(records)
+
+
+CASES = {"load_below_spacing": load_below_spacing, "heat_below_spacing": heat_below_spacing}
