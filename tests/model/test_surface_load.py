@@ -8,9 +8,9 @@ import pytest
 from litholab.grid import StaggeredGrid
 from litholab.markers import MarkerSwarm, markers_to_grid
 from litholab.materials import Material, MaterialTable
-from litholab.model import ModelState, StokesFlow, UpwindComposition
+from litholab.model import ModelState, StokesFlow, Thermal, UpwindComposition
 from litholab.model.section import SECTION_STOKES_DEFAULTS, stokes_flow
-from litholab.model.surface_load import chain_density, surface_load_density
+from litholab.model.surface_load import chain_density, surface_heat_content, surface_load_density
 from litholab.registry import names
 from litholab.surface import InterfaceChain, fraction_below
 from litholab.verify import section_load
@@ -18,8 +18,8 @@ from litholab.verify import section_load
 RHO_ROCK, RHO_AIR = 3000.0, 1.0
 
 
-def _table(alpha_rock=0.0):
-    return MaterialTable([Material("air", density=RHO_AIR, thermal_conductivity=1.0, heat_capacity=1.0),
+def _table(alpha_rock=0.0, air_heat_capacity=1.0):
+    return MaterialTable([Material("air", density=RHO_AIR, thermal_conductivity=1.0, heat_capacity=air_heat_capacity),
                           Material("rock", density=RHO_ROCK, thermal_conductivity=1.0, heat_capacity=1.0,
                                    thermal_expansion=alpha_rock)])
 
@@ -102,6 +102,34 @@ def test_state_density_has_the_thermal_expansion_and_an_eulerian_composition_doe
         np.testing.assert_allclose(rho, f * hot + (1 - f) * RHO_AIR, rtol=1e-12)
 
 
+def test_heat_content_of_a_node_below_the_surface_ignores_the_air_markers_heat_capacity():
+    g = StaggeredGrid(3, 4, width=3.0, height=4.0)         # basic nodes at y = 0 .. 4
+    h = 1.7                                                # cuts the node at y = 2 (f = 0.2)
+    xs, hs = [0.0, 3.0], [h, h]
+    sw = _sides(g, xs, hs)
+    T = np.where(sw.material == 1, 400.0 + 10.0 * sw.y, 273.0)
+    air_rho_c = 1e9 * RHO_AIR                              # a sticky air of large heat capacity
+    state = ModelState(g, sw, _table(air_heat_capacity=1e9), surface=SimpleNamespace(chain=InterfaceChain(xs, hs),
+                                                                                       air=0))
+    rho_c, T_node = surface_heat_content(state, T)
+    rock = sw.material == 1
+    T_rock, _ = markers_to_grid(g, "basic", sw.x[rock], sw.y[rock], T[rock], fill=np.nan)
+    np.testing.assert_allclose(rho_c[:2], RHO_ROCK, rtol=1e-14)          # y = 0, 1 lie wholly in the rock
+    np.testing.assert_allclose(T_node[:2], T_rock[:2], rtol=1e-14)       # ... and average its markers only
+    f = 0.2
+    np.testing.assert_allclose(rho_c[2], f * RHO_ROCK + (1 - f) * air_rho_c, rtol=1e-14)
+    np.testing.assert_allclose(T_node[2], (f * RHO_ROCK * T_rock[2] + (1 - f) * air_rho_c * 273.0) / rho_c[2],
+                               rtol=1e-12)
+    np.testing.assert_allclose(T_node[3:], 273.0, rtol=1e-14)
+
+
+def test_surface_heat_flow_rises_after_a_drop_below_one_marker_spacing():
+    """Removing a warm layer steepens the surface gradient: k G < q(t) <= k G (1 + delta / sqrt(pi kappa t))."""
+    info = section_load._heat_run(20, "chain")
+    assert info["drop_m"] < section_load.marker_spacing(info["h"], section_load.HEAT_MARKERS_PER_CELL)
+    assert info["steady_heat_flow"] < info["heat_flow"] <= info["reference"]
+
+
 def test_chain_load_needs_a_surface_process_with_an_air_id():
     g = StaggeredGrid(2, 2, width=1.0, height=1.0)
     sw = MarkerSwarm.regular(g, 4)
@@ -136,6 +164,9 @@ def test_option_is_a_registry_family_refused_when_misspelt():
         stokes_flow({"surface_load": "Chain"}, None, g)
     with pytest.raises(ValueError, match="no meaning in the Boussinesq mode"):
         StokesFlow(surface_load="chain", rayleigh=1e4)
+    assert Thermal().surface_heat == "markers"
+    with pytest.raises(ValueError, match=r"surface_heat must be one of 'markers', 'chain', got 'chains'"):
+        Thermal(surface_heat="chains")
 
 
 def test_pure_relaxation_below_one_marker_spacing_at_the_viscous_rate():
