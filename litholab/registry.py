@@ -130,6 +130,11 @@ FAMILIES: dict[str, Family] = {
         "the initial temperature of a 2D section and the temperature of its base",
         "a class with from_options(options, context) -> an object with temperature(below, surface) and "
         "base_temperature(surface) (K)", "litholab.model.initial_geotherm"),
+    "surface_load": Family(
+        "where the nodes at the rock surface take density (Stokes) and heat capacity (heat) from",
+        "a str naming the rule that litholab.model.surface_load applies (StokesFlow's surface_load, "
+        "Thermal's surface_heat)",
+        "litholab.model.surface_load"),
     "flow": Family(
         "the velocity of a 2D section",
         "a flow process class: solve(state, dt, temperature) -> FlowSolution", "litholab.model.flow"),

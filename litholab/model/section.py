@@ -41,10 +41,13 @@ from .core import Model
 from .flow import PrescribedFlow, StokesFlow
 from .heat import Thermal
 from .initial_geotherm import initial_geotherm, linear_geotherm
+from .surface_load import surface_heat_content
 
 #: Stokes options a section takes unless its caller says otherwise: a free surface needs the
-#: stabilisation of Kaus et al. (2010) at the time steps a coupled section takes.
-SECTION_STOKES_DEFAULTS: dict = {"fssa": 0.5}
+#: stabilisation of Kaus et al. (2010) at the time steps a coupled section takes, and its load
+#: comes from the surface chain in the cells it cuts (:mod:`litholab.model.surface_load`), so that
+#: erosion and deposition finer than the marker spacing load Stokes at once.
+SECTION_STOKES_DEFAULTS: dict = {"fssa": 0.5, "surface_load": "chain"}
 
 
 @dataclass
@@ -173,8 +176,14 @@ class Section:
         return self.materials.values("thermal_conductivity")[rock] * (4 * t[1] - t[2] - 3 * t[0]) / (2 * g.dy)
 
     def grid_temperature(self) -> np.ndarray:
-        """Marker temperature on the basic nodes (K), weighted by ``rho c`` (by the fractions with a composition)."""
+        """Marker temperature on the basic nodes (K), weighted by ``rho c`` (by the fractions with a composition).
+
+        With the heat process's ``surface_heat="chain"``, the nodes at the
+        surface by the chain's rule (:func:`~litholab.model.surface_load.surface_heat_content`).
+        """
         state, sw = self.model.state, self.model.markers
+        if getattr(self.model.thermal, "surface_heat", "markers") == "chain":
+            return surface_heat_content(state, sw["temperature"])[1]
         mats = self.materials
         rho_c = state.marker_values(mats.values("density") * mats.values("heat_capacity"))
         return temperature_to_grid(self.grid, sw.x, sw.y, sw["temperature"], rho_c)
@@ -393,7 +402,8 @@ def build_section(x, surface, *, depth: float = 100.0e3, air_thickness: float = 
                geotherm=geo, surface_t=surface_temperature, initial_temperature=initial_temperature)
     heat = None if geo is None else Thermal(bc=ThermalBC(
         top=("temperature", surface_temperature),
-        bottom=("temperature", geo.base_temperature(np.interp(grid.x_nodes, x, h0)))), scheme=thermal_scheme)
+        bottom=("temperature", geo.base_temperature(np.interp(grid.x_nodes, x, h0)))), scheme=thermal_scheme,
+        surface_heat="chain")
     motion = (stokes_flow(stokes, boundary_conditions, grid) if flow == "stokes"
               else prescribed_flow(kinematic_velocity or _at_rest, grid))
     population = _population(inflow, grid, materials, list(layers), int(markers_per_cell), seed)
