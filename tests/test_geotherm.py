@@ -265,6 +265,42 @@ def test_exponential_heat_production_through_the_options():
     assert sec.geotherm.profile.surface_heat_flow == pytest.approx(direct.surface_heat_flow, rel=1e-13)
 
 
+def test_a_crust_only_box_with_the_rock_below_given_is_the_full_column():
+    """35 km of crust over ``conductivity_below`` / ``heat_production_below``: the same profile as a box holding
+    the mantle layer down to L (the rock below the box base is the column's last layer)."""
+    table = _table()
+    mantle = table[table.id("mantle")]
+    full = _build(geotherm=RADIOGENIC).geotherm.profile
+    below = dict(RADIOGENIC, conductivity_below=mantle.thermal_conductivity,
+                 heat_production_below=mantle.heat_production)
+    crust = _build(depth=35e3, layers=SECTION_LAYERS[:2], geotherm=below, number_of_rows=8).geotherm.profile
+    z = np.linspace(0.0, 130e3, 27)
+    np.testing.assert_allclose(crust.temperature(z), full.temperature(z), rtol=1e-13)
+    assert crust.surface_heat_flow == pytest.approx(full.surface_heat_flow, rel=1e-13)
+    # a uniform H below the box, with both end temperatures fixed, raises q_s by (H d^2 / 2 k) / sum(d_i / k_i)
+    # (Turcotte & Schubert, ch. 4: the layer's own parabola over the column's thermal resistance)
+    hot = dict(below, heat_production_below=1e-7)
+    hotter = _build(depth=35e3, layers=SECTION_LAYERS[:2], geotherm=hot, number_of_rows=8).geotherm.profile
+    k = [table[table.id(name)].thermal_conductivity for name in ("basement", "lower_crust", "mantle")]
+    d = np.array([20e3, 15e3, L - 35e3])
+    rise = 1e-7 * d[-1] ** 2 / (2 * k[-1]) / np.sum(d / np.array(k))
+    assert hotter.surface_heat_flow - crust.surface_heat_flow == pytest.approx(rise, rel=1e-10)
+
+
+@pytest.mark.parametrize("geotherm, message", [
+    (dict(RADIOGENIC, heat_production_below=1e-6), r"geotherm\['heat_production_below'\] .* give "
+                                                   r"conductivity_below with it"),
+    (dict(RADIOGENIC, conductivity_below=-3.0), r"geotherm\['conductivity_below'\] must be > 0 W/m/K, got -3.0"),
+    (dict(RADIOGENIC, conductivity_below=3.0, heat_production_below=-1e-6),
+     r"geotherm\['heat_production_below'\] must be >= 0 W/m\^3"),
+    (dict(RADIOGENIC, conductivity_below=3.0, lithosphere_thickness=30e3),
+     r"lithosphere_thickness = 30000.0 m must lie below the box base \(35000 m"),
+])
+def test_bad_rock_below_the_box_is_refused(geotherm, message):
+    with pytest.raises(ValueError, match=message):
+        _build(depth=35e3, layers=SECTION_LAYERS[:2], geotherm=geotherm, number_of_rows=8)
+
+
 @pytest.mark.parametrize("kwargs, error, message", [
     ({"geotherm": dict(RADIOGENIC, lithosphere_thickness=-1.0)}, ValueError,
      r"geotherm\['lithosphere_thickness'\] must be > 0 m, got -1.0"),

@@ -25,7 +25,11 @@ Members:
     ``adiabatic_gradient`` (K/m, default 0.4e-3), and together or not at
     all ``surface_heat_production`` (W/m^3), ``heat_production_length_scale``
     (m) and ``heat_production_bottom`` (m): ``H0 exp(-z / h_r)`` in place of
-    the layers' heat production above that depth.
+    the layers' heat production above that depth. A box shallower than
+    the lithosphere (a crust-only section over a Winkler base) gives
+    ``conductivity_below`` (W/m/K) and optionally ``heat_production_below``
+    (W/m^3, default 0): the rock between the box base and
+    ``lithosphere_thickness``, which the column holds below its own layers.
 
 **The basal temperature rule.** The heat process holds the box base at a
 fixed temperature. With ``"linear"`` it is ``basal_temperature`` (None: 1573.15
@@ -36,7 +40,9 @@ with it to :data:`BASAL_TOLERANCE` at every surface sample, else it is
 refused, so that the base never contradicts the initial temperature.
 
 A ``lithosphere_thickness`` deeper than the box (below the base under the
-lowest initial surface) is refused.
+lowest initial surface) is refused unless ``conductivity_below`` says what
+lies between; with it, the box base under the mean initial surface is where
+that rock begins, and a lithosphere that ends inside the box is refused.
 
 Examples
 --------
@@ -161,7 +167,7 @@ class RadiogenicGeotherm:
     #: Keys a mapping may give besides ``kind``.
     options: ClassVar[tuple[str, ...]] = (
         "lithosphere_thickness", "asthenosphere_temperature", "adiabatic_gradient", "surface_heat_production",
-        "heat_production_length_scale", "heat_production_bottom")
+        "heat_production_length_scale", "heat_production_bottom", "conductivity_below", "heat_production_below")
     #: Defaults of the options (m, K, K/m).
     defaults: ClassVar[dict[str, float]] = {"lithosphere_thickness": 100.0e3,
                                             "asthenosphere_temperature": ZERO_CELSIUS + 1330.0,
@@ -204,16 +210,8 @@ class RadiogenicGeotherm:
             h0, hr, bottom = (float(check_positive(f"geotherm[{key!r}]", options[key], units, allow_zero=zero))
                               for key, units, zero in zip(cls._exponential, ("W/m^3", "m", "m"), (True, False, False)))
             exponential = ExponentialHeatProduction(h0, hr, bottom)
-        names_, bottoms = _layer_bottoms(context.layers)
-        table = context.materials
-        ids = [table.id(name) for name in names_]
-        base_below = np.asarray(context.surface, dtype=float) + float(context.depth)
-        if L > float(np.min(base_below)) * (1 + 1e-12):
-            raise ValueError(f"geotherm['lithosphere_thickness'] = {opts['lithosphere_thickness']!r} m is deeper "
-                             f"than the box: its base lies {float(np.min(base_below)):g} m below the lowest initial "
-                             "rock surface; deepen the box (depth) or thin the lithosphere")
-        profile = SteadyGeotherm(bottoms, table.values("thermal_conductivity")[ids],
-                                 table.values("heat_production")[ids], L, float(context.surface_temperature), t_a,
+        bottoms, conductivity, production = _column(context, L, options)
+        profile = SteadyGeotherm(bottoms, conductivity, production, L, float(context.surface_temperature), t_a,
                                  gamma, exponential)
         geotherm = cls(profile, float(context.depth))
         if context.basal_temperature is not None:
@@ -235,6 +233,36 @@ class RadiogenicGeotherm:
     def base_temperature(self, surface) -> np.ndarray:
         """The geotherm at the box base (K) under rock-surface heights ``surface`` (m), same shape."""
         return self.profile.temperature(np.maximum(np.asarray(surface, dtype=float) + self.depth, 0.0))
+
+
+def _column(context: GeothermContext, L: float, options: Mapping) -> tuple[list, np.ndarray, np.ndarray]:
+    """Layer bottoms (m), conductivities and heat productions of the column, with the rock below the box if given."""
+    names_, bottoms = _layer_bottoms(context.layers)
+    table = context.materials
+    ids = [table.id(name) for name in names_]
+    conductivity = table.values("thermal_conductivity")[ids]
+    production = table.values("heat_production")[ids]
+    base_below = np.asarray(context.surface, dtype=float) + float(context.depth)
+    if "heat_production_below" in options and "conductivity_below" not in options:
+        raise ValueError("geotherm['heat_production_below'] is the rock below the box; give conductivity_below "
+                         "with it")
+    if "conductivity_below" not in options:
+        if L > float(np.min(base_below)) * (1 + 1e-12):
+            raise ValueError(f"geotherm['lithosphere_thickness'] = {L!r} m is deeper than the box: its base lies "
+                             f"{float(np.min(base_below)):g} m below the lowest initial rock surface; deepen the box "
+                             "(depth), thin the lithosphere, or give conductivity_below for the rock in between")
+        return bottoms, conductivity, production
+    k_below = float(check_positive("geotherm['conductivity_below']", options["conductivity_below"], "W/m/K"))
+    h_below = float(check_positive("geotherm['heat_production_below']", options.get("heat_production_below", 0.0),
+                                   "W/m^3", allow_zero=True))
+    base = float(np.mean(base_below))
+    if not L > float(np.max(base_below)):
+        raise ValueError(f"geotherm['conductivity_below'] is the rock between the box base and the lithosphere's; "
+                         f"lithosphere_thickness = {L!r} m must lie below the box base ({float(np.max(base_below)):g} "
+                         "m below the initial rock surface)")
+    if bottoms and not base > bottoms[-1]:
+        raise ValueError(f"layers: the last layer's top ({bottoms[-1]:g} m) lies below the box base ({base:g} m)")
+    return [*bottoms, base], np.r_[conductivity, k_below], np.r_[production, h_below]
 
 
 def _layer_bottoms(layers: Sequence) -> tuple[list[str], list[float]]:
