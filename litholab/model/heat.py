@@ -28,7 +28,7 @@ from ..thermal.sources import adiabatic_heating, shear_heating
 from ..thermal.transfer import temperature_change_to_markers, temperature_to_grid
 from ..validation import check_positive
 from .state import FlowSolution, HeatChange, ModelState
-from .surface_load import surface_heat_content
+from .surface_load import surface_conductivity, surface_heat_content
 
 
 @dataclass
@@ -77,9 +77,10 @@ class Thermal:
         A member of the family ``surface_load`` (:mod:`litholab.model.surface_load`):
         ``"markers"`` (default) the basic nodes' ``rho c`` and temperature
         are the markers' means around them; ``"chain"`` the nodes the model's
-        surface chain cuts mix the rock and the air markers' ``rho c`` and
-        heat content by the chain's fraction below them, the others take
-        only the markers of their own side (needs the model's surface process).
+        surface chain cuts mix the rock and the air markers' ``rho c``, heat
+        content and conductivity by the chain's fraction below them, the
+        others take only the markers of their own side (needs the model's
+        surface process).
     """
 
     bc: ThermalBC = field(default_factory=ThermalBC)
@@ -120,7 +121,10 @@ class Thermal:
             T0 = np.where(fixed, values, T0)
         fields = {"temperature": T0}
         fields["rho_c"] = node_rho_c
-        fields["conductivity"], _ = markers_to_grid(grid, "basic", swarm.x, swarm.y, k)
+        if self.surface_heat == "chain":
+            fields["conductivity"] = surface_conductivity(state)
+        else:
+            fields["conductivity"], _ = markers_to_grid(grid, "basic", swarm.x, swarm.y, k)
         if self.radiogenic:
             fields["heat_production"], _ = markers_to_grid(grid, "basic", swarm.x, swarm.y,
                                                            state.marker_values("heat_production"))

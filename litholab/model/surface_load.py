@@ -291,4 +291,25 @@ def surface_heat_content(state, temperature) -> tuple[np.ndarray, np.ndarray]:
     return rho_c, sides.on_nodes(rock * T, air * T, "basic") / rho_c
 
 
-__all__ = ["SURFACE_LOADS", "MarkerSides", "chain_density", "surface_heat_content", "surface_load_density"]
+def surface_conductivity(state) -> np.ndarray:
+    """The ``"chain"`` thermal conductivity (W/m/K) on the basic nodes of a model state.
+
+    The rule of :func:`surface_heat_content` for the markers' conductivity: a
+    node wholly below the rock surface averages only the rock markers, one the
+    chain cuts mixes rock and air by the chain's fraction below it. The sticky
+    air's large conductivity (which holds its surface temperature, Gerya 2019,
+    ch. 17) thus no longer leaks into the rock nodes next to the surface, where
+    it would pull the near-surface rock towards the air's temperature.
+
+    Parameters
+    ----------
+    state : ModelState
+        With the model's surface process (:class:`MarkerSides`).
+    """
+    sides = MarkerSides(state, "Thermal(surface_heat='chain')")
+    rock, air = sides.values(1.0 / state.materials.values("thermal_conductivity"))
+    return 1.0 / sides.on_nodes(rock, air, "basic")
+
+
+__all__ = ["SURFACE_LOADS", "MarkerSides", "chain_density", "surface_conductivity", "surface_heat_content",
+           "surface_load_density"]

@@ -10,7 +10,7 @@ from litholab.markers import MarkerSwarm, markers_to_grid
 from litholab.materials import Material, MaterialTable
 from litholab.model import ModelState, StokesFlow, Thermal, UpwindComposition
 from litholab.model.section import SECTION_STOKES_DEFAULTS, stokes_flow
-from litholab.model.surface_load import chain_density, surface_heat_content, surface_load_density
+from litholab.model.surface_load import chain_density, surface_conductivity, surface_heat_content, surface_load_density
 from litholab.registry import names
 from litholab.surface import InterfaceChain, fraction_below
 from litholab.verify import section_load
@@ -121,6 +121,23 @@ def test_heat_content_of_a_node_below_the_surface_ignores_the_air_markers_heat_c
     np.testing.assert_allclose(T_node[2], (f * RHO_ROCK * T_rock[2] + (1 - f) * air_rho_c * 273.0) / rho_c[2],
                                rtol=1e-12)
     np.testing.assert_allclose(T_node[3:], 273.0, rtol=1e-14)
+
+
+def test_conductivity_below_the_surface_is_the_rocks_and_the_cut_node_mixes_resistances():
+    """A sticky air of k = 20 W/m/K over rock of 2.5: nodes below the chain take 2.5 although their stencil
+    reaches air markers; the cut node (f = 0.2) is the harmonic mean 1 / (f / k_rock + (1 - f) / k_air)."""
+    g = StaggeredGrid(3, 4, width=3.0, height=4.0)
+    xs, hs = [0.0, 3.0], [1.7, 1.7]
+    sw = _sides(g, xs, hs)
+    table = MaterialTable([Material("air", density=RHO_AIR, thermal_conductivity=20.0, heat_capacity=1.0),
+                           Material("rock", density=RHO_ROCK, thermal_conductivity=2.5, heat_capacity=1.0)])
+    state = ModelState(g, sw, table, surface=SimpleNamespace(chain=InterfaceChain(xs, hs), air=0))
+    k = surface_conductivity(state)
+    marker_k, _ = markers_to_grid(g, "basic", sw.x, sw.y, np.where(sw.material == 1, 2.5, 20.0))
+    assert np.all(marker_k[1] > 2.5)                       # the marker mean lets the air into the rock node at y = 1
+    np.testing.assert_allclose(k[:2], 2.5, rtol=1e-14)
+    np.testing.assert_allclose(k[2], 1.0 / (0.2 / 2.5 + 0.8 / 20.0), rtol=1e-14)
+    np.testing.assert_allclose(k[3:], 20.0, rtol=1e-14)
 
 
 def test_surface_heat_flow_rises_after_a_drop_below_one_marker_spacing():
