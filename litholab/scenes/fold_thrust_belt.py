@@ -55,7 +55,7 @@ from litholab.io import SnapshotWriter, scene_attrs
 from litholab.persist import capture, restore
 from litholab.registry import names
 from litholab.scenes import section as family
-from litholab.scenes.kinematics import inward_velocities, plate_boundaries, stratigraphy_inflow
+from litholab.scenes.kinematics import inward_velocities
 from litholab.scenes.schema import Boolean, Key, Names, String
 from litholab.scenes.section import SectionScene
 
@@ -173,13 +173,7 @@ class MethodRun:
     restart_fields = ("run", "inflow_area", "stokes_solves", "wall_s")
 
     def __init__(self, spec: FoldThrustBeltScene, method: str):
-        layers, air = spec.section["layers"], spec.section["air"]
-
-        def inflow(sgrid, materials):     # the markers' rock that enters is the initial layering
-            bc = plate_boundaries(spec.kinematics)(sgrid)
-            return stratigraphy_inflow(bc, sgrid, layers, materials, materials.id(air))
-
-        self.run = family.build(spec, material_transport=method, inflow=inflow if method == "markers" else ())
+        self.run = family.build(spec, material_transport=method)     # markers: the layering enters
         self.method, self.layer = method, spec.layer
         self._inward = inward_velocities(self.section.model.stokes.bc, self.sgrid)
         self.initial_area = float(self.fraction().sum()) * self.sgrid.dx * self.sgrid.dy

@@ -66,7 +66,7 @@ the section. The run writes ``<name>.nc`` (every snapshot flushed),
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -77,7 +77,7 @@ from litholab.io import MarkerWriter, SnapshotWriter, scene_attrs
 from litholab.persist import capture, restore
 from litholab.scenes.eroders import map_eroders
 from litholab.scenes.kinds import run_name
-from litholab.scenes.kinematics import plate_boundaries, plate_speed
+from litholab.scenes.kinematics import plate_boundaries, plate_speed, stratigraphy_inflow
 from litholab.scenes.schema import (
     FLOW_SCHEMA,
     FLUVIAL_SCHEMA,
@@ -417,7 +417,24 @@ class SectionRun:
         return {"eroders": t1 - t0, **self.section.last_timings}
 
 
-def build(scene: Mapping | SectionScene, *, material_transport: str = "markers", inflow=()) -> SectionRun:
+def layered_inflow(spec) -> Callable:
+    """Population-control inflow of a family scene's plates: what enters through a side is the initial layering.
+
+    The rock that enters takes the layer of its depth below the side's initial
+    surface, so that the plates carry the reference column in (scope of an
+    open-base model: inflow gets the reference column's material); the air is
+    kept (:func:`litholab.scenes.kinematics.stratigraphy_inflow`).
+    """
+    layers, air = spec.section["layers"], spec.section["air"]
+
+    def inflow(sgrid, materials):
+        bc = plate_boundaries(spec.kinematics)(sgrid)
+        return stratigraphy_inflow(bc, sgrid, layers, materials, materials.id(air))
+
+    return inflow
+
+
+def build(scene: Mapping | SectionScene, *, material_transport: str = "markers", inflow=None) -> SectionRun:
     """Build the map grid, the section and the eroders of a section-family scene.
 
     Parameters
@@ -427,9 +444,10 @@ def build(scene: Mapping | SectionScene, *, material_transport: str = "markers",
     material_transport : str, optional
         What carries the rock type (family ``material_transport``).
     inflow : sequence or callable, optional
-        Population-control inflow of the section (default none: what enters
-        takes its nearest marker's rock); a callable of the section grid and
-        the materials may make it.
+        Population-control inflow of the section; a callable of the section
+        grid and the materials may make it. Default: with markers, the
+        plates carry the initial layering in (:func:`layered_inflow`); ``()``
+        lets what enters take its nearest marker's rock.
 
     Returns
     -------
@@ -438,6 +456,8 @@ def build(scene: Mapping | SectionScene, *, material_transport: str = "markers",
     from litholab.components.lithosphere_section import LithosphereSection
 
     spec = scene if isinstance(scene, SectionScene) else parse(scene)
+    if inflow is None:
+        inflow = layered_inflow(spec) if material_transport == "markers" else ()
     grid = build_map_grid(spec.grid, wall_on_left=spec.kinematics["kind"] == "cover_push")
     section = LithosphereSection(grid, boundary_conditions=plate_boundaries(spec.kinematics), inflow=inflow,
                                  material_transport=material_transport, **spec.section)
