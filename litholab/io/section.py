@@ -305,6 +305,24 @@ def profile_dataset(profile_x, surface_elevation, *, x_dim: str = "x_profile") -
         "standard_name": "surface_altitude"})}, coords=coords)
 
 
+def base_deflection_dataset(section, x_dim: str) -> xr.Dataset:
+    """The Winkler base's downward deflection on the section's nodes, ``base_deflection`` on ``(x_dim)``; else empty.
+
+    A crust-only section over a Winkler base has its Moho this far below the
+    box base: the crust that left through the base is its root. Sections with
+    another base write nothing.
+    """
+    bc = getattr(getattr(section.model, "stokes", None), "bc", None)
+    if bc is None or bc.bottom.normal != "winkler":
+        return xr.Dataset()
+    w = section.model.state.fields.get("winkler_deflection_bottom", 0.0)     # 0 before the first solve
+    sgrid = section.section_grid
+    at_nodes = np.interp(sgrid.x_nodes, sgrid.x_centres, np.broadcast_to(np.asarray(w, dtype=float), (sgrid.nx,)))
+    return xr.Dataset({"base_deflection": ((x_dim,), at_nodes, {
+        "units": "m", "long_name": "downward deflection of the Winkler base below the box base (the root)",
+        "positive": "down"})})
+
+
 def budget_dataset(budget: Mapping[str, float]) -> xr.Dataset:
     """The cumulative erosion/deposition budget as scalar variables ``budget_<name>`` (m^2 per unit width).
 
@@ -385,7 +403,8 @@ def section_snapshot(section, grid, maps: Iterable[str], *, fields: Iterable[str
         section_ds = section_ds.drop_vars("x")
     if profile_dim in ("x", x_dim):
         profile_ds = profile_ds.drop_vars(profile_dim)
-    return xr.merge([maps_ds, section_ds, profile_ds, budget_dataset(section.budget)], compat="identical",
+    return xr.merge([maps_ds, section_ds, profile_ds, base_deflection_dataset(section, x_dim),
+                     budget_dataset(section.budget)], compat="identical",
                     combine_attrs="drop_conflicts")
 
 

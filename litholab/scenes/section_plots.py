@@ -53,7 +53,8 @@ def plot_section(ds: xr.Dataset, path: str | Path, *, index: int = -1, isotherms
     ds : xarray.Dataset
         A section run's output (variables ``material`` and, if present,
         ``temperature`` (K) on ``(time, depth, x)``; ``surface_elevation``
-        along the profile).
+        along the profile; ``base_deflection`` (m) of a Winkler base, drawn
+        below the box as the root and the Moho).
     path : path
         The PNG to write.
     index : int, optional
@@ -102,12 +103,30 @@ def plot_section(ds: xr.Dataset, path: str | Path, *, index: int = -1, isotherms
         top.plot(sx, surf.values, color="navy", lw=1.2)
         top.set_ylabel("surface (m)")
         top.axhline(0.0, color="0.6", lw=0.6)
-    ax.set_ylim(depth_km.max(), depth_km.min())
+    bottom = depth_km.max()
+    if "base_deflection" in snap:
+        deepest = material.values[np.argmax(depth_km)]
+        rock = np.bincount(np.where(deepest >= 0, deepest, 0).astype(int)).argmax()
+        bottom = _root(ax, snap, bottom, palette[index_of.get(int(rock), 0)])
+    ax.set_ylim(bottom, depth_km.min())
     ax.set_xlabel("x (km)")
     ax.set_ylabel("depth (km)")
     t = float(ds["time"].values[index])
     top.set_title(title or f"section at t = {t / 1e6:.3g} Myr: materials, isotherms and the rock surface")
     return save_png(fig, path, tight=True)
+
+
+def _root(ax, snap, base_km: float, colour) -> float:
+    """Draw the Winkler base's deflection below the box as the crust's root and the Moho; the new axis bottom (km)."""
+    w = snap["base_deflection"]
+    x_km = snap[w.dims[0]].values / 1e3
+    moho = base_km + np.maximum(w.values, 0.0) / 1e3
+    ax.fill_between(x_km, base_km, moho, facecolor=colour, edgecolor="0.3", hatch="///", lw=0.0,
+                    label="root below the Winkler base")
+    ax.plot(x_km, moho, color="k", lw=1.2, ls="--", label="Moho (box base + Winkler deflection)")
+    ax.axhline(base_km, color="0.4", lw=0.6)
+    ax.legend(loc="lower left", fontsize=7, framealpha=0.8)
+    return float(max(moho.max(), base_km) + 0.05 * base_km)
 
 
 def plot_profile(ds: xr.Dataset, path: str | Path, *, row: int | None = None,

@@ -60,8 +60,11 @@ def orogen_numbers(path) -> dict:
         ex = ds.rock__cumulative_exhumation.isel(time=-1).values[row]
         ahe = ds.apatite_he__age.isel(time=-1).values[row] if "apatite_he__age" in ds else None
         t_end = float(ds.time.values[-1]) / 1e6
+        w = ds.base_deflection.isel(time=-1).values if "base_deflection" in ds else None
     is_crust = np.isin(mat, crust)
     moho = np.where(is_crust.any(axis=0), np.where(is_crust, depth[:, None], -np.inf).max(axis=0), np.nan)
+    if w is not None:       # crust down to a Winkler base: the Moho is the deflected base (the root below the box)
+        moho = np.where(is_crust[-1], depth[-1] + w, moho)
     table = np.ones(max(density) + 2)            # the last entry: a node without marker (id -1), air-like
     table[list(density)] = list(density.values())
     rho = table[mat]

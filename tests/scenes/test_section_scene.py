@@ -62,9 +62,10 @@ def test_unknown_section_and_bad_layers():
 def test_builtin_scene_parses_to_the_stated_set_up():
     spec = kind.parse(load_scene("section"))
     assert (spec.grid["rows"], spec.grid["columns"]) == (5, 161)
-    assert (spec.section["number_of_columns"], spec.section["number_of_rows"]) == (160, 56)
+    assert (spec.section["number_of_columns"], spec.section["number_of_rows"]) == (160, 28)
     assert spec.time["steps"] == 120 and spec.time["every"] == 10
-    assert spec.section["layers"][-1] == ("mantle", None)
+    assert spec.section["layers"][-1] == ("lower_crust", None)
+    assert spec.kinematics["base"] == "winkler"
 
 
 def test_boundary_conditions_balance_and_converge_at_the_s_point():
@@ -86,6 +87,22 @@ def test_boundary_conditions_balance_and_converge_at_the_s_point():
     np.testing.assert_allclose(v.vx_wall_bottom, np.select([g.x_nodes < 40e3, g.x_nodes > 40e3], [half, -half], 0.0))
     # 3 rock rows of 10 km enter on each side at 1 cm/yr and leave through 80 km of base
     np.testing.assert_allclose(v.vy_bottom, -2 * half * 30.0e3 / 80.0e3)
+
+
+def test_the_plates_carry_the_initial_layering_in_with_markers_and_nothing_with_upwind(tiny_section_scene):
+    """Default inflow: what enters through each side takes the layer of its depth there (basement above
+    4 km, mantle below), the air is kept; the Eulerian transport has no markers to recolour."""
+    spec = kind.parse(tiny_section_scene())
+    run = kind.build(spec)
+    materials = run.section.model.materials
+    inflow = run.section.model.population.inflow
+    assert [f.side for f in inflow] == ["left", "right"]
+    for f in inflow:
+        assert f.stratigraphy.materials == (materials.id("basement"), materials.id("mantle"))
+        assert f.stratigraphy.bottoms == (4.0e3,) and f.stratigraphy.keep == (materials.id("sticky_air"),)
+        assert f.rows.any() and not f.rows.all()         # rock rows enter, the air above the plates does not
+    upwind = kind.build(spec, material_transport="upwind")
+    assert not any(f.stratigraphy for f in getattr(upwind.section.model.population, "inflow", ()))
 
 
 # --------------------------------------------------------------------------- Dataset builders
@@ -132,6 +149,7 @@ def test_section_snapshot_shares_x_and_writes_cf(tmp_path):
     snap = section_snapshot(section, grid, ["topographic__elevation"], fields=["material", "temperature", "viscosity"])
     assert snap["topographic__elevation"].dims == ("y", "x") and snap["temperature"].dims == ("depth", "x")
     assert np.isnan(snap["viscosity"]).all()     # no flow yet: NaN, so later snapshots keep the same variables
+    assert "base_deflection" not in snap         # a model without a Winkler base writes no root
     assert snap["topographic__elevation"].attrs["standard_name"] == "surface_altitude"
     with SnapshotWriter(tmp_path / "s.nc") as w:
         w.append(0.0, snap)
@@ -190,6 +208,10 @@ def test_tiny_run_writes_netcdf_markers_and_pngs(tmp_path, tiny_section_scene):
         # the plates converge: the section's x velocity is positive left of the S point and negative right of it
         vx = ds["velocity_x"][-1].where(ds["material"][-1] != 4)
         assert float(vx.sel(x=slice(0, 15e3)).mean()) > 0 > float(vx.sel(x=slice(25e3, 40e3)).mean())
+        # the Winkler base writes its deflection on the section's x: 0 before the first solve, then finite
+        w = ds["base_deflection"]
+        assert w.dims == ("time", "x") and w.attrs["units"] == "m" and w.attrs["positive"] == "down"
+        assert np.all(w[0] == 0.0) and np.all(np.isfinite(w[-1])) and float(np.abs(w[-1]).max()) > 0
         # the scene's [thermochron] systems: maps in Myr, NaN before the second record, then at most the run time
         for name in ("apatite_he__age", "zircon_he__age"):
             age = ds[name]
