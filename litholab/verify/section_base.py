@@ -5,9 +5,16 @@
   open top): its top rises from 0 to the Airy elevation ``H (1 - rho_c /
   rho_m)`` above the reference column's surface (metric ``elevation_m``, the
   relative error and the approach over time in ``extra``). The same with a
-  Winkler base: a crust-only box whose plateau of height ``H`` on a stiff
-  block sinks into a foundation of stiffness ``(rho_m - rho_c) g`` to the
-  same ``H (1 - rho_c / rho_m)``.
+  Winkler base: a crust-only box on a foundation of stiffness ``(rho_m -
+  rho_c) g`` carries a plateau 200 km wide (25 km ramps); the foundation is
+  local, so the plateau's centre floats at the Airy elevation of its crust,
+  ``h = H (1 - rho_c / rho_m)`` with ``H = h + w`` its height above the
+  reference base (surface ``h`` plus the root, the base's deflection
+  ``w``). The plateau spreads meanwhile (a crust of 1e21 Pa s), so ``H`` is
+  the current one: the record is the compensation, not a fixed height. A
+  rigid block with vertical sides on the same base rocks from step to step
+  (a rigid body in weak air and crust, its cliffs sampled by the surface
+  chain as one column): the case avoids both.
 * ``open_base_mass``: the box's volume budget with inflow through the sides
   and an open base (the net flux through all sides per step against the
   total, round-off of the linear solve), and a block model under a closed
@@ -36,8 +43,8 @@ _record = partial(Record.of, GROUP)
 #: floats rather than spreads; the step is a few percent of the relaxation time of the box.
 AIRY = dict(width=400e3, depth=150e3, air=30e3, block_width=200e3, thickness=30e3, rho_c=2800.0, rho_m=3300.0,
             medium_viscosity=1e20, block_viscosity=1e24, air_viscosity=1e18, gravity=9.81, dt_yr=10e3,
-            duration_yr=1.0e6, winkler_duration_yr=1.0e6, winkler_medium_viscosity=1e19, winkler_depth=30e3,
-            winkler_air=20e3, plateau=10e3)
+            duration_yr=1.0e6, winkler_duration_yr=1.0e6, winkler_medium_viscosity=1e21, winkler_depth=30e3,
+            winkler_air=20e3, plateau=10e3, plateau_ramp=25e3)
 
 
 def _materials(p, medium: str):
@@ -57,20 +64,20 @@ def _materials(p, medium: str):
 def _block_section(base: str, nx: int, ny: int, top: str = "open"):
     """The block model on ``base`` (``"traction"`` or ``"winkler"``) under an ``"open"`` or ``"closed"`` top.
 
-    Traction: a block ``thickness`` thick with its top at 0 in a mantle box.
+    Traction: a rigid block ``thickness`` thick with its top at 0 in a mantle box.
     Winkler: a crust-only box (the crust ``winkler_depth`` thick, its base
-    on the foundation) whose block, the crust's full thickness, carries a
-    plateau ``plateau`` high: it sinks by ``rho_c plateau / rho_m``.
+    on the foundation) with a plateau ``plateau`` high over ``block_width``,
+    its sides ramps ``plateau_ramp`` wide: it sinks by ``rho_c plateau / rho_m``.
     """
     from litholab.model.section import build_section
     from litholab.stokes import BoundaryConditions, Side
 
     p = AIRY
     x = np.linspace(0.0, p["width"], nx + 1)
-    inside = np.abs(x - 0.5 * p["width"]) < 0.5 * p["block_width"]
     if base == "winkler":
         medium, depth, air = "lower_crust", p["winkler_depth"], p["winkler_air"]
-        surface, bottom_of_block = np.where(inside, p["plateau"], 0.0), -np.inf
+        ramp = np.clip((0.5 * p["block_width"] - np.abs(x - 0.5 * p["width"])) / p["plateau_ramp"], 0.0, 1.0)
+        surface, bottom_of_block = p["plateau"] * ramp, None
         bottom = Side(normal="winkler", normal_traction="lithostatic",
                       winkler_stiffness=(p["rho_m"] - p["rho_c"]) * p["gravity"])
     else:
@@ -85,10 +92,11 @@ def _block_section(base: str, nx: int, ny: int, top: str = "open"):
     sec = build_section(x, surface, depth=depth, air_thickness=air, number_of_columns=nx, number_of_rows=ny,
                         layers=((medium, None),), materials=table, thermal=False, inflow=inflow,
                         stokes={"gravity": p["gravity"], "fssa": 1.0, "solver": "superlu"}, boundary_conditions=bc)
-    sw = sec.model.markers
-    block = (np.abs(sw.x - 0.5 * p["width"]) < 0.5 * p["block_width"]) & (sw.y < np.interp(sw.x, x, surface)) \
-        & (sw.y > bottom_of_block)
-    sw.material[block] = table.id("basement")
+    if bottom_of_block is not None:
+        sw = sec.model.markers
+        block = (np.abs(sw.x - 0.5 * p["width"]) < 0.5 * p["block_width"]) & (sw.y < np.interp(sw.x, x, surface)) \
+            & (sw.y > bottom_of_block)
+        sw.material[block] = table.id("basement")
     return sec
 
 
@@ -101,38 +109,63 @@ def _elevations(sec) -> tuple[float, float]:
     return float(hs[block].mean()), float(hs[far].mean())
 
 
-def _airy_run(base: str, nx: int, ny: int) -> dict:
+def _airy_run(nx: int, ny: int) -> dict:
+    """The rigid block over the traction base: its rise relative to the far field against the Airy elevation."""
     p = AIRY
-    sec = _block_section(base, nx, ny)
-    expected = (p["plateau"] if base == "winkler" else p["thickness"]) * (1.0 - p["rho_c"] / p["rho_m"])
+    sec = _block_section("traction", nx, ny)
+    expected = p["thickness"] * (1.0 - p["rho_c"] / p["rho_m"])
     times, heights = [0.0], [_elevations(sec)]
-    steps = int(round(p["winkler_duration_yr" if base == "winkler" else "duration_yr"] / p["dt_yr"]))
+    steps = int(round(p["duration_yr"] / p["dt_yr"]))
     for _ in range(steps):
         sec.model.run(p["dt_yr"] * SECONDS_PER_YEAR)
         times.append(sec.model.time / SECONDS_PER_YEAR)
         heights.append(_elevations(sec))
     relative = np.array([c - f for c, f in heights])
-    far = np.array([f for _, f in heights])
     every = max(1, steps // 10)
     approach = {f"{t / 1e3:g}kyr": round(float(r), 1) for t, r in zip(times[::every], relative[::every])}
-    more = {}
-    if base == "winkler":
-        w = sec.model.fields["winkler_deflection_bottom"]
-        centre = np.abs(sec.grid.x_centres - 0.5 * p["width"]) < 0.25 * p["block_width"]
-        more = dict(base_deflection_m=float(w[centre].mean()), expected_deflection_m=p["plateau"] - expected)
-    return dict(elevation=float(relative[-1]), expected=expected, far_field_m=float(far[-1]), **more,
+    return dict(elevation=float(relative[-1]), expected=expected, far_field_m=heights[-1][1],
                 relative_error=abs(relative[-1] - expected) / expected, approach_m=approach,
                 steps=steps, dt_yr=p["dt_yr"], markers=len(sec.model.markers))
 
 
+def _plateau_centre(sec) -> tuple[float, float]:
+    """Surface height ``h`` and Winkler deflection ``w`` (m) at the plateau's centre (means over 50 km)."""
+    p = AIRY
+    centre = 0.5 * p["width"]
+    h = sec.surface.height[np.abs(sec.surface.x - centre) < 25e3].mean()
+    w = sec.model.fields.get("winkler_deflection_bottom", np.zeros(sec.grid.nx))
+    return float(h), float(np.broadcast_to(w, (sec.grid.nx,))[np.abs(sec.grid.x_centres - centre) < 25e3].mean())
+
+
+def _winkler_run(nx: int, ny: int) -> dict:
+    """The plateau over the Winkler base: its centre's elevation against the Airy one of its crust ``h + w``."""
+    p = AIRY
+    sec = _block_section("winkler", nx, ny)
+    ratio = 1.0 - p["rho_c"] / p["rho_m"]
+    steps = int(round(p["winkler_duration_yr"] / p["dt_yr"]))
+    every = max(1, steps // 10)
+    approach = {}
+    for k in range(1, steps + 1):
+        sec.model.run(p["dt_yr"] * SECONDS_PER_YEAR)
+        h, w = _plateau_centre(sec)
+        if k % every == 0:
+            approach[f"{sec.model.time / SECONDS_PER_YEAR / 1e3:g}kyr"] = round(100 * (h / ((h + w) * ratio) - 1), 2)
+    far = np.abs(sec.surface.x - 0.5 * p["width"]) > 0.5 * p["block_width"] + 0.25 * (p["width"] - p["block_width"])
+    expected = (h + w) * ratio
+    return dict(elevation=h, expected=expected, relative_error=abs(h - expected) / expected, base_deflection_m=w,
+                crust_above_base_m=h + w, initial_crust_above_base_m=p["plateau"],
+                far_field_m=float(sec.surface.height[far].mean()), approach_error_percent=approach, steps=steps,
+                dt_yr=p["dt_yr"], markers=len(sec.model.markers))
+
+
 def airy_block(quick: bool) -> list[Record]:
-    """A floating block reaches its Airy elevation over an open (traction) base and over a Winkler base."""
+    """A floating block reaches its Airy elevation over an open (traction) base; a plateau over a Winkler base."""
     records = []
     for base in ("traction", "winkler"):
         for nx, ny in ((80, 36),) if quick else ((80, 36), (160, 72)):
             if base == "winkler":
                 ny = ny * 2 // 3
-            info, wall = timed(_airy_run, base, nx, ny)
+            info, wall = timed(_winkler_run if base == "winkler" else _airy_run, nx, ny)
             records.append(_record("airy_block", f"open_base/{base}", (nx, ny), "elevation_m", info["elevation"],
                                    info["expected"], abs(info["elevation"] - info["expected"]), wall,
                                    **{k: v for k, v in info.items() if k not in ("elevation", "expected")}))

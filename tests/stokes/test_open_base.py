@@ -108,6 +108,16 @@ def test_airy_block_over_an_open_base_rises_to_its_isostatic_elevation():
     """H (1 - rho_c / rho_m) of the verification case at its quick resolution, within 2 %."""
     from litholab.verify.section_base import _airy_run
 
-    info = _airy_run("traction", 80, 36)
+    info = _airy_run(80, 36)
     assert info["elevation"] == pytest.approx(info["expected"], rel=0.02)
     assert abs(info["far_field_m"]) < 0.02 * info["expected"]
+
+
+def test_plateau_over_a_winkler_base_floats_at_the_airy_elevation_of_its_crust():
+    """h = (h + w)(1 - rho_c / rho_m) at the plateau's centre after 1 Myr (the verification case, quick size),
+    within 2 %: the root w = h rho_c / (rho_m - rho_c) is the base's deflection under the spreading plateau."""
+    from litholab.verify.section_base import AIRY, _winkler_run
+
+    info = _winkler_run(80, 24)
+    assert info["elevation"] == pytest.approx(info["expected"], rel=0.02)
+    assert info["base_deflection_m"] > 0 and 0.3 * AIRY["plateau"] < info["crust_above_base_m"] < AIRY["plateau"]
