@@ -365,6 +365,31 @@ def test_surface_heat_flow_is_exact_for_a_quadratic_geotherm(height):
     np.testing.assert_allclose(k * a - k * (t1 - t0) / g.dy, H * g.dy / 2, rtol=1e-9)
 
 
+def test_marker_surface_heat_flow_is_exact_for_quadratic_marker_temperatures_under_a_sloping_surface():
+    """The rock markers' T = T0 + a d - b d^2 (d below the surface): k a at every sample, on a surface that
+    crosses node rows; the grid stencil on the markers' transfer of the same field reads the cut nodes' kink."""
+    from litholab.model.section import build_section
+
+    x = np.linspace(0.0, 20e3, 9)
+    sec = build_section(x, 1.7e3 * x / 20e3, depth=L, air_thickness=10e3, number_of_columns=8, number_of_rows=26,
+                        layers=SECTION_LAYERS, materials=_table(), flow="kinematic", markers_per_cell=16)
+    k, H = 3.0, 2e-6
+    a, b = 0.025, H / (2 * k)
+    sw, rock, below = _rock(sec)
+    sw.properties["temperature"] = np.where(rock, T0 + a * below - b * below**2, T0)
+    surface_rock = sec.surface_rock()
+    np.testing.assert_allclose(sec.marker_surface_heat_flow(surface_rock), k * a, rtol=1e-9)
+    grid_read = sec.surface_heat_flow(surface_rock, sec.grid_temperature())
+    assert np.all(grid_read < 0.9 * k * a)
+    # a band too thin for eight markers at some samples: those take the nearest full sample's value
+    thin = 0.45
+    d = (np.interp(sw.x, sec.surface.x, sec.surface.height) - sw.y) / sec.grid.dy
+    counts = np.bincount(np.searchsorted(0.5 * (sec.surface.x[1:] + sec.surface.x[:-1]), sw.x[rock & (d < thin)]),
+                         minlength=sec.surface.x.size)
+    assert (counts < 8).any() and (counts >= 8).any()
+    np.testing.assert_allclose(sec.marker_surface_heat_flow(surface_rock, band=thin), k * a, rtol=1e-6)
+
+
 # --- the component's pass-through (degC) ------------------------------------------------------------------------
 
 def _component(**kwargs):

@@ -77,7 +77,9 @@ class LithosphereSection(AgeRecords, Component):
        does).
     4. *Surface state out* at every node: ``rock_type__id`` and
        ``rock__erodibility`` of the surface rock near each sample,
-       ``surface__heat_flux`` (``k dT/dz`` at the surface, second order, W/m^2),
+       ``surface__heat_flux`` (``k dT/dz`` at the surface, W/m^2, from the
+       rock markers' temperature within two rows below it:
+       :meth:`~litholab.model.section.Section.marker_surface_heat_flow`),
        ``rock__exhumation_rate`` (m/yr), ``rock__cumulative_exhumation`` (m).
 
     Surface and profile agree at the core support nodes to round-off. For the
@@ -291,7 +293,7 @@ class LithosphereSection(AgeRecords, Component):
         self.grid.at_link["advection__velocity"].fill(0.0)
         self._write_surface_state()
         if self._thermal_on:
-            self._write_heat_flux(self._section.grid_temperature())
+            self._write_heat_flux()
 
     # -- public attributes ---------------------------------------------------------------------------
     section = property(lambda self: self._section, doc="The built :class:`~litholab.model.section.Section`.")
@@ -478,7 +480,7 @@ class LithosphereSection(AgeRecords, Component):
         f["rock__erodibility"][:] = self._profile.nearest_to_nodes(self._erodibility[rock])
         self._surface_rock = rock
 
-    def _write_heat_flux(self, T: np.ndarray | None = None) -> None:
-        q = self._section.surface_heat_flow(self._surface_rock, T)
+    def _write_heat_flux(self) -> None:
+        q = self._section.marker_surface_heat_flow(self._surface_rock)
         self.grid.at_node["surface__heat_flux"][:] = self._profile.to_nodes(self._profile.to_columns(q))
 

@@ -175,6 +175,41 @@ class Section:
         t = [grid_to_markers(g, "basic", T, self.surface.x, h - j * g.dy) for j in (0, 1, 2)]
         return self.materials.values("thermal_conductivity")[rock] * (4 * t[1] - t[2] - 3 * t[0]) / (2 * g.dy)
 
+    def marker_surface_heat_flow(self, rock, *, band: float = 2.0) -> np.ndarray:
+        """Surface heat flow ``k dT/dz`` at every sample from the rock markers (W/m^2, positive up).
+
+        Per surface sample, the least-squares quadratic ``T = T_s + a d + b
+        d^2`` of the temperature of the markers nearest to it in x against
+        their depth ``d`` below the surface, over ``0 <= d < band * dy``;
+        the heat flow is ``k a`` with ``k`` of the surface ``rock`` ids.
+        Exact for a temperature quadratic in depth over the band (the steady
+        radiogenic geotherm within one layer). Unlike :meth:`surface_heat_flow`
+        it reads no grid node that the surface cuts: a rock/air node averages
+        the kink of the temperature at the surface and underestimates the
+        gradient by a fraction of a row. A sample with fewer than eight
+        markers in its band takes its nearest neighbour's value.
+        """
+        g, sw = self.grid, self.model.markers
+        xs, hs = self.surface.x, self.surface.height
+        depth = (np.interp(sw.x, xs, hs) - sw.y) / g.dy                  # rows below the surface
+        keep = (depth >= 0.0) & (depth < band)
+        if not self.upwind:
+            keep &= sw.material != self.air
+        edges = 0.5 * (xs[1:] + xs[:-1])
+        sample = np.searchsorted(edges, sw.x[keep])
+        d, T = depth[keep], sw["temperature"][keep]
+        n = xs.size
+        powers = [np.bincount(sample, d**p, minlength=n) for p in range(5)]
+        normal = np.stack([np.stack(powers[i:i + 3], axis=-1) for i in range(3)], axis=-2)   # (n, 3, 3)
+        rhs = np.stack([np.bincount(sample, T * d**p, minlength=n) for p in range(3)], axis=-1)
+        enough = powers[0] >= 8
+        slope = np.zeros(n)
+        if enough.any():
+            slope[enough] = np.linalg.solve(normal[enough], rhs[enough][..., None])[:, 1, 0] / g.dy
+        if not enough.all():
+            slope = slope[nearest_found(xs, enough)] if enough.any() else np.full(n, np.nan)
+        return self.materials.values("thermal_conductivity")[rock] * slope
+
     def grid_temperature(self) -> np.ndarray:
         """Marker temperature on the basic nodes (K), weighted by ``rho c`` (by the fractions with a composition).
 
