@@ -420,15 +420,23 @@ class SectionRun:
 def layered_inflow(spec) -> Callable:
     """Population-control inflow of a family scene's plates: what enters through a side is the initial layering.
 
-    The rock that enters takes the layer of its depth below the side's initial
-    surface, so that the plates carry the reference column in (scope of an
-    open-base model: inflow gets the reference column's material); the air is
-    kept (:func:`litholab.scenes.kinematics.stratigraphy_inflow`).
+    Over a closed base the rock in the side cells takes the layer of its
+    elevation below the side's initial surface, so that the plates carry the
+    reference column in; the air is kept
+    (:func:`litholab.scenes.kinematics.stratigraphy_inflow`). Over an open or
+    Winkler base the side columns rise and sink with the base, and layers
+    pinned to a fixed elevation would recolour them as they move: a column
+    that rises turns its dense lower crust into lighter upper crust and
+    rises faster (in the default scene the left edge climbed from 0.4 to
+    10 km within 2.5 Myr). There what enters takes its nearest marker's rock,
+    the layering the plate carries to the side.
     """
     layers, air = spec.section["layers"], spec.section["air"]
 
     def inflow(sgrid, materials):
         bc = plate_boundaries(spec.kinematics)(sgrid)
+        if "bottom" in bc.open_sides:
+            return ()
         return stratigraphy_inflow(bc, sgrid, layers, materials, materials.id(air))
 
     return inflow
@@ -445,9 +453,10 @@ def build(scene: Mapping | SectionScene, *, material_transport: str = "markers",
         What carries the rock type (family ``material_transport``).
     inflow : sequence or callable, optional
         Population-control inflow of the section; a callable of the section
-        grid and the materials may make it. Default: with markers, the
-        plates carry the initial layering in (:func:`layered_inflow`); ``()``
-        lets what enters take its nearest marker's rock.
+        grid and the materials may make it. Default: with markers,
+        :func:`layered_inflow` (the initial layering over a closed base, the
+        nearest marker's rock over an open one); ``()`` lets what enters take
+        its nearest marker's rock.
 
     Returns
     -------

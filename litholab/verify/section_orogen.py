@@ -12,7 +12,11 @@ bound and ``error`` the distance outside the range (0 inside it):
 * ``mean_elevation_m``: mean surface elevation above base level, > 0;
 * ``flank_min_m``: the lowest point of the flanks (outer quarters), >= -1 km;
 * ``base_pressure_spread_MPa``: spread of the lithostatic pressure at the base
-  (from the snapshot's materials and the table's densities), reported;
+  (from the snapshot's materials and the table's densities; the edge node
+  columns, which hold half a cell of markers, left out), reported; over
+  a Winkler base at the depth of the deepest root (the box base's pressure
+  less ``k w``: a root of crust over mantle down to there), the Airy
+  compensation level;
 * ``surface_heat_flow_mW_m2``: the mean at the start, 55-75 mW/m^2;
 * ``edge_exhumation_m``: largest |cumulative exhumation| of the edge columns, within the interior's range;
 * ``ahe_at_max_exhumation_Myr``: apatite (U-Th)/He age where exhumation is largest, < half the run time.
@@ -61,6 +65,7 @@ def orogen_numbers(path) -> dict:
         ahe = ds.apatite_he__age.isel(time=-1).values[row] if "apatite_he__age" in ds else None
         t_end = float(ds.time.values[-1]) / 1e6
         w = ds.base_deflection.isel(time=-1).values if "base_deflection" in ds else None
+        stiffness = float(ds.attrs.get("scene.kinematics.winkler_stiffness", 0.0))
     is_crust = np.isin(mat, crust)
     moho = np.where(is_crust.any(axis=0), np.where(is_crust, depth[:, None], -np.inf).max(axis=0), np.nan)
     if w is not None:       # crust down to a Winkler base: the Moho is the deflected base (the root below the box)
@@ -69,13 +74,15 @@ def orogen_numbers(path) -> dict:
     table[list(density)] = list(density.values())
     rho = table[mat]
     pressure = (rho * 9.81 * np.gradient(depth)[:, None]).sum(axis=0)
+    if w is not None:       # at the depth of the deepest root: the root's crust and the mantle below the box base
+        pressure = pressure - stiffness * np.interp(x, np.linspace(x[0], x[-1], w.size), w)
     n = x.size
     flank = np.r_[0:n // 4, n - n // 4:n]
     top = int(np.argmax(s))
     deepest = int(np.nanargmax(moho))
     out = dict(range_height_m=float(s.max()), moho_offset_km=abs(x[deepest] - x[top]) / 1e3,
                root_km=float(moho[top] - np.nanmean(moho[flank])) / 1e3, mean_elevation_m=float(s.mean()),
-               flank_min_m=float(s[flank].min()), base_pressure_spread_MPa=float(np.ptp(pressure)) / 1e6,
+               flank_min_m=float(s[flank].min()), base_pressure_spread_MPa=float(np.ptp(pressure[1:-1])) / 1e6,
                surface_heat_flow_mW_m2=float(q0.mean()) * 1e3,
                edge_exhumation_m=float(max(abs(ex[0]), abs(ex[-1]))),
                interior_exhumation_range_m=(float(ex[1:-1].min()), float(ex[1:-1].max())), run_myr=t_end)

@@ -89,10 +89,16 @@ def test_boundary_conditions_balance_and_converge_at_the_s_point():
     np.testing.assert_allclose(v.vy_bottom, -2 * half * 30.0e3 / 80.0e3)
 
 
-def test_the_plates_carry_the_initial_layering_in_with_markers_and_nothing_with_upwind(tiny_section_scene):
-    """Default inflow: what enters through each side takes the layer of its depth there (basement above
-    4 km, mantle below), the air is kept; the Eulerian transport has no markers to recolour."""
-    spec = kind.parse(tiny_section_scene())
+def test_the_plates_carry_the_initial_layering_in_over_a_closed_base_only(tiny_section_scene):
+    """Over a closed base what enters through each side takes the layer of its depth there (basement above
+    4 km, mantle below), the air is kept; over the default Winkler base, whose side columns move vertically,
+    nothing is recoloured by a fixed elevation; the Eulerian transport has no markers to recolour."""
+    scene = tiny_section_scene()
+    assert kind.parse(scene).kinematics["base"] == "winkler"
+    assert kind.build(kind.parse(scene)).section.model.population.inflow == ()
+    scene["kinematics"]["base"] = "outflow"
+    scene["kinematics"].pop("winkler_stiffness")
+    spec = kind.parse(scene)
     run = kind.build(spec)
     materials = run.section.model.materials
     inflow = run.section.model.population.inflow
