@@ -27,7 +27,11 @@ defaults: both read their scene with :func:`parse_family` and build it with
     ``convergence_rate`` (m/yr), ``s_point`` (m, default mid-width) and
     ``push_depth`` (m below the initial surface, default the section's depth),
     ``base`` (family ``section_base``: ``"open"``, default, ``"winkler"``
-    with ``winkler_stiffness`` Pa/m, or ``"outflow"``).
+    with ``winkler_stiffness`` Pa/m, or ``"outflow"``). Over a closed base
+    the plates carry the initial layering in; over an open or Winkler one
+    what enters takes its nearest marker's rock (:func:`layered_inflow`).
+    The built-in scene is a crust-only box over a Winkler base; the section
+    file then holds ``base_deflection``, the root below the box.
 ``[stokes]``
     ``fssa`` (theta, or ``false``), ``viscosity_mean``, ``gravity`` (m/s^2),
     ``nonlinear_tolerance`` (Picard, or ``false`` for one solve per step),
@@ -37,8 +41,9 @@ defaults: both read their scene with :func:`parse_family` and build it with
     default 1300 with the linear geotherm, the geotherm's own with a steady
     one), ``geotherm`` (a table: ``kind`` of the family ``initial_geotherm``,
     ``"linear"`` or ``"steady_radiogenic"`` with ``lithosphere_thickness`` m,
-    ``asthenosphere_temperature`` degC, ``adiabatic_gradient`` K/m); leave the
-    section out to switch heat off.
+    ``asthenosphere_temperature`` degC, ``adiabatic_gradient`` K/m and, for a
+    box shallower than the lithosphere, ``conductivity_below`` W/m/K and
+    ``heat_production_below`` W/m^3); leave the section out to switch heat off.
 ``[thermochron]``
     ``systems`` (the family ``thermochronometer``) and ``interval`` (yr
     between marker temperature records); needs ``[thermal]``.
