@@ -60,7 +60,7 @@ class LithosphereSection(AgeRecords, Component):
        change since the component's last write ("pure erosion" differencing:
        interpolation never accumulates); at the open boundary nodes of the
        profile (base level) by the rule ``edges``. Rock above the new surface
-       becomes air, air below it ``sediment`` (``deposition_time`` in s);
+       becomes air, air below it ``sediment`` (``deposition_time`` in s, in yr in the marker files);
        the volumes go to :attr:`budget` (m^2 per unit width).
     2. *Model.* The model advances ``dt`` exactly, sub-stepping at its Courant
        and thermal limits; the surface chain moves with the markers.
@@ -286,7 +286,7 @@ class LithosphereSection(AgeRecords, Component):
         """The out fields at construction: zero rates, the initial surface state and heat flux."""
         self.initialize_output_fields()
         if self._thermal_on and "surface__heat_flux" not in self.grid.at_node:
-            self.grid.add_zeros("surface__heat_flux", at="node")
+            self.grid.add_zeros("surface__heat_flux", at="node", units=self._info["surface__heat_flux"]["units"])
         for name in ("rock__exhumation_rate", "rock__cumulative_exhumation", "rock__uplift_rate",
                      "rock__horizontal_velocity", "topographic__tectonic_change"):
             self.grid.at_node[name].fill(0.0)

@@ -408,9 +408,26 @@ def section_snapshot(section, grid, maps: Iterable[str], *, fields: Iterable[str
                     combine_attrs="drop_conflicts")
 
 
-def marker_variables(markers, *, with_ids: bool = True) -> dict[str, dict[str, str]]:
-    """``{name: {"units", "long_name"}}`` of the marker arrays :func:`section_marker_snapshot` writes."""
+def _in_seconds(markers) -> list[str]:
+    """The marker properties kept in seconds (model time), which the files write in years."""
+    return [name for name, v in markers.variables().items() if v.get("units") == "s"]
+
+
+def marker_variables(markers, *, materials=None, with_ids: bool = True) -> dict[str, dict[str, str]]:
+    """``{name: {"units", "long_name", ...}}`` of the marker arrays :func:`section_marker_snapshot` writes.
+
+    A property the model keeps in seconds (``deposition_time``) is written in
+    years, as every time of the files, NaN where it is unset (negative). With
+    ``materials`` (a MaterialTable), ``material`` carries CF ``flag_values``
+    and ``flag_meanings`` naming the rock types.
+    """
     out = dict(markers.variables())
+    if materials is not None:
+        out["material"] = {**out["material"], "flag_values": np.arange(len(materials), dtype=np.int32),
+                           "flag_meanings": " ".join(materials.names)}
+    for name in _in_seconds(markers):
+        long_name = out[name].get("long_name", name).replace("(-1: not deposited)", "(NaN: not deposited)")
+        out[name] = {**out[name], "units": "yr", "long_name": long_name}
     if with_ids and getattr(markers, "ids", None) is not None:
         out["id"] = {"units": "1", "long_name": "marker id (stable over the run)"}
     return out
@@ -434,13 +451,16 @@ def section_marker_snapshot(markers, *, stride: int = 1, single: bool = True) ->
     Returns
     -------
     dict of str to ndarray
-        ``x``, ``y``, ``material``, every property and ``id`` (when the swarm
-        has ids).
+        ``x``, ``y``, ``material``, every property (those kept in seconds in
+        years, NaN where unset) and ``id`` (when the swarm has ids).
     """
     stride = int(stride)
     if stride < 1:
         raise ValueError(f"[output] marker_stride must be an integer >= 1, got {stride!r}")
     arrays = dict(markers.snapshot())
+    for name in _in_seconds(markers):
+        seconds = np.asarray(arrays[name], dtype=float)
+        arrays[name] = np.where(seconds < 0.0, np.nan, seconds / SECONDS_PER_YEAR)
     ids = getattr(markers, "ids", None)
     if ids is not None:
         arrays["id"] = np.asarray(ids)

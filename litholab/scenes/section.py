@@ -516,8 +516,9 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
         grid, section = built.grid, built.section
         nc_path = files.file(f"{stem}.nc")
         markers_path = files.file(f"{stem}_markers.nc") if out["markers"] else None
+        marker_vars = marker_variables(section.markers, materials=section.materials)
         with SnapshotWriter(nc_path, attrs, title=f"litholab section scene {stem!r}") as writer, \
-                MarkerWriter.optional(markers_path, marker_variables(section.markers), attrs,
+                MarkerWriter.optional(markers_path, marker_vars, attrs,
                                       title=f"litholab section scene {stem!r}: markers") as markers_writer:
 
             def save(n: int):

@@ -230,3 +230,16 @@ def test_tiny_run_writes_netcdf_markers_and_pngs(tmp_path, tiny_section_scene):
 
     m = read_marker_snapshot(tmp_path / "section_markers.nc", -1)
     assert m.sizes["marker"] > 0 and (m["id"].values % 2 == 0).all()
+    # times in years like the time coordinate; NaN for rock that was never deposited
+    dep = m["deposition_time"]
+    assert dep.attrs["units"] == "yr" and "NaN: not deposited" in dep.attrs["long_name"]
+    with xr.open_dataset(tmp_path / "section.nc") as ds:
+        assert ds["surface__heat_flux"].attrs["units"] == "W m-2"
+        names = ds["material"].attrs["flag_meanings"].split()[1:]      # after no_marker (-1)
+    material = m["material"].values
+    assert m["material"].attrs["flag_meanings"].split() == names
+    np.testing.assert_array_equal(m["material"].attrs["flag_values"], np.arange(len(names)))
+    rock = np.isin(material, [names.index("basement"), names.index("mantle")])
+    assert rock.any() and np.isnan(dep.values[rock]).all()
+    sediment = dep.values[material == names.index("sediment")]
+    assert np.all((sediment >= 0.0) & (sediment <= 2 * 20.0e3))
