@@ -29,8 +29,10 @@ The base of the first two is ``[kinematics] base`` (family ``section_base``):
   initial state's column at the left side and the top of the sticky air is
   open (stress free), so the box compensates isostatically: what flows in
   leaves through the base where the flow takes it, and air leaves through the
-  top where the surface rises (Stokes ``fssa`` must be on; 1 avoids the
-  sloshing of the open box's vertical mode at 0.5);
+  top where the surface rises, and the air above each plate moves in with
+  it, so that the wall has no velocity jump for an uplifted plate edge to
+  carry inside the rock (Stokes ``fssa`` must be on; 1 avoids the sloshing
+  of the open box's vertical mode at 0.5);
 * ``winkler``: the same with a Winkler base of stiffness
   ``winkler_stiffness`` (Pa/m; default ``(rho_mantle - rho_deepest layer) g``
   is the caller's to give): the cheap compensation of crust-only models;
@@ -142,8 +144,30 @@ def cover_push(sgrid, kinematics: Mapping, surface: float = 0.0) -> BoundaryCond
                               bottom="free_slip", top=Side("free_slip", normal_velocity=vy_top))
 
 
+def _with_the_air_above(side: Side) -> Side:
+    """``side`` whose rows above the plate's top row move in at that row's speed (the air rides on the plate).
+
+    A side that prescribes the plate's speed only below the initial surface
+    puts a velocity jump into the wall at that elevation. Once the plate's
+    edge is uplifted above it, the jump lies inside stiff rock and shears the
+    edge column upwards along the wall (in the default scene the edge then
+    rose by 1.6 km in one 50 kyr step, and by a further 3 km in 1 Myr).
+    With an open top the air that comes in with the plate leaves through it.
+    """
+    v = np.asarray(side.normal_velocity, dtype=float)
+    moving = np.flatnonzero(v)
+    if v.ndim != 1 or moving.size == 0:
+        return side
+    v = v.copy()
+    v[moving[-1] + 1:] = v[moving[-1]]
+    return Side(side.kind, normal_velocity=v)
+
+
 def _opened(bc: BoundaryConditions, kinematics: Mapping) -> BoundaryConditions:
-    """``bc`` with the base of ``kinematics["base"]``: open (lithostatic traction) or Winkler, and an open top."""
+    """``bc`` with the base of ``kinematics["base"]``: open (lithostatic traction) or Winkler, and an open top.
+
+    The air above each plate moves in with it (:func:`_with_the_air_above`).
+    """
     base = kinematics.get("base", "open")
     check_name("section_base", base, "[kinematics] base")
     if base == "outflow":
@@ -154,7 +178,8 @@ def _opened(bc: BoundaryConditions, kinematics: Mapping) -> BoundaryConditions:
         extra["winkler_stiffness"] = kinematics.get("winkler_stiffness")
     bottom = Side(bottom.kind, tangential_velocity=bottom.tangential_velocity, normal=base if base == "winkler"
                   else "traction", normal_traction="lithostatic", **extra)
-    return BoundaryConditions(left=bc.left, right=bc.right, bottom=bottom, top=Side(bc.top.kind, normal="traction"))
+    return BoundaryConditions(left=_with_the_air_above(bc.left), right=_with_the_air_above(bc.right), bottom=bottom,
+                              top=Side(bc.top.kind, normal="traction"))
 
 
 register("section_kinematics", "basal_discontinuity", Kinematics(basal_discontinuity, 0.5),

@@ -78,10 +78,14 @@ def test_boundary_conditions_balance_and_converge_at_the_s_point():
     opened = boundary_conditions(g, {"kind": "basal_discontinuity", "convergence_rate": 0.02, "s_point": 40.0e3})
     assert opened.open_sides == ("bottom", "top") and opened.lithostatic_sides == ("bottom",)
     assert opened.bottom.kind == "no_slip"
+    # with the open top the air above each plate moves in with it: no velocity jump on the wall at the
+    # initial surface, which an uplifted plate edge would carry inside the rock
+    half = 0.01 / SECONDS_PER_YEAR
+    np.testing.assert_allclose(opened.left.normal_velocity, half)
+    np.testing.assert_allclose(opened.right.normal_velocity, -half)
     bc = boundary_conditions(g, {"kind": "basal_discontinuity", "convergence_rate": 0.02, "s_point": 40.0e3,
                                  "base": "outflow"})
     v = resolve(bc, g)      # raises if the box does not balance
-    half = 0.01 / SECONDS_PER_YEAR
     np.testing.assert_allclose(v.vx_left, np.where(g.y_centres < 0, half, 0.0))
     np.testing.assert_allclose(v.vx_right, np.where(g.y_centres < 0, -half, 0.0))
     np.testing.assert_allclose(v.vx_wall_bottom, np.select([g.x_nodes < 40e3, g.x_nodes > 40e3], [half, -half], 0.0))
