@@ -210,10 +210,10 @@ class PopulationControl:
         self.sort = bool(sort)
 
     def apply(self, grid: StaggeredGrid, swarm: MarkerSwarm,
-              fields: Mapping[str, tuple[str, np.ndarray]] | None = None) -> dict[str, int]:
+              fields: Mapping[str, tuple[str, np.ndarray]] | None = None, *, surface=None) -> dict[str, int]:
         """Plan one population-control pass and apply it to ``swarm`` in place.
 
-        The same as ``self.plan(grid, swarm, fields).apply_to(grid, swarm)``.
+        The same as ``self.plan(grid, swarm, fields, surface=surface).apply_to(grid, swarm)``.
 
         Returns
         -------
@@ -221,10 +221,10 @@ class PopulationControl:
             ``{"outflow": removed outside, "deleted": thinned, "injected": new markers,
             "inflow": new markers that took an inflow side's material}``.
         """
-        return self.plan(grid, swarm, fields).apply_to(grid, swarm)
+        return self.plan(grid, swarm, fields, surface=surface).apply_to(grid, swarm)
 
     def plan(self, grid: StaggeredGrid, swarm: MarkerSwarm,
-             fields: Mapping[str, tuple[str, np.ndarray]] | None = None) -> PopulationChange:
+             fields: Mapping[str, tuple[str, np.ndarray]] | None = None, *, surface=None) -> PopulationChange:
         """The markers one pass removes and adds, without changing ``swarm``.
 
         Parameters
@@ -234,6 +234,13 @@ class PopulationControl:
         fields : mapping, optional
             ``{property: (family, field)}`` grid fields for properties whose
             policy is ``"grid"``.
+        surface : (array_like, array_like, int), optional
+            ``(x, height, air)``: a rock surface (m) and the air's material id.
+            A new marker takes its material and ``"nearest"`` properties from
+            the nearest marker on its own side of the surface (air above,
+            rock below), so that a cell the surface cuts never gets air below
+            it or rock above it (air below the surface would float, and would
+            become sediment that nothing deposited). None: the nearest marker.
 
         Returns
         -------
@@ -277,7 +284,7 @@ class PopulationControl:
                                   counts={"outflow": n_out, "deleted": n_del, "injected": int(new_cells.size),
                                           "inflow": 0}, sort=self.sort)
         if new_cells.size:
-            self._inject(grid, swarm, keep, x, y, new_cells, fields, change)
+            self._inject(grid, swarm, keep, x, y, new_cells, fields, change, surface)
         self._layer_inflow(grid, swarm, keep, change)
         return change
 
@@ -307,7 +314,7 @@ class PopulationControl:
         rank = np.arange(c.size) - first
         return idx[rank >= self.max_per_cell]
 
-    def _inject(self, grid, swarm, keep, x_kept, y_kept, new_cells, fields, change) -> None:
+    def _inject(self, grid, swarm, keep, x_kept, y_kept, new_cells, fields, change, surface=None) -> None:
         """New markers in ``new_cells``, valued from the markers that stay (mask ``keep``, None: all)."""
         x, y = random_in_cells(grid, new_cells, self.rng)
         side = np.full(new_cells.size, -1)
@@ -325,6 +332,8 @@ class PopulationControl:
             near = nearest_marker(grid, x_kept, y_kept, x, y)
             if keep is not None:
                 near = np.flatnonzero(keep)[near]
+            if surface is not None:
+                near = _nearest_on_own_side(grid, swarm, keep, x, y, near, surface)
         material = swarm.material[near] if near is not None else np.zeros(x.size, dtype=np.int32)
         props = {}
         for name, spec in swarm.schema.items():
@@ -346,6 +355,21 @@ class PopulationControl:
                 props[name][sel] = value
         change.x, change.y, change.material, change.properties = x, y, material, props
         change.counts["inflow"] = int(np.count_nonzero(side >= 0))
+
+
+def _nearest_on_own_side(grid, swarm, keep, x, y, near, surface) -> np.ndarray:
+    """``near`` with each new marker's donor taken from its own side of the rock ``surface`` where one exists."""
+    chain_x, chain_h, air = surface
+    below = y < np.interp(x, chain_x, chain_h)
+    kept = np.arange(len(swarm)) if keep is None else np.flatnonzero(keep)
+    kept_air = swarm.material[kept] == int(air)
+    donor_is_air = swarm.material[near] == int(air)
+    out = near.copy()
+    for new, pool, wants_air in ((below, kept[~kept_air], False), (~below, kept[kept_air], True)):
+        wrong = new & (donor_is_air != wants_air)
+        if wrong.any() and pool.size:
+            out[wrong] = pool[nearest_marker(grid, swarm.x[pool], swarm.y[pool], x[wrong], y[wrong])]
+    return out
 
 
 @dataclass

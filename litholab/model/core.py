@@ -328,13 +328,26 @@ class Model:
             fields = {}
             if self.thermal is not None and sw.schema["temperature"].new_value == "grid":
                 fields["temperature"] = ("basic", state.fields["temperature"])
-            info["population"] = self.population.plan(state.grid, sw, fields).apply_to(state.grid, sw)
+            info["population"] = self.population.plan(state.grid, sw, fields,
+                                                      surface=self._population_surface()).apply_to(state.grid, sw)
         else:
             outside = ~state.grid.contains(sw.x, sw.y)
             if outside.any():
                 sw.remove(outside)
             info["population"] = {"outflow": int(outside.sum())}
         clock.tick("population")
+
+    def _population_surface(self):
+        """``(x, height, air)`` of the surface process's rock surface for population control, or None.
+
+        New markers then take their material from their own side of it
+        (:meth:`~litholab.markers.PopulationControl.plan`); with a
+        composition the markers' material follows the fractions instead.
+        """
+        chain, air = getattr(self.surface, "chain", None), getattr(self.surface, "air", None)
+        if chain is None or air is None or self.composition is not None:
+            return None
+        return chain.x, chain.y, air
 
     def _coming_dt(self, requested: float | None) -> float | None:
         """Best estimate of the step about to be taken, before the flow is known (s).

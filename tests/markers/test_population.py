@@ -150,3 +150,33 @@ def test_an_inflow_needs_a_material_or_a_stratigraphy_and_rows_one_per_cell():
         inflow.along(grid, np.array([3.5]), np.array([0.5]))
     with pytest.raises(ValueError, match="increasing bottom depth"):
         Stratigraphy(0.0, materials=(1, 2), bottoms=())
+
+
+def test_new_markers_take_the_rock_or_air_of_their_own_side_of_the_surface(grid):
+    """An emptied cell that a tilted surface cuts: with the surface, every new marker below it is rock (of the
+    nearest rock marker: sediment on top of basement here) and every one above it air; by nearest marker
+    alone some new markers below the surface are air (which would float and later count as deposition)."""
+    AIR, BASEMENT, SEDIMENT = 0, 1, 2
+    chain_x, chain_h = np.array([0.0, 4.0]), np.array([1.2, 2.0])
+
+    def swarm():
+        s = MarkerSwarm.regular(grid, 16, jitter=0.0)
+        h = np.interp(s.x, chain_x, chain_h)
+        s.material = np.select([s.y > h, s.y > h - 0.3], [AIR, SEDIMENT], BASEMENT).astype(np.int32)
+        cut = (np.abs(s.x - 1.75) < 0.25) & (np.abs(s.y - 1.75) < 0.25)      # the cell the surface cuts at 1.55
+        s.remove(cut)
+        return s
+
+    for surface, wrong_allowed in ((None, True), ((chain_x, chain_h, AIR), False)):
+        s = swarm()
+        n = len(s)
+        PopulationControl(min_per_cell=4, per_cell=16, seed=2, sort=False).apply(grid, s, surface=surface)
+        x, y, m = s.x[n:], s.y[n:], s.material[n:]
+        below = y < np.interp(x, chain_x, chain_h)
+        assert below.any() and (~below).any()
+        wrong = (below & (m == AIR)) | (~below & (m != AIR))
+        if wrong_allowed:
+            assert wrong.any()
+        else:
+            assert not wrong.any()
+            assert set(np.unique(m[below])) <= {SEDIMENT, BASEMENT}
