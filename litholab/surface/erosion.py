@@ -14,10 +14,17 @@
   volume per unit width from that change, the part of it a boundary rule
   imposed and what left the surface (the outflux);
 * :meth:`material_changes`, called by the model at the start of every step:
-  markers of any non-air material above the new surface become air, air
-  markers below it become ``sediment`` with the model time as their
-  deposition time; the area each converted marker stands for
-  (its cell's area over the cell's marker count) is added to the budget.
+  markers of any non-air material between the surface before the change and
+  the new surface, where it was lowered, become air; air markers between the
+  two where it was raised become ``sediment`` with the model time as their
+  deposition time; the area each converted marker stands for (its cell's
+  area over the cell's marker count) is added to the budget. A marker on
+  the wrong side of both surfaces was put there by the advection (the chain
+  and the markers move with the same velocity but the chain is resampled),
+  not by erosion or deposition: rock above them becomes air, air below them
+  takes the rock of its nearest rock marker (never sediment it was not
+  given), counted apart (``reconciled_*``) so that sediment is made only
+  where the surface processes deposited.
   The model applies the returned :class:`~litholab.markers.MaterialChange`;
   this process never writes into the markers.
 
@@ -29,12 +36,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..grid import StaggeredGrid
-from ..markers import MaterialChange, cell_ids, markers_per_cell
+from ..markers import MaterialChange, cell_ids, markers_per_cell, nearest_marker
 from ..validation import check_finite, check_increasing
 from .interface import InterfaceChain
 
 #: Keys of :attr:`SurfaceErosion.budget` (m^2 per unit width; defined there).
-BUDGET_KEYS = ("eroded", "deposited", "rock_to_air", "air_to_sediment", "edge_change", "outflux")
+BUDGET_KEYS = ("eroded", "deposited", "rock_to_air", "air_to_sediment", "edge_change", "outflux",
+               "reconciled_rock_to_air", "reconciled_air_to_rock")
 
 
 def positive_part_integral(x, f) -> float:
@@ -130,8 +138,13 @@ class SurfaceErosion:
         * ``"eroded"``, ``"deposited"``: the integrals of ``max(-c, 0)`` and
           ``max(c, 0)`` over x -- the whole change, imposed part included;
         * ``"rock_to_air"``, ``"air_to_sediment"``: the area of the markers
-          converted (:meth:`material_changes`), which should match the two
-          above to the marker sampling error;
+          converted between the surface before and after the change
+          (:meth:`material_changes`), which should match the two above to
+          the marker sampling error;
+        * ``"reconciled_rock_to_air"``, ``"reconciled_air_to_rock"``: the
+          area of the markers the advection left on the wrong side of both
+          surfaces, converted to the side they sit on (not erosion or
+          deposition);
         * ``"edge_change"``: the integral of ``i`` (signed, positive where
           the rule raised the surface): material a boundary rule added
           (removed where negative) that no surface process moved;
@@ -164,7 +177,7 @@ class SurfaceErosion:
     """
 
     #: What a restart file keeps (:mod:`litholab.persist`): the chain, the pending change and the budget.
-    restart_fields = ("chain", "_mark", "_pending", "budget", "last_converted")
+    restart_fields = ("chain", "_mark", "_before", "_pending", "budget", "last_converted")
 
     def __init__(self, x, height, *, air: int, sediment: int | None = None, air_temperature: float | None = None,
                  deposition_time: str | None = None):
@@ -181,6 +194,7 @@ class SurfaceErosion:
         self.budget = dict.fromkeys(BUDGET_KEYS, 0.0)
         self._pending = False
         self._mark = h.copy()
+        self._before = h.copy()
         self.last_converted = {"rock_to_air": 0, "air_to_sediment": 0}
 
     @property
@@ -223,6 +237,7 @@ class SurfaceErosion:
         self.budget["deposited"] += deposited
         self.budget["edge_change"] += edge
         self.budget["outflux"] += eroded - deposited + edge
+        self._before = self.height
         self.chain = InterfaceChain(self.x, h)
         self._mark = h.copy()
         self._pending = True
@@ -260,37 +275,21 @@ class SurfaceErosion:
         MaterialChange or None
             None when nothing changes.
         """
-        sw, grid = state.markers, state.grid
+        sw = state.markers
         index = np.zeros(0, dtype=np.intp)
         material = np.zeros(0, dtype=np.int32)
         props: dict[str, np.ndarray] = {}
         if self._pending:
             self._pending = False
-            depth = self.depth_below_surface(sw)
-            is_air = sw.material == self.air
-            to_air = np.flatnonzero(~is_air & (depth < 0.0))
-            to_sed = np.flatnonzero(is_air & (depth > 0.0))
-            if to_sed.size and self.sediment is None:
-                raise ValueError(f"the surface rose above air markers (deposition of {to_sed.size} markers), but "
-                                 "sediment=None forbids deposition; name a sediment material")
-            area = self._marker_area(grid, sw)
-            self.budget["rock_to_air"] += float(area[to_air].sum())
-            self.budget["air_to_sediment"] += float(area[to_sed].sum())
-            self.last_converted = {"rock_to_air": int(to_air.size), "air_to_sediment": int(to_sed.size)}
-            index = np.concatenate([to_air, to_sed])
-            material = np.concatenate([np.full(to_air.size, self.air, np.int32),
-                                       np.full(to_sed.size, -1 if self.sediment is None else self.sediment,
-                                               np.int32)])
-            if self.deposition_time is not None and self.deposition_time in sw.properties:
-                dep = np.asarray(sw[self.deposition_time])
-                props[self.deposition_time] = np.concatenate([dep[to_air], np.full(to_sed.size, state.time)])
+            index, material, props = self._conversions(state)
         if self.air_temperature is not None and "temperature" in sw.properties:
             air_after = sw.material == self.air
             air_after[index] = material == self.air
             rest_mask = air_after.copy()
             rest_mask[index] = False
             rest = np.flatnonzero(rest_mask)
-            t_changed = np.asarray(sw["temperature"])[index].copy()
+            own = props["temperature"] if "temperature" in props else np.asarray(sw["temperature"])[index]
+            t_changed = np.array(own, dtype=float)
             t_changed[material == self.air] = self.air_temperature
             index = np.concatenate([index, rest])
             material = np.concatenate([material, np.full(rest.size, self.air, np.int32)])
@@ -299,6 +298,46 @@ class SurfaceErosion:
         if index.size == 0:
             return None
         return MaterialChange(index, material, props)
+
+    def _conversions(self, state) -> tuple[np.ndarray, np.ndarray, dict]:
+        """Indices, new materials and properties of the markers the pending surface change converts."""
+        sw, grid = state.markers, state.grid
+        depth = self.depth_below_surface(sw)
+        above_before = sw.y > np.interp(sw.x, self.x, self._before)
+        is_air = sw.material == self.air
+        to_air = np.flatnonzero(~is_air & (depth < 0.0) & ~above_before)          # eroded
+        to_sed = np.flatnonzero(is_air & (depth > 0.0) & above_before)            # deposited
+        stray_rock = np.flatnonzero(~is_air & (depth < 0.0) & above_before)       # above both surfaces
+        stray_air = np.flatnonzero(is_air & (depth > 0.0) & ~above_before)        # below both surfaces
+        if to_sed.size and self.sediment is None:
+            raise ValueError(f"the surface rose above air markers (deposition of {to_sed.size} markers), but "
+                             "sediment=None forbids deposition; name a sediment material")
+        area = self._marker_area(grid, sw)
+        for key, idx in (("rock_to_air", to_air), ("air_to_sediment", to_sed),
+                         ("reconciled_rock_to_air", stray_rock), ("reconciled_air_to_rock", stray_air)):
+            self.budget[key] += float(area[idx].sum())
+        self.last_converted = {"rock_to_air": int(to_air.size), "air_to_sediment": int(to_sed.size)}
+        donor = np.zeros(0, dtype=np.intp)
+        if stray_air.size:
+            rock = np.flatnonzero(~is_air & (depth >= 0.0))
+            if rock.size:
+                donor = rock[nearest_marker(grid, sw.x[rock], sw.y[rock], sw.x[stray_air], sw.y[stray_air])]
+            else:
+                stray_air = donor
+        index = np.concatenate([to_air, stray_rock, to_sed, stray_air])
+        material = np.concatenate([np.full(to_air.size + stray_rock.size, self.air, np.int32),
+                                   np.full(to_sed.size, -1 if self.sediment is None else self.sediment, np.int32),
+                                   sw.material[donor].astype(np.int32)])
+        props = {}
+        if self.deposition_time is not None and self.deposition_time in sw.properties:
+            dep = np.asarray(sw[self.deposition_time])
+            props[self.deposition_time] = np.concatenate([dep[to_air], dep[stray_rock], np.full(to_sed.size,
+                                                                                               state.time),
+                                                          dep[donor]])
+        if donor.size and "temperature" in sw.properties:     # the rock it becomes, at that rock's temperature
+            T = np.asarray(sw["temperature"])
+            props["temperature"] = np.concatenate([T[to_air], T[stray_rock], T[to_sed], T[donor]])
+        return index, material, props
 
     @staticmethod
     def _marker_area(grid: StaggeredGrid, sw) -> np.ndarray:

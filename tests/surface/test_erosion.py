@@ -56,6 +56,28 @@ def test_deposition_turns_air_below_into_sediment_with_its_time():
     assert surf.budget["deposited"] == pytest.approx(surf.budget["air_to_sediment"]) == pytest.approx(20000.0)
 
 
+def test_markers_the_advection_left_on_the_wrong_side_are_reconciled_not_eroded_or_deposited():
+    """Air below both the old and the new surface takes its nearest rock marker's material and temperature
+    (never sediment); rock above both becomes air; both count as reconciled, not as erosion or deposition."""
+    g, sw, surf = _setup()
+    T = np.where(sw.material == ROCK, 400.0 + (300.0 - sw.y), 273.0)
+    sw.properties["temperature"] = T
+    stray_air = np.flatnonzero((sw.material == ROCK) & (np.abs(sw.y - 187.5) < 1.0) & (sw.x < 100.0))
+    stray_rock = np.flatnonzero((sw.material == AIR) & (np.abs(sw.y - 362.5) < 1.0) & (sw.x > 300.0))
+    sw.material[stray_air], sw.material[stray_rock] = AIR, ROCK
+    surf.set_surface(np.full(surf.x.size, 325.0))         # a deposition of 25 m everywhere
+    area = 400.0 * 400.0 / len(sw)
+    surf.material_changes(ModelState(g, sw, None, time=7.0)).apply_to(sw, 3)
+    assert np.all(sw.material[stray_air] == ROCK) and not np.any(sw.material[sw.y < 300.0] == SED)
+    assert np.all(np.isin(sw["temperature"][stray_air], [400.0 + 87.5, 400.0 + 137.5]))   # the rock row above/below
+    assert np.all(sw.material[stray_rock] == AIR)
+    assert np.all(sw.material[(sw.y > 300.0) & (sw.y < 325.0)] == SED)
+    assert surf.budget["air_to_sediment"] == pytest.approx(surf.budget["deposited"]) == pytest.approx(25.0 * 400.0)
+    assert surf.budget["reconciled_air_to_rock"] == pytest.approx(stray_air.size * area)
+    assert surf.budget["reconciled_rock_to_air"] == pytest.approx(stray_rock.size * area)
+    assert surf.budget["rock_to_air"] == 0.0
+
+
 def test_changes_are_applied_once_and_only_air_is_reset_afterwards():
     g, sw, surf = _setup()
     surf.set_surface(np.full(surf.x.size, 250.0))
