@@ -163,11 +163,18 @@ class MarkerAges(SurfaceAges):
         self.sample_depth = np.empty(0)
         self.sample_values: dict[str, np.ndarray] = {}
 
-    def record(self, markers, now: float) -> bool:
-        """Record every marker's temperature at ``now`` (Myr) if a record is due; return whether it was."""
+    def record(self, markers, now: float, entering=None) -> bool:
+        """Record every marker's temperature at ``now`` (Myr) if a record is due; return whether it was.
+
+        ``entering``: a callable giving the boolean mask of the markers that
+        the flow carries in through an inflow side (their history before
+        they appear is their first temperature, the plate's outside the
+        box), or None (every new marker inherits its nearest marker's).
+        """
         if not self.due(now):
             return False
-        self.history.append(now, markers.ids, markers.x, markers.y, markers["temperature"])
+        mask = entering() if entering is not None else None
+        self.history.append(now, markers.ids, markers.x, markers.y, markers["temperature"], entering=mask)
         return True
 
     def surface_ages(self, section) -> dict[str, np.ndarray]:

@@ -396,9 +396,20 @@ class LithosphereSection(AgeRecords, Component):
 
     def _record(self) -> None:
         """Record every marker's temperature if ``age_interval`` has passed since the last record."""
-        if self._ages.record(self.markers, self.model.time / _SECONDS_PER_MYR) and self._ages.at_record \
-                and len(self._ages.history) >= 2:
+        if self._ages.record(self.markers, self.model.time / _SECONDS_PER_MYR, self._entering) \
+                and self._ages.at_record and len(self._ages.history) >= 2:
             self.update_ages()
+
+    def _entering(self) -> np.ndarray | None:
+        """Markers in the cells along a side where the Stokes flow comes in (carried in from outside the box)."""
+        bc = getattr(getattr(self.model, "stokes", None), "bc", None)
+        if bc is None:
+            return None
+        g, sw = self._section.grid, self.markers
+        row = np.clip(((sw.y - g.y0) / g.dy).astype(np.int64), 0, g.ny - 1)
+        left = np.broadcast_to(np.asarray(bc.left.normal_velocity, dtype=float), (g.ny,))
+        right = np.broadcast_to(np.asarray(bc.right.normal_velocity, dtype=float), (g.ny,))
+        return ((sw.x < g.x0 + g.dx) & (left[row] > 0.0)) | ((sw.x > g.x1 - g.dx) & (right[row] < 0.0))
 
     # -- stepping -------------------------------------------------------------------------------------
     def run_one_step(self, dt: float) -> None:

@@ -386,7 +386,10 @@ class MarkerHistory:
     control, or entering the recorded set) inherits, for the records before
     its first, the history of the nearest marker (in x, y) that was recorded
     before; ancestry is followed as far back as it goes, so every marker
-    present at a record has a full path from the first record. A marker no
+    present at a record has a full path from the first record. A marker the
+    caller marks as ``entering`` (carried in through an inflow side, from
+    rock outside the box that was not recorded) holds its first value
+    before it: the plate outside is taken as thermally steady. A marker no
     longer present has no value (NaN) at later records.
 
     Memory is one float64 per marker ever recorded per record.
@@ -450,7 +453,10 @@ class MarkerHistory:
         pos = np.clip(np.searchsorted(sorted_ids, ids), 0, sorted_ids.size - 1)
         return np.where(sorted_ids[pos] == ids, self._order[pos], -1)
 
-    def append(self, time: float, ids, x, y, values) -> None:
+    #: The parent of a marker that holds its first value before it appeared.
+    HELD = -2
+
+    def append(self, time: float, ids, x, y, values, *, entering=None) -> None:
         """Record ``values`` of the markers ``ids`` at ``time`` (Myr); ``x``, ``y`` (m) place new markers' parents.
 
         Parameters
@@ -463,6 +469,9 @@ class MarkerHistory:
             Marker positions (m).
         values : array_like, shape (n,)
             The recorded property (temperature, K).
+        entering : array_like of bool, shape (n,), optional
+            Markers that came in through an inflow side: new ones among them
+            take no parent and hold their first value before it.
         """
         t = float(time)
         if self._times and not t > self._times[-1]:
@@ -479,6 +488,8 @@ class MarkerHistory:
             old = np.flatnonzero(slots >= 0)
             if self._times and old.size:
                 parent = slots[old[_nearest(x[old], y[old], x[new], y[new])]]
+            if self._times and entering is not None:
+                parent[np.asarray(entering, dtype=bool)[new]] = self.HELD
             start = self._slot_ids.size
             slots[new] = start + np.arange(new.size)
             self._slot_ids = np.concatenate([self._slot_ids, ids[new]])
@@ -509,7 +520,8 @@ class MarkerHistory:
             Record times (Myr).
         values : ndarray, shape (n, nt)
             The property at every record; inherited before a marker's first
-            record, NaN after it is gone (or where no ancestor was recorded).
+            record (held at the first value of an ancestor that entered), NaN
+            after it is gone (or where no ancestor was recorded).
 
         Raises
         ------
@@ -521,14 +533,21 @@ class MarkerHistory:
         if np.any(slots < 0):
             raise KeyError(f"marker id {int(ids[np.argmax(slots < 0)])} was never recorded")
         out = np.full((ids.size, len(self._times)), np.nan)
+        first_value = np.full(self._slot_ids.size, np.nan)      # each marker's value at its first record
+        for j, record in enumerate(self._values):
+            born = np.flatnonzero(self._first == j)
+            first_value[born] = record[born]
         for j, record in enumerate(self._values):        # a loop over records, vectorised over markers
-            s = slots.copy()
+            s, last = slots.copy(), slots.copy()
             need = self._first[s] > j
             while np.any(need):
+                last[need] = s[need]
                 s[need] = self._parent[s[need]]
                 need = (s >= 0) & (self._first[np.maximum(s, 0)] > j)
             ok = s >= 0
             out[ok, j] = record[s[ok]]
+            held = s == self.HELD
+            out[held, j] = first_value[last[held]]              # the ancestor that entered, before it did
         time = self.time
         if current is not None and time.size and after_last(current[0], time):
             time = np.append(time, float(current[0]))

@@ -209,6 +209,22 @@ def test_marker_history_inherits_the_nearest_markers_past():
         h.paths([99])
 
 
+def test_a_marker_that_enters_through_an_inflow_side_holds_its_first_value_before_it():
+    """A marker carried in from outside the box has no recorded past: it keeps its first temperature (the
+    plate's steady state) instead of the nearest marker's, which at a depleted inflow wall may lie km deeper;
+    a marker it parents inherits that held path."""
+    h = MarkerHistory()
+    h.append(0.0, [10, 11], [5.0, 5.0], [-3.0, 0.0], [400.0, 280.0])          # 10 deep and hot
+    h.append(1.0, [10, 11, 20, 21], [5.0, 5.0, 0.1, 4.0], [-3.0, 0.0, -2.9, -2.9], [401.0, 281.0, 290.0, 399.0],
+             entering=[False, False, True, False])
+    h.append(2.0, [20, 21, 30], [0.3, 4.0, 0.3], [-2.9, -2.9, -2.8], [291.0, 398.0, 292.0],
+             entering=[True, False, True])
+    t, T = h.paths([20, 21, 30])
+    np.testing.assert_array_equal(T[0], [290.0, 290.0, 291.0])   # entered at record 1: held before it
+    np.testing.assert_array_equal(T[1], [400.0, 399.0, 398.0])   # appeared inside: its nearest marker's past (10)
+    np.testing.assert_array_equal(T[2], [292.0, 292.0, 292.0])   # entered at record 2
+
+
 def test_check_systems_and_age_fields():
     assert check_systems("aft") == ("aft",) and check_systems(None) == ()
     assert age_fields(["mar"]) == {

@@ -247,3 +247,14 @@ def test_tiny_run_writes_netcdf_markers_and_pngs(tmp_path, tiny_section_scene):
     assert rock.any() and np.isnan(dep.values[rock]).all()
     sediment = dep.values[material == names.index("sediment")]
     assert np.all((sediment >= 0.0) & (sediment <= 2 * 20.0e3))
+
+
+def test_markers_in_the_inflow_columns_are_the_ones_that_enter(tiny_section_scene):
+    """The age records treat the markers in the cells along an inflow side as carried in from outside."""
+    run = kind.build(kind.parse(tiny_section_scene()))
+    sec = run.section
+    g, sw = sec.section_grid, sec.markers
+    entering = sec._entering()
+    side = (sw.x < g.x0 + g.dx) | (sw.x > g.x1 - g.dx)
+    assert entering.any() and not entering[~side].any()
+    np.testing.assert_array_equal(entering[side], True)        # both plates move in over the whole wall
