@@ -160,6 +160,10 @@ FAMILIES: dict[str, Family] = {
     "section_base": Family(
         "the base of a plate-kinematics section scene, [kinematics] base",
         "a str naming how litholab.scenes.kinematics opens the box", "litholab.scenes.kinematics"),
+    "fluvial_eroder": Family(
+        "the Landlab river incision component of a scene's map, [fluvial] eroder",
+        "a callable (grid, the checked [fluvial] table without eroder) -> a component with run_one_step(dt)",
+        "litholab.scenes.eroders"),
     "landscape_uplift": Family(
         "the rock uplift pattern of the landscape scene, [uplift] kind",
         "a callable (grid, the checked [uplift] table) -> rock uplift rate at every node (m/yr)",

@@ -540,7 +540,10 @@ DEPRESSION_FINDERS = ("DepressionFinderAndRouter", "LakeMapperBarnes")
 
 FLOW_SCHEMA = {"flow_director": String("D8", choices=FLOW_DIRECTORS),
                "depression_finder": String(None, choices=DEPRESSION_FINDERS)}
-FLUVIAL_SCHEMA = {"m_sp": Number(0.5, ge=0), "n_sp": Number(1.0, gt=0)}
+FLUVIAL_SCHEMA = {"eroder": String("FastscapeEroder", family="fluvial_eroder"), "m_sp": Number(0.5, ge=0),
+                  "n_sp": Number(1.0, gt=0), "v_s": Number(None, "m/yr", gt=0), "F_f": Number(None, ge=0, le=1)}
+#: Keys of ``[fluvial]`` only ``ErosionDeposition`` reads, with its defaults.
+DEPOSITION_DEFAULTS = {"v_s": 1.0, "F_f": 0.0}
 HILLSLOPE_SCHEMA = {"linear_diffusivity": Number(0.01, "m2/yr", ge=0)}
 
 
@@ -551,8 +554,11 @@ def landlab_processes(scene: Mapping, diffusivity_default: float = 0.01) -> tupl
     ``[flow]`` gives FlowAccumulator's ``flow_director`` (one of
     :data:`FLOW_DIRECTORS`) and ``depression_finder`` (one of
     :data:`DEPRESSION_FINDERS`, only with a route-to-one director);
-    ``[fluvial]`` FastscapeEroder's ``m_sp`` (>= 0) and ``n_sp`` (> 0), and it
-    needs ``[flow]`` with a route-to-one director; ``[hillslope]``
+    ``[fluvial]`` the ``eroder`` (family ``fluvial_eroder``, default
+    ``FastscapeEroder``), its ``m_sp`` (>= 0) and ``n_sp`` (> 0) and, for
+    ``ErosionDeposition`` only, ``v_s`` (m/yr, > 0, default 1) and ``F_f``
+    (fraction of fines, 0-1, default 0); it needs ``[flow]`` with a
+    route-to-one director; ``[hillslope]``
     LinearDiffuser's ``linear_diffusivity`` (m^2/yr, >= 0).
     """
     flow = fluvial = hillslope = None
@@ -571,11 +577,22 @@ def landlab_processes(scene: Mapping, diffusivity_default: float = 0.01) -> tupl
         if flow["flow_director"] not in ROUTE_TO_ONE:
             raise ValueError(f"scene [fluvial] (FastscapeEroder) needs a route-to-one [flow] flow_director "
                              f"({', '.join(map(repr, ROUTE_TO_ONE))}), got {flow['flow_director']!r}")
-        fluvial = check_table("fluvial", section_table(scene, "fluvial"), FLUVIAL_SCHEMA)
+        fluvial = _fluvial(check_table("fluvial", section_table(scene, "fluvial"), FLUVIAL_SCHEMA))
     if "hillslope" in scene:
         schema = {"linear_diffusivity": Number(diffusivity_default, "m2/yr", ge=0)}
         hillslope = check_table("hillslope", section_table(scene, "hillslope"), schema)
     return flow, fluvial, hillslope
+
+
+def _fluvial(f: dict) -> dict:
+    """The checked ``[fluvial]`` with ErosionDeposition's defaults; its keys refused for FastscapeEroder."""
+    extra = sorted(k for k in DEPOSITION_DEFAULTS if f[k] is not None)
+    if f["eroder"] != "ErosionDeposition":
+        if extra:
+            raise ValueError(f"scene [fluvial] {', '.join(extra)} apply to eroder = 'ErosionDeposition' (the "
+                             f"settling velocity and fines of its deposition), got eroder = {f['eroder']!r}")
+        return {k: f[k] for k in ("eroder", "m_sp", "n_sp")}
+    return {**f, **{k: DEPOSITION_DEFAULTS[k] for k in DEPOSITION_DEFAULTS if f[k] is None}}
 
 
 def check_hillslope_step(hillslope: Mapping | None, dt: float, spacing: float) -> None:

@@ -50,7 +50,9 @@ defaults: both read their scene with :func:`parse_family` and build it with
 ``[time]``
     ``dt``, ``duration``, ``output_interval`` (yr; whole numbers of ``dt``).
 ``[flow]``, ``[fluvial]``, ``[hillslope]``
-    ``FlowAccumulator``, ``FastscapeEroder`` (``K_sp`` is the surface rock's
+    ``FlowAccumulator``, the river incision of ``[fluvial] eroder`` (family
+    ``fluvial_eroder``: ``FastscapeEroder``, default, or ``ErosionDeposition``
+    with ``v_s`` m/yr and ``F_f``; the erodibility is the surface rock's
     ``rock__erodibility``), ``LinearDiffuser`` (:mod:`litholab.scenes.eroders`);
     each is built only when its section is present.
 ``[materials.<name>]``

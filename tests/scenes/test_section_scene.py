@@ -258,3 +258,38 @@ def test_markers_in_the_inflow_columns_are_the_ones_that_enter(tiny_section_scen
     side = (sw.x < g.x0 + g.dx) | (sw.x > g.x1 - g.dx)
     assert entering.any() and not entering[~side].any()
     np.testing.assert_array_equal(entering[side], True)        # both plates move in over the whole wall
+
+
+def test_erosion_deposition_is_a_fluvial_eroder_that_deposits_sediment_in_the_section(tiny_section_scene):
+    """[fluvial] eroder = "ErosionDeposition" builds Landlab's component on the surface rock's erodibility,
+    and rivers that lose capacity deposit on the section's surface (FastscapeEroder deposits nothing)."""
+    from landlab.components import ErosionDeposition
+
+    scene = tiny_section_scene(steps=15)
+    scene["fluvial"].update(eroder="ErosionDeposition", v_s=5.0)
+    spec = kind.parse(scene)
+    assert spec.fluvial == {"eroder": "ErosionDeposition", "m_sp": 0.5, "n_sp": 1.0, "v_s": 5.0, "F_f": 0.0}
+    run = kind.build(spec)
+    fluvial = dict(run.eroders)["fluvial"]
+    assert isinstance(fluvial, ErosionDeposition)
+    for _ in range(15):
+        run.step(20.0e3)
+    assert run.section.budget["deposited"] > 0.0
+    scene["fluvial"] = {"m_sp": 0.5, "n_sp": 1.0}
+    detachment = kind.build(kind.parse(scene))
+    for _ in range(15):
+        detachment.step(20.0e3)
+    assert detachment.section.budget["deposited"] < 1e-3 * run.section.budget["deposited"]
+
+
+@pytest.mark.parametrize("fluvial, message", [
+    ({"v_s": 1.0}, r"scene \[fluvial\] v_s apply to eroder = 'ErosionDeposition' .* got eroder = 'FastscapeEroder'"),
+    ({"eroder": "Space"}, r"\[fluvial\] eroder .*'ErosionDeposition'.*got 'Space'"),
+    ({"eroder": "ErosionDeposition", "F_f": 1.5}, r"F_f"),
+    ({"eroder": "ErosionDeposition", "v_s": 0.0}, r"v_s"),
+])
+def test_bad_fluvial_eroders_are_refused_by_name(tiny_section_scene, fluvial, message):
+    scene = tiny_section_scene()
+    scene["fluvial"].update(fluvial)
+    with pytest.raises(ValueError, match=message):
+        kind.parse(scene)
