@@ -150,9 +150,9 @@ def _with_the_air_above(side: Side) -> Side:
     A side that prescribes the plate's speed only below the initial surface
     puts a velocity jump into the wall at that elevation. Once the plate's
     edge is uplifted above it, the jump lies inside stiff rock and shears the
-    edge column upwards along the wall (in the default scene the edge then
-    rose by 1.6 km in one 50 kyr step, and by a further 3 km in 1 Myr).
-    With an open top the air that comes in with the plate leaves through it.
+    edge column upwards along the wall, faster the stiffer the rock at the
+    jump, which lifts the edge further: a runaway. With an open top the air
+    that comes in with the plate leaves through it.
     """
     v = np.asarray(side.normal_velocity, dtype=float)
     moving = np.flatnonzero(v)

@@ -431,9 +431,9 @@ def layered_inflow(spec) -> Callable:
     elevation below the side's initial surface, so that the plates carry the
     reference column in; the air is kept
     (:func:`litholab.scenes.kinematics.stratigraphy_inflow`). Over an open or
-    Winkler base the side columns rise and sink with the base (by about 1 km
-    in the default scene), and layers pinned to a fixed elevation would
-    relabel the rock there by as much at every pass. There what enters takes
+    Winkler base the side columns rise and sink with the base, and layers
+    pinned to a fixed elevation would relabel the rock there by as much at
+    every pass. There what enters takes
     its nearest marker's rock: the layering the plate carries to the side.
     """
     layers, air = spec.section["layers"], spec.section["air"]
