@@ -331,9 +331,8 @@ class SurfaceErosion:
         props = {}
         if self.deposition_time is not None and self.deposition_time in sw.properties:
             dep = np.asarray(sw[self.deposition_time])
-            props[self.deposition_time] = np.concatenate([dep[to_air], dep[stray_rock], np.full(to_sed.size,
-                                                                                               state.time),
-                                                          dep[donor]])
+            now = np.full(to_sed.size, state.time)
+            props[self.deposition_time] = np.concatenate([dep[to_air], dep[stray_rock], now, dep[donor]])
         if donor.size and "temperature" in sw.properties:     # the rock it becomes, at that rock's temperature
             T = np.asarray(sw["temperature"])
             props["temperature"] = np.concatenate([T[to_air], T[stray_rock], T[to_sed], T[donor]])
