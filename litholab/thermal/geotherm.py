@@ -23,7 +23,7 @@ and ``T(L) = T_a`` fixes the surface heat flow
 
 Within a layer ``[a, b]`` of constant ``k`` and ``H`` (and the exponential
 term ``E H0 exp(-z / h_r)``, ``E`` 1 where it applies, else 0), with
-``d = z - a``:
+``d = z - a``::
 
     P(z) = P(a) + H d + E H0 h_r (exp(-a/h_r) - exp(-z/h_r))
     T(z) = T(a) + [(q_s - P(a)) d - H d^2 / 2

@@ -18,7 +18,7 @@ bound and ``error`` the distance outside the range (0 inside it):
   less ``k w``: a root of crust over mantle down to there), the Airy
   compensation level;
 * ``surface_heat_flow_mW_m2``: the mean at the start, 55-75 mW/m^2;
-* ``edge_exhumation_m``: largest |cumulative exhumation| of the edge columns, within the interior's range;
+* ``edge_exhumation_m``: largest absolute cumulative exhumation of the edge columns, within the interior's range;
 * ``ahe_at_max_exhumation_Myr``: apatite (U-Th)/He age where exhumation is largest, < half the run time.
 """
 
