@@ -336,5 +336,6 @@ from .section_edges import CASES as _EDGES  # noqa: E402
 from .section_geotherm import CASES as _GEOTHERM  # noqa: E402
 from .section_load import CASES as _LOAD  # noqa: E402
 from .section_orogen import CASES as _OROGEN  # noqa: E402
+from .section_strata import CASES as _STRATA  # noqa: E402
 
-CASES.update({**_BASE, **_LOAD, **_EDGES, **_GEOTHERM, **_FLOW_LAWS, **_OROGEN})
+CASES.update({**_BASE, **_LOAD, **_EDGES, **_GEOTHERM, **_FLOW_LAWS, **_OROGEN, **_STRATA})

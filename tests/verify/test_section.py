@@ -12,7 +12,7 @@ def test_group_is_registered_with_its_cases():
     assert set(section.CASES) >= {"kinematic_geotherm", "relaxation_with_diffusion", "t_model", "mass_balance",
                                   "rock_type_switch", "airy_block", "open_base_mass", "radiogenic_geotherm",
                                   "strength_profile", "crustal_root", "load_below_spacing", "heat_below_spacing",
-                                  "edge_columns"}
+                                  "edge_columns", "deposition_age"}
 
 
 def test_kinematic_geotherm_converges_and_markers_rise_by_u_t():
