@@ -23,7 +23,7 @@ import numpy as np
 from litholab import SECONDS_PER_YEAR
 
 from .report import Record, timed
-from .section_setups import _map, _section
+from .section_setups import _map, _section, _warm_up
 
 GROUP = "section"
 _record = partial(Record.of, GROUP)
@@ -63,6 +63,7 @@ def _deposition_run(per_cell: int) -> dict:
 
 def deposition_age(quick: bool) -> list[Record]:
     """Deposition time of the sediment markers against the analytic time of a constant deposition rate."""
+    _warm_up()
     records = []
     for per_cell in (16, 36):
         info, wall = timed(_deposition_run, per_cell)
