@@ -340,8 +340,11 @@ class LithosphereSection(AgeRecords, Component):
         dict
             ``name -> (values, units, long_name)``: ``"material"`` (the
             dominant material id at each node, -1 where no marker is near;
-            :meth:`Section.node_material <litholab.model.section.Section.node_material>`)
-            and, with ``thermal``, ``"temperature"`` (K).
+            :meth:`Section.node_material <litholab.model.section.Section.node_material>`),
+            with ``thermal`` ``"temperature"`` (K), and with markers and a
+            sediment material ``"sediment_deposition_time"`` (yr, NaN where
+            no sediment is;
+            :meth:`~litholab.model.section.Section.sediment_deposition_time`).
         """
         meaning = "dominant material id of the upwind cell fractions" if self._section.upwind else \
             "dominant marker material id"
@@ -350,6 +353,10 @@ class LithosphereSection(AgeRecords, Component):
             T = self.model.fields.get("temperature")
             out["temperature"] = (np.array(self._section.grid_temperature() if T is None else T), "K",
                                   "temperature")
+        deposited = self._section.sediment_deposition_time()
+        if deposited is not None:
+            out["sediment_deposition_time"] = (deposited, "yr", "model time at which the sediment around the "
+                                               "node was deposited (NaN: no sediment)")
         return out
 
     # -- ages ----------------------------------------------------------------------------------------------

@@ -408,6 +408,39 @@ def section_snapshot(section, grid, maps: Iterable[str], *, fields: Iterable[str
                     combine_attrs="drop_conflicts")
 
 
+def deposition_age(ds: xr.Dataset, x, depth, *, time: int = -1) -> np.ndarray:
+    """Deposition age (Myr before the snapshot) of the sediment at points of a section file; NaN off sediment.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A section run's output (or one snapshot) with ``sediment_deposition_time``
+        (yr) on ``(depth, x)``.
+    x, depth : array_like
+        The points (m along the section, m below the reference level), read
+        at the nearest node.
+    time : int, optional
+        Index of the snapshot (default the last).
+
+    Returns
+    -------
+    ndarray
+        ``t - deposition time`` (Myr) at the points.
+    """
+    if "sediment_deposition_time" not in ds:
+        raise ValueError("the section file has no sediment_deposition_time: write it with [output] section "
+                         "(a marker section with a sediment material makes it)")
+    field = ds["sediment_deposition_time"]
+    now = ds["time"]
+    if "time" in field.dims:
+        field, now = field.isel(time=time), now.isel(time=time)
+    x_dim = field.dims[-1]
+    points = {"depth": xr.DataArray(np.atleast_1d(np.asarray(depth, dtype=float)), dims="point"),
+              x_dim: xr.DataArray(np.atleast_1d(np.asarray(x, dtype=float)), dims="point")}
+    values = field.sel(points, method="nearest").values
+    return (float(now) - values) / 1.0e6
+
+
 def _in_seconds(markers) -> list[str]:
     """The marker properties kept in seconds (model time), which the files write in years."""
     return [name for name, v in markers.variables().items() if v.get("units") == "s"]
@@ -473,6 +506,6 @@ def section_marker_snapshot(markers, *, stride: int = 1, single: bool = True) ->
     return arrays
 
 
-__all__ = ["MODEL_FIELDS", "budget_dataset", "map_dataset", "marker_variables", "section_marker_snapshot",
+__all__ = ["MODEL_FIELDS", "budget_dataset", "deposition_age", "map_dataset", "marker_variables",
            "model_section_fields", "node_material", "on_depth", "profile_dataset", "section_coords",
-           "section_dataset", "section_snapshot", "shares_x"]
+           "section_dataset", "section_marker_snapshot", "section_snapshot", "shares_x"]

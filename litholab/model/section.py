@@ -25,9 +25,10 @@ from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
+from .. import SECONDS_PER_YEAR
 from ..grid import StaggeredGrid
 from ..grid.operators import pressure_to_basic
-from ..markers import Inflow, MarkerSwarm, PopulationControl, grid_to_markers, marker_velocity
+from ..markers import Inflow, MarkerSwarm, PopulationControl, grid_to_markers, marker_velocity, markers_to_grid
 from ..materials import MaterialTable
 from ..registry import check_name, choose
 from ..stokes import BoundaryConditions
@@ -209,6 +210,22 @@ class Section:
         if not enough.all():
             slope = slope[nearest_found(xs, enough)] if enough.any() else np.full(n, np.nan)
         return self.materials.values("thermal_conductivity")[rock] * slope
+
+    def sediment_deposition_time(self) -> np.ndarray | None:
+        """Model time (yr) at which the sediment around every basic node was deposited; None without markers.
+
+        The bilinear mean of the sediment markers' ``deposition_time`` near
+        the node (NaN where none is): the section's chronostratigraphy. None
+        when the rock type is carried by cell fractions or the section has
+        no sediment material.
+        """
+        sw = self.model.markers
+        if self.upwind or self.sediment is None or "deposition_time" not in sw.properties:
+            return None
+        sediment = sw.material == self.sediment
+        t, _ = markers_to_grid(self.grid, "basic", sw.x[sediment], sw.y[sediment],
+                               np.asarray(sw["deposition_time"])[sediment], fill=np.nan)
+        return t / SECONDS_PER_YEAR
 
     def grid_temperature(self) -> np.ndarray:
         """Marker temperature on the basic nodes (K), weighted by ``rho c`` (by the fractions with a composition).
