@@ -67,7 +67,8 @@ anything is built; a ``dt`` that the plates alone would split into more than
 ``dt``: flow routing, fluvial erosion, hillslope diffusion on the map, then
 the section. The run writes ``<name>.nc`` (every snapshot flushed),
 ``<name>_markers.nc``, and the PNGs ``<name>_section.png``,
-``<name>_profile.png`` and, with ``[thermochron]``, ``<name>_ages.png``.
+``<name>_profile.png``, with ``[thermochron]`` ``<name>_ages.png`` and, where
+sediment lies at the end, ``<name>_strata.png`` (by deposition age).
 """
 
 from __future__ import annotations
@@ -545,7 +546,7 @@ def _plots(nc_path, files, stem: str, spec: SectionScene, section) -> None:
     """The run's PNGs, drawn from the NetCDF file it wrote."""
     import xarray as xr
 
-    from .section_plots import plot_ages, plot_profile, plot_section
+    from .section_plots import plot_ages, plot_profile, plot_section, plot_strata
 
     with xr.open_dataset(nc_path) as ds:
         plot_section(ds, files.file(f"{stem}_section.png"))
@@ -555,6 +556,8 @@ def _plots(nc_path, files, stem: str, spec: SectionScene, section) -> None:
         ages = [m for m, (_, units, _) in age_fields(section.thermochronometers).items() if units == "Myr"]
         if ages:
             plot_ages(ds, files.file(f"{stem}_ages.png"), ages, row=row)
+        if "sediment_deposition_time" in ds and np.isfinite(ds["sediment_deposition_time"].isel(time=-1)).any():
+            plot_strata(ds, files.file(f"{stem}_strata.png"))
 
 
 #: The per-run summary of a sweep (:func:`litholab.scenes.summary.map_summary`).

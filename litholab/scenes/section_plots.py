@@ -129,6 +129,55 @@ def _root(ax, snap, base_km: float, colour) -> float:
     return float(max(moho.max(), base_km) + 0.05 * base_km)
 
 
+def plot_strata(ds: xr.Dataset, path: str | Path, *, index: int = -1) -> Path:
+    """Draw the chronostratigraphy: the sediment coloured by deposition age over the other rock in grey.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A section run's output with ``material``, ``sediment_deposition_time``
+        (yr) and ``surface_elevation``.
+    path : path
+        The PNG to write.
+    index : int, optional
+        Snapshot (default the last).
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    plt = pyplot()
+    snap = ds.isel(time=index)
+    t = float(ds["time"].values[index])
+    age = (t - snap["sediment_deposition_time"].values) / 1e6
+    xdim = snap["material"].dims[1]
+    x_km, depth_km = snap[xdim].values / 1e3, snap["depth"].values / 1e3
+    values, names = _flag_names(ds["material"])
+    air = [int(v) for v, n in zip(values, names) if n == "sticky_air"]
+    rock = ~np.isin(snap["material"].values, air + [-1])
+    if "surface_elevation" in snap:        # nodes above the rock surface show no rock, whatever their stencil holds
+        surf = snap["surface_elevation"]
+        below = depth_km[:, None] >= -np.interp(x_km, snap[surf.dims[0]].values / 1e3, surf.values / 1e3)[None, :]
+        rock &= below
+        age = np.where(below, age, np.nan)
+    fig, ax = plt.subplots(figsize=(11, 4.2))
+    ax.pcolormesh(x_km, depth_km, np.where(rock, 1.0, np.nan), shading="nearest", cmap="Greys", vmin=0.0,
+                  vmax=4.0, rasterized=True)
+    mesh = ax.pcolormesh(x_km, depth_km, age, shading="nearest", cmap="viridis_r", rasterized=True)
+    fig.colorbar(mesh, ax=ax, pad=0.01, label="deposition age (Myr)")
+    if "surface_elevation" in snap:
+        surf = snap["surface_elevation"]
+        ax.plot(snap[surf.dims[0]].values / 1e3, -surf.values / 1e3, color="navy", lw=1.0)
+    rows = np.flatnonzero(np.isfinite(age).any(axis=1))
+    top = -float(np.nanmax(snap["surface_elevation"].values)) / 1e3 if "surface_elevation" in snap else depth_km.min()
+    deepest = depth_km[rows].max() if rows.size else depth_km.max()
+    ax.set_ylim(deepest + 0.25 * (deepest - top) + 0.1, top - 0.1)
+    ax.set_xlabel("x (km)")
+    ax.set_ylabel("depth (km)")
+    ax.set_title(f"chronostratigraphy at t = {t / 1e6:.3g} Myr: sediment by deposition age, other rock grey")
+    return save_png(fig, path, tight=True)
+
+
 def plot_profile(ds: xr.Dataset, path: str | Path, *, row: int | None = None,
                  elevation: str = "topographic__elevation", exhumation: str | None = None) -> Path:
     """Draw topography and cumulative exhumation along the profile over time.

@@ -57,3 +57,28 @@ def test_the_section_file_reads_the_deposition_age_at_any_point(tmp_path):
         assert np.all(np.abs(ages - expected) <= p["dt_yr"] / 1e6 + node_dy)
         assert np.all(np.diff(ages) < 0)                           # younger upwards
         assert np.isnan(deposition_age(ds, [5e3], [1000.0])).all()  # 1 km below the initial surface: rock
+
+
+def test_the_chronostratigraphy_png_is_drawn_from_the_file(tmp_path):
+    import numpy as np
+    import xarray as xr
+
+    from litholab.io import SnapshotWriter
+    from litholab.io.section import section_snapshot
+    from litholab.scenes.section_plots import plot_strata
+    from litholab.verify.section_setups import _map, _section
+
+    p = section_strata.STRATA
+    grid = _map(p["columns"] + 1, p["width"] / p["columns"])
+    sec = _section(grid, flow="kinematic", rock_uplift_rate=0.0, depth=p["depth"], air_thickness=p["air"],
+                   number_of_columns=p["columns"], number_of_rows=p["rows"], thermal=False, seed=5)
+    z = grid.at_node["topographic__elevation"]
+    with SnapshotWriter(tmp_path / "s.nc") as w:
+        for k in range(4):
+            z[grid.core_nodes] += 150.0
+            sec.run_one_step(p["dt_yr"])
+            w.append((k + 1) * p["dt_yr"], section_snapshot(sec, grid, ["topographic__elevation"]))
+    with xr.open_dataset(tmp_path / "s.nc") as ds:
+        assert np.isfinite(ds["sediment_deposition_time"][-1]).any()
+        out = plot_strata(ds, tmp_path / "strata.png")
+    assert out.stat().st_size > 0
