@@ -41,6 +41,30 @@ from .profile import MapProfile
 _SECONDS_PER_MYR = 1.0e6 * SECONDS_PER_YEAR
 
 
+def _check_cover(grid) -> None:
+    """Refuse a map whose sediment cover fields are incomplete or disagree with its topography.
+
+    A depositing eroder with a sediment cover (Landlab's
+    ``SpaceLargeScaleEroder``) keeps ``topographic__elevation =
+    bedrock__elevation + soil__depth``; the component moves the bedrock with
+    the topography, so both fields must be there and add up.
+    """
+    f = grid.at_node
+    if "bedrock__elevation" not in f:
+        return
+    if "soil__depth" not in f:
+        raise ValueError("the grid has bedrock__elevation but no soil__depth: a depositing eroder with a "
+                         "sediment cover (SpaceLargeScaleEroder) keeps topographic__elevation = "
+                         "bedrock__elevation + soil__depth (m); add soil__depth at node")
+    soil = check_finite("soil__depth", f["soil__depth"], "m")
+    if np.any(soil < 0.0):
+        raise ValueError(f"soil__depth must be >= 0 m, got a minimum of {float(soil.min())!r} m")
+    mismatch = np.abs(f["bedrock__elevation"] + soil - f["topographic__elevation"])
+    if not np.all(mismatch <= 1e-9 * np.maximum(1.0, np.abs(f["topographic__elevation"]))):
+        raise ValueError("topographic__elevation must equal bedrock__elevation + soil__depth (m) at every node, "
+                         f"got a largest difference of {float(mismatch.max()):.6g} m")
+
+
 class LithosphereSection(AgeRecords, Component):
     """A 2D marker-in-cell lithosphere section (x, depth) under a raster map, coupled to its topography.
 
@@ -75,6 +99,13 @@ class LithosphereSection(AgeRecords, Component):
        open boundary nodes of the edge columns to the section's surface (in
        both cases: a driver uplifts the core nodes only, as Landlab's uplift
        does).
+       With a sediment cover on the map (``bedrock__elevation`` and
+       ``soil__depth``, as Landlab's ``SpaceLargeScaleEroder`` keeps them)
+       the tectonic change moves ``bedrock__elevation`` with the topography,
+       so that ``topographic__elevation = bedrock__elevation + soil__depth``
+       holds after every step (the cover rides on its bedrock); a grid with
+       the one field and not the other, or with fields that do not add up,
+       is refused at construction.
     4. *Surface state out* at every node: ``rock_type__id`` and
        ``rock__erodibility`` of the surface rock near each sample,
        ``surface__heat_flux`` (``k dT/dz`` at the surface, W/m^2, from the
@@ -253,6 +284,7 @@ class LithosphereSection(AgeRecords, Component):
         super().__init__(grid)
         z = grid.at_node["topographic__elevation"]
         check_finite("topographic__elevation", z, "m")
+        _check_cover(grid)
         elevation = profile.elevation(z)
         h0 = profile.at_samples(elevation)
         names, bottoms = layer_names(layers)
@@ -471,10 +503,19 @@ class LithosphereSection(AgeRecords, Component):
         core nodes; the profile expected at the next step is what the component wrote there.
         """
         p = self._profile
+        f = self.grid.at_node
+        cover = "bedrock__elevation" in f
         if self._apply_tectonics:
             core = self.grid.core_nodes
-            z[core] += tectonic_columns[p.node_column[core]]
+            uplift = tectonic_columns[p.node_column[core]]
+            z[core] += uplift
+            if cover:                            # the cover rides on its bedrock: z = bedrock + soil stays true
+                f["bedrock__elevation"][core] += uplift
+        edge_before = z.copy() if cover else None
         p.follow_edges(z, self._section.surface.height)
+        if cover:
+            moved = z != edge_before
+            f["bedrock__elevation"][moved] = z[moved] - f["soil__depth"][moved]
         if self._apply_tectonics:
             self._reference = p.elevation(z)
         else:

@@ -12,7 +12,9 @@ sections name, in that order, with :func:`map_eroders`:
   Lague 2009: the sediment flux settles at ``v_s`` and deposits where the
   rivers lose capacity, so basins fill; the section turns the deposit into
   sediment markers);
-* ``LinearDiffuser``.
+* ``LinearDiffuser``;
+* with a sediment cover (SPACE), :class:`SettleCover` last, so that the
+  diffusers' change of the topography goes into ``soil__depth``.
 
 These Landlab components keep no state of their own between steps besides the
 grid's fields (a restart restores the fields).
@@ -21,6 +23,8 @@ grid's fields (a restart restores the fields).
 from __future__ import annotations
 
 from collections.abc import Mapping
+
+import numpy as np
 
 from litholab.registry import choose, register
 
@@ -58,10 +62,86 @@ def erosion_deposition(grid, options: Mapping):
                              m_sp=options["m_sp"], n_sp=options["n_sp"], solver="adaptive")
 
 
+class SpaceEroder:
+    """Landlab's ``SpaceLargeScaleEroder`` (Shobe et al. 2017) on the map's sediment cover ``soil__depth``.
+
+    SPACE keeps ``topographic__elevation = bedrock__elevation + soil__depth``
+    and rebuilds the topography from the two at every step, so a change that
+    another process made to the topography alone would be undone. At the
+    start of each step the topography's change since SPACE last ran (hillslope
+    or marine diffusion) is therefore put into the cover: a rise is deposited
+    sediment, a fall strips the cover first and then the bedrock below it.
+    Tectonics moves ``bedrock__elevation`` with the topography
+    (:class:`~litholab.components.LithosphereSection` does), so it is not
+    counted as cover. ``soil__depth`` (m) starts at zero unless the map has it.
+
+    Parameters
+    ----------
+    grid : landlab.RasterModelGrid
+        The map, with ``topographic__elevation`` (m) and routed flow.
+    options : mapping
+        ``m_sp``, ``n_sp``, ``v_s`` (m/yr), ``F_f``, ``phi`` (porosity of the
+        deposit), ``H_star`` (m, the cover that shields the bedrock), ``K_sed``
+        (1/yr, or None: the surface rock's ``rock__erodibility``). The
+        bedrock's erodibility ``K_br`` is ``rock__erodibility``.
+    """
+
+    def __init__(self, grid, options: Mapping):
+        from landlab.components import SpaceLargeScaleEroder
+
+        f = grid.at_node
+        z = f["topographic__elevation"]
+        soil = f["soil__depth"] if "soil__depth" in f else grid.add_zeros("soil__depth", at="node", units="m")
+        if "bedrock__elevation" not in f:
+            grid.add_field("bedrock__elevation", z - soil, at="node", units="m")
+        self.grid = grid
+        k_sed = "rock__erodibility" if options["K_sed"] is None else options["K_sed"]
+        self.component = SpaceLargeScaleEroder(
+            grid, K_sed=k_sed, K_br="rock__erodibility", F_f=options["F_f"], phi=options["phi"],
+            H_star=options["H_star"], v_s=options["v_s"], m_sp=options["m_sp"], n_sp=options["n_sp"])
+        # Landlab 2.11's constructor stores a field name as the string itself; its setters resolve it
+        # to the field (held by reference, so the section's updates of rock__erodibility reach it)
+        self.component.K_br = "rock__erodibility"
+        self.component.K_sed = k_sed
+
+    def run_one_step(self, dt: float) -> None:
+        """Put the other processes' change into the cover, then erode and deposit over ``dt`` (yr)."""
+        settle_cover(self.grid)
+        self.component.run_one_step(dt)
+
+
+def settle_cover(grid) -> None:
+    """Put the topography's change since ``bedrock__elevation + soil__depth`` was last true into the cover.
+
+    A rise is deposited sediment (``soil__depth`` grows); a fall strips the
+    cover first and the bedrock below it once the cover is gone; after it
+    ``topographic__elevation = bedrock__elevation + soil__depth`` at every
+    core node (m).
+    """
+    f, core = grid.at_node, grid.core_nodes
+    z, soil, rock = f["topographic__elevation"], f["soil__depth"], f["bedrock__elevation"]
+    soil[core] = np.maximum(z[core] - rock[core], 0.0)
+    rock[core] = z[core] - soil[core]
+
+
+class SettleCover:
+    """The last map process with a sediment cover: :func:`settle_cover` after the diffusers (dt unused)."""
+
+    def __init__(self, grid):
+        self.grid = grid
+
+    def run_one_step(self, dt: float) -> None:
+        """Put the diffusers' change of the topography into the cover (``dt`` in yr is not used)."""
+        settle_cover(self.grid)
+
+
 register("fluvial_eroder", "FastscapeEroder", fastscape_eroder,
          description="detachment-limited stream power (Braun & Willett 2013): what it erodes leaves the map")
 register("fluvial_eroder", "ErosionDeposition", erosion_deposition,
          description="erosion and deposition by settling sediment flux (Davy & Lague 2009): basins fill")
+register("fluvial_eroder", "SpaceLargeScaleEroder", SpaceEroder,
+         description="bedrock erosion under a sediment cover (soil__depth) that rivers entrain and deposit "
+                     "(Shobe et al. 2017): basins fill, the cover shields the bedrock")
 
 
 def map_eroders(grid, flow: Mapping | None, fluvial: Mapping | None, hillslope: Mapping | None) -> list:
@@ -76,7 +156,9 @@ def map_eroders(grid, flow: Mapping | None, fluvial: Mapping | None, hillslope: 
         steps.append(("fluvial", build(grid, fluvial)))
     if hillslope is not None:
         steps.append(("hillslope", LinearDiffuser(grid, **hillslope)))
+    if "bedrock__elevation" in grid.at_node and len(steps) > 1 and steps[-1][0] != "fluvial":
+        steps.append(("cover", SettleCover(grid)))
     return steps
 
 
-__all__ = ["RouteFlow", "erosion_deposition", "fastscape_eroder", "map_eroders"]
+__all__ = ["RouteFlow", "SettleCover", "SpaceEroder", "settle_cover", "erosion_deposition", "fastscape_eroder", "map_eroders"]

@@ -541,9 +541,15 @@ DEPRESSION_FINDERS = ("DepressionFinderAndRouter", "LakeMapperBarnes")
 FLOW_SCHEMA = {"flow_director": String("D8", choices=FLOW_DIRECTORS),
                "depression_finder": String(None, choices=DEPRESSION_FINDERS)}
 FLUVIAL_SCHEMA = {"eroder": String("FastscapeEroder", family="fluvial_eroder"), "m_sp": Number(0.5, ge=0),
-                  "n_sp": Number(1.0, gt=0), "v_s": Number(None, "m/yr", gt=0), "F_f": Number(None, ge=0, le=1)}
-#: Keys of ``[fluvial]`` only ``ErosionDeposition`` reads, with its defaults.
-DEPOSITION_DEFAULTS = {"v_s": 1.0, "F_f": 0.0}
+                  "n_sp": Number(1.0, gt=0), "v_s": Number(None, "m/yr", gt=0), "F_f": Number(None, ge=0, le=1),
+                  "phi": Number(None, ge=0, lt=1), "H_star": Number(None, "m", gt=0),
+                  "K_sed": Number(None, "1/yr", gt=0)}
+#: Keys of ``[fluvial]`` only the depositing eroders read, with their defaults (None: the eroder's rule).
+DEPOSITION_DEFAULTS = {
+    "ErosionDeposition": {"v_s": 1.0, "F_f": 0.0},
+    # phi = 0: the deposit has no pore space, so its thickness is the sediment the section receives
+    "SpaceLargeScaleEroder": {"v_s": 1.0, "F_f": 0.0, "phi": 0.0, "H_star": 0.1, "K_sed": None},
+}
 HILLSLOPE_SCHEMA = {"linear_diffusivity": Number(0.01, "m2/yr", ge=0)}
 
 
@@ -556,9 +562,12 @@ def landlab_processes(scene: Mapping, diffusivity_default: float = 0.01) -> tupl
     :data:`DEPRESSION_FINDERS`, only with a route-to-one director);
     ``[fluvial]`` the ``eroder`` (family ``fluvial_eroder``, default
     ``FastscapeEroder``), its ``m_sp`` (>= 0) and ``n_sp`` (> 0) and, for
-    ``ErosionDeposition`` only, ``v_s`` (m/yr, > 0, default 1) and ``F_f``
-    (fraction of fines, 0-1, default 0); it needs ``[flow]`` with a
-    route-to-one director; ``[hillslope]``
+    the depositing eroders only (:data:`DEPOSITION_DEFAULTS`), ``v_s`` (m/yr,
+    > 0, default 1) and ``F_f`` (fraction of fines, 0-1, default 0), and for
+    ``SpaceLargeScaleEroder`` also ``phi`` (porosity of the deposit, default
+    0), ``H_star`` (m, default 0.1) and ``K_sed`` (1/yr, default the surface
+    rock's erodibility); it needs ``[flow]`` with a route-to-one director;
+    ``[hillslope]``
     LinearDiffuser's ``linear_diffusivity`` (m^2/yr, >= 0).
     """
     flow = fluvial = hillslope = None
@@ -585,14 +594,16 @@ def landlab_processes(scene: Mapping, diffusivity_default: float = 0.01) -> tupl
 
 
 def _fluvial(f: dict) -> dict:
-    """The checked ``[fluvial]`` with ErosionDeposition's defaults; its keys refused for FastscapeEroder."""
-    extra = sorted(k for k in DEPOSITION_DEFAULTS if f[k] is not None)
-    if f["eroder"] != "ErosionDeposition":
-        if extra:
-            raise ValueError(f"scene [fluvial] {', '.join(extra)} apply to eroder = 'ErosionDeposition' (the "
-                             f"settling velocity and fines of its deposition), got eroder = {f['eroder']!r}")
-        return {k: f[k] for k in ("eroder", "m_sp", "n_sp")}
-    return {**f, **{k: DEPOSITION_DEFAULTS[k] for k in DEPOSITION_DEFAULTS if f[k] is None}}
+    """The checked ``[fluvial]`` with its eroder's defaults; keys its eroder does not read are refused."""
+    own = DEPOSITION_DEFAULTS.get(f["eroder"], {})
+    every = sorted({k for keys in DEPOSITION_DEFAULTS.values() for k in keys})
+    extra = [k for k in every if k not in own and f[k] is not None]
+    if extra:
+        readers = {k: [e for e, keys in DEPOSITION_DEFAULTS.items() if k in keys] for k in extra}
+        named = "; ".join(f"{k} applies to eroder = {' or '.join(map(repr, readers[k]))}" for k in extra)
+        raise ValueError(f"scene [fluvial] {named}, got eroder = {f['eroder']!r}")
+    base = {k: f[k] for k in ("eroder", "m_sp", "n_sp")}
+    return {**base, **{k: own[k] if f[k] is None else f[k] for k in own}}
 
 
 def check_hillslope_step(hillslope: Mapping | None, dt: float, spacing: float) -> None:

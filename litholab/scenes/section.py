@@ -51,10 +51,12 @@ defaults: both read their scene with :func:`parse_family` and build it with
     ``dt``, ``duration``, ``output_interval`` (yr; whole numbers of ``dt``).
 ``[flow]``, ``[fluvial]``, ``[hillslope]``
     ``FlowAccumulator``, the river incision of ``[fluvial] eroder`` (family
-    ``fluvial_eroder``: ``FastscapeEroder``, default, or ``ErosionDeposition``
-    with ``v_s`` m/yr and ``F_f``; the erodibility is the surface rock's
-    ``rock__erodibility``), ``LinearDiffuser`` (:mod:`litholab.scenes.eroders`);
-    each is built only when its section is present.
+    ``fluvial_eroder``: ``FastscapeEroder``, default, ``ErosionDeposition``
+    with ``v_s`` m/yr and ``F_f``, or ``SpaceLargeScaleEroder`` with also
+    ``phi``, ``H_star`` m and ``K_sed`` 1/yr, its cover ``soil__depth`` on the
+    map; the erodibility is the surface rock's ``rock__erodibility``),
+    ``LinearDiffuser`` (:mod:`litholab.scenes.eroders`); each is built only
+    when its section is present.
 ``[materials.<name>]``
     Property overrides of the built-in rock types (SI units).
 ``[output]``

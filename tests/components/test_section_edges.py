@@ -166,3 +166,42 @@ def test_a_restored_section_continues_exactly(edges):
         assert np.array_equal(grid.at_node[name], grid2.at_node[name]), name
     assert np.array_equal(sec.surface_elevation, sec2.surface_elevation)
     assert sec.budget == sec2.budget
+
+
+@pytest.mark.parametrize("fields, message", [
+    ({"bedrock__elevation": 0.0}, r"bedrock__elevation but no soil__depth"),
+    ({"bedrock__elevation": 0.0, "soil__depth": -1.0}, r"soil__depth must be >= 0 m, got a minimum of -1.0"),
+    ({"bedrock__elevation": 0.0, "soil__depth": 2.0}, r"topographic__elevation must equal bedrock__elevation \+ "
+                                                       r"soil__depth .* 2 m"),
+])
+def test_a_sediment_cover_that_does_not_add_up_is_refused(fields, message):
+    from landlab import RasterModelGrid
+
+    from litholab.components import LithosphereSection
+
+    grid = RasterModelGrid((3, 11), xy_spacing=1000.0)
+    grid.add_zeros("topographic__elevation", at="node")
+    for name, value in fields.items():
+        grid.add_full(name, value, at="node")
+    with pytest.raises(ValueError, match=message):
+        LithosphereSection(grid, flow="kinematic", depth=5e3, air_thickness=1e3, number_of_rows=12, thermal=False)
+
+
+def test_the_section_uplifts_the_bedrock_under_a_cover():
+    """With bedrock__elevation and soil__depth the tectonic change moves the bedrock: z = bedrock + soil."""
+    from landlab import RasterModelGrid
+
+    from litholab.components import LithosphereSection
+
+    grid = RasterModelGrid((3, 11), xy_spacing=1000.0)
+    grid.add_zeros("topographic__elevation", at="node")
+    grid.add_full("soil__depth", 0.0, at="node")
+    grid.add_zeros("bedrock__elevation", at="node")
+    sec = LithosphereSection(grid, flow="kinematic", rock_uplift_rate=1e-3, depth=5e3, air_thickness=1e3,
+                             number_of_rows=12, thermal=False)
+    f = grid.at_node
+    f["soil__depth"][grid.core_nodes] = 5.0                 # an eroder laid 5 m of cover
+    f["topographic__elevation"][grid.core_nodes] += 5.0
+    sec.run_one_step(10e3)                                  # 10 m of uplift
+    np.testing.assert_allclose(f["bedrock__elevation"] + f["soil__depth"], f["topographic__elevation"], atol=1e-9)
+    np.testing.assert_allclose(f["bedrock__elevation"][grid.core_nodes], 10.0, atol=1e-6)

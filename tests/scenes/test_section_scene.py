@@ -282,8 +282,37 @@ def test_erosion_deposition_is_a_fluvial_eroder_that_deposits_sediment_in_the_se
     assert detachment.section.budget["deposited"] < 1e-3 * run.section.budget["deposited"]
 
 
+def test_space_keeps_its_cover_on_the_bedrock_the_section_uplifts(tiny_section_scene):
+    """[fluvial] eroder = "SpaceLargeScaleEroder": rivers deposit a cover (soil__depth) in the section's
+    basins, topography = bedrock + cover at every node after every coupled step, and the section's
+    uplift reaches the topography (SPACE rebuilds it from bedrock + cover)."""
+    from landlab.components import SpaceLargeScaleEroder
+
+    scene = tiny_section_scene(steps=15)
+    scene["fluvial"].update(eroder="SpaceLargeScaleEroder", v_s=5.0)
+    spec = kind.parse(scene)
+    assert spec.fluvial == {"eroder": "SpaceLargeScaleEroder", "m_sp": 0.5, "n_sp": 1.0, "v_s": 5.0, "F_f": 0.0,
+                            "phi": 0.0, "H_star": 0.1, "K_sed": None}
+    run = kind.build(spec)
+    assert isinstance(dict(run.eroders)["fluvial"].component, SpaceLargeScaleEroder)
+    f, core = run.grid.at_node, run.grid.core_nodes
+    uplift = 0.0
+    for _ in range(15):
+        run.step(20.0e3)
+        np.testing.assert_allclose(f["bedrock__elevation"] + f["soil__depth"], f["topographic__elevation"],
+                                   rtol=0, atol=1e-9)
+        uplift += f["topographic__tectonic_change"][core].sum()
+    assert f["soil__depth"].max() > 0.0 and run.section.budget["deposited"] > 0.0
+    assert uplift > 0.0
+
+
 @pytest.mark.parametrize("fluvial, message", [
-    ({"v_s": 1.0}, r"scene \[fluvial\] v_s apply to eroder = 'ErosionDeposition' .* got eroder = 'FastscapeEroder'"),
+    ({"v_s": 1.0}, r"scene \[fluvial\] v_s applies to eroder = 'ErosionDeposition' or 'SpaceLargeScaleEroder', "
+                   r"got eroder = 'FastscapeEroder'"),
+    ({"eroder": "ErosionDeposition", "phi": 0.2},
+     r"\[fluvial\] phi applies to eroder = 'SpaceLargeScaleEroder', got eroder = 'ErosionDeposition'"),
+    ({"eroder": "SpaceLargeScaleEroder", "phi": 1.0}, r"phi"),
+    ({"eroder": "SpaceLargeScaleEroder", "H_star": 0.0}, r"H_star"),
     ({"eroder": "Space"}, r"\[fluvial\] eroder .*'ErosionDeposition'.*got 'Space'"),
     ({"eroder": "ErosionDeposition", "F_f": 1.5}, r"F_f"),
     ({"eroder": "ErosionDeposition", "v_s": 0.0}, r"v_s"),
