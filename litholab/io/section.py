@@ -339,7 +339,8 @@ def budget_dataset(budget: Mapping[str, float]) -> xr.Dataset:
 
 
 def section_snapshot(section, grid, maps: Iterable[str], *, fields: Iterable[str] | None = None,
-                     reference_level: float = 0.0, m_sp: float | None = None) -> xr.Dataset:
+                     reference_level: float = 0.0, m_sp: float | None = None,
+                     sea_level: float | None = None) -> xr.Dataset:
     """One snapshot of a coupled section: section fields, map fields, surface profile and budget.
 
     Parameters
@@ -364,6 +365,9 @@ def section_snapshot(section, grid, maps: Iterable[str], *, fields: Iterable[str
     m_sp : float, optional
         The stream-power exponent of the run, for the units of
         ``rock__erodibility``.
+    sea_level : float, optional
+        The sea level (m) at the snapshot, written as the scalar ``sea_level``
+        (None: the run has no sea).
 
     Returns
     -------
@@ -403,8 +407,11 @@ def section_snapshot(section, grid, maps: Iterable[str], *, fields: Iterable[str
         section_ds = section_ds.drop_vars("x")
     if profile_dim in ("x", x_dim):
         profile_ds = profile_ds.drop_vars(profile_dim)
+    sea = xr.Dataset() if sea_level is None else xr.Dataset(
+        {"sea_level": ((), float(sea_level), {"units": "m", "long_name": "sea level (elevation)",
+                                              "standard_name": "sea_surface_height_above_geoid"})})
     return xr.merge([maps_ds, section_ds, profile_ds, base_deflection_dataset(section, x_dim),
-                     budget_dataset(section.budget)], compat="identical",
+                     budget_dataset(section.budget), sea], compat="identical",
                     combine_attrs="drop_conflicts")
 
 

@@ -13,6 +13,8 @@ sections name, in that order, with :func:`map_eroders`:
   rivers lose capacity, so basins fill; the section turns the deposit into
   sediment markers);
 * ``LinearDiffuser``;
+* below the sea level of ``[sea]``, Landlab's ``SimpleSubmarineDiffuser``
+  (:mod:`litholab.scenes.marine`);
 * with a sediment cover (SPACE), :class:`SettleCover` last, so that the
   diffusers' change of the topography goes into ``soil__depth``.
 
@@ -144,9 +146,17 @@ register("fluvial_eroder", "SpaceLargeScaleEroder", SpaceEroder,
                      "(Shobe et al. 2017): basins fill, the cover shields the bedrock")
 
 
-def map_eroders(grid, flow: Mapping | None, fluvial: Mapping | None, hillslope: Mapping | None) -> list:
-    """``[(name, step), ...]`` of the processes named (None: not built), in the order they run."""
+def map_eroders(grid, flow: Mapping | None, fluvial: Mapping | None, hillslope: Mapping | None,
+                marine: Mapping | None = None, clock=None) -> list:
+    """``[(name, step), ...]`` of the processes named (None: not built), in the order they run.
+
+    ``marine`` is a checked ``[sea]`` table
+    (:func:`litholab.scenes.marine.check_sea`) and ``clock() -> t`` (yr) the
+    run's time, for :class:`~litholab.scenes.marine.MarineDiffusion`.
+    """
     from landlab.components import LinearDiffuser
+
+    from litholab.scenes.marine import MarineDiffusion
 
     steps = []
     if flow is not None:
@@ -156,6 +166,8 @@ def map_eroders(grid, flow: Mapping | None, fluvial: Mapping | None, hillslope: 
         steps.append(("fluvial", build(grid, fluvial)))
     if hillslope is not None:
         steps.append(("hillslope", LinearDiffuser(grid, **hillslope)))
+    if marine is not None:
+        steps.append(("marine", MarineDiffusion(grid, marine, clock)))
     if "bedrock__elevation" in grid.at_node and len(steps) > 1 and steps[-1][0] != "fluvial":
         steps.append(("cover", SettleCover(grid)))
     return steps

@@ -47,6 +47,12 @@ defaults: both read their scene with :func:`parse_family` and build it with
 ``[thermochron]``
     ``systems`` (the family ``thermochronometer``) and ``interval`` (yr
     between marker temperature records); needs ``[thermal]``.
+``[sea]``
+    ``level`` (m, or ``[[t yr, level m], ...]``), ``wave_base`` (m),
+    ``shallow_water_diffusivity`` (m^2/yr), ``tidal_range`` (m): Landlab's
+    ``SimpleSubmarineDiffuser`` below the sea level
+    (:mod:`litholab.scenes.marine`); the map gains ``water__depth`` (m), the
+    file ``sea_level`` (m) per snapshot, the PNGs the sea.
 ``[time]``
     ``dt``, ``duration``, ``output_interval`` (yr; whole numbers of ``dt``).
 ``[flow]``, ``[fluvial]``, ``[hillslope]``
@@ -66,8 +72,8 @@ defaults: both read their scene with :func:`parse_family` and build it with
 Every value is checked (types, units, ranges, registered names) before
 anything is built; a ``dt`` that the plates alone would split into more than
 :data:`~litholab.scenes.schema.MAX_SUBSTEPS` sub-steps is refused. Per step of
-``dt``: flow routing, fluvial erosion, hillslope diffusion on the map, then
-the section. The run writes ``<name>.nc`` (every snapshot flushed),
+``dt``: flow routing, fluvial erosion, hillslope diffusion, submarine
+diffusion on the map, then the section. The run writes ``<name>.nc`` (every snapshot flushed),
 ``<name>_markers.nc``, and the PNGs ``<name>_section.png``,
 ``<name>_profile.png``, with ``[thermochron]`` ``<name>_ages.png`` and, where
 sediment lies at the end, ``<name>_strata.png`` (by deposition age).
@@ -88,6 +94,7 @@ from litholab.persist import capture, restore
 from litholab.scenes.eroders import map_eroders
 from litholab.scenes.kinds import run_name
 from litholab.scenes.kinematics import plate_boundaries, plate_speed, stratigraphy_inflow
+from litholab.scenes.marine import SEA_SCHEMA, check_sea
 from litholab.scenes.schema import (
     FLOW_SCHEMA,
     FLUVIAL_SCHEMA,
@@ -145,6 +152,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
                 "surface_temperature": Number(0.0, "degC", ge=-273.15),
                 "basal_temperature": Number(None, "degC", ge=-273.15), "geotherm": Key("any", None)},
     "thermochron": {"systems": Names([]), "interval": Number(1.0e5, "yr", gt=0)},
+    "sea": SEA_SCHEMA,
     "output": {"maps": Names(None), "section": Names(None), "markers": Boolean(True),
                "marker_stride": Integer(4, ge=1), "png": Boolean(True)},
 }
@@ -193,6 +201,8 @@ class SectionScene:
         Stem of the output files.
     raw : dict
         The scene as loaded.
+    sea : dict or None
+        The checked ``[sea]`` (:func:`litholab.scenes.marine.check_sea`; None: no sea).
     """
 
     grid: dict
@@ -205,6 +215,7 @@ class SectionScene:
     output: dict = field(default_factory=dict)
     name: str = "section"
     raw: dict = field(default_factory=dict)
+    sea: dict | None = None
 
 
 def validate(scene: Mapping) -> None:
@@ -355,13 +366,16 @@ def parse(scene: Mapping) -> SectionScene:
                              "(ages come from the markers' temperature)")
         if systems:
             section.update(thermochronometers=systems, age_interval=tc["interval"])
+    spec.sea = check_sea(scene, spec.time["dt"], spec.grid["spacing"])
     o = v["output"]
     default_fields = ["material"] + (["temperature"] if section["thermal"] else []) + [
-        "viscosity", "velocity_x", "velocity_y"]
+        "viscosity", "velocity_x", "velocity_y"] + (["sediment_deposition_time"] if section["sediment"] else [])
     maps = list(DEFAULT_MAPS) if o["maps"] is None else o["maps"]
     if not section["thermal"] and o["maps"] is None:
         maps = [m for m in maps if m != "surface__heat_flux"]
     maps += [m for m in age_fields(section.get("thermochronometers", ())) if m not in maps]
+    if spec.sea is not None and "water__depth" not in maps:      # what is submarine, on every map
+        maps.append("water__depth")
     spec.output = {"maps": maps, "section": default_fields if o["section"] is None else o["section"],
                    "markers": o["markers"], "marker_stride": o["marker_stride"], "png": o["png"]}
     return spec
@@ -478,7 +492,8 @@ def build(scene: Mapping | SectionScene, *, material_transport: str = "markers",
     grid = build_map_grid(spec.grid, wall_on_left=spec.kinematics["kind"] == "cover_push")
     section = LithosphereSection(grid, boundary_conditions=plate_boundaries(spec.kinematics), inflow=inflow,
                                  material_transport=material_transport, **spec.section)
-    return SectionRun(spec, grid, section, map_eroders(grid, spec.flow, spec.fluvial, spec.hillslope))
+    return SectionRun(spec, grid, section, map_eroders(grid, spec.flow, spec.fluvial, spec.hillslope,
+                                                       marine=spec.sea, clock=lambda: section.time))
 
 
 # --------------------------------------------------------------------------- running
@@ -517,6 +532,7 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
         if restored is not None:
             restore(built, restored.state)
         grid, section = built.grid, built.section
+        marine = dict(built.eroders).get("marine")
         nc_path = files.file(f"{stem}.nc")
         markers_path = files.file(f"{stem}_markers.nc") if out["markers"] else None
         marker_vars = marker_variables(section.markers, materials=section.materials)
@@ -526,7 +542,10 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
 
             def save(n: int):
                 t_yr = n * times["dt"]
-                writer.append(t_yr, section_snapshot(section, grid, out["maps"], fields=out["section"], m_sp=m_sp))
+                if marine is not None:
+                    marine.mark(t_yr)
+                writer.append(t_yr, section_snapshot(section, grid, out["maps"], fields=out["section"], m_sp=m_sp,
+                                                     sea_level=None if marine is None else marine.sea_level))
                 if markers_writer is not None:
                     markers_writer.append(t_yr, section_marker_snapshot(section.markers, stride=out["marker_stride"]))
                 checkpoints.save(n, capture(built), time=t_yr, grid=writer, markers=markers_writer)

@@ -2,10 +2,11 @@
 
 :func:`plot_section`
     The section's materials at the last snapshot, with isotherms and the rock
-    surface (and a panel of the surface elevation above it).
+    surface (and a panel of the surface elevation above it); with a sea, the
+    water above the submarine surface.
 :func:`plot_profile`
     Topography and cumulative exhumation along the profile, one line per
-    snapshot, coloured by time.
+    snapshot, coloured by time (and the sea level, dashed).
 :func:`plot_ages`
     Thermochronometer ages along the profile at the last snapshot, with the
     topography and the cumulative exhumation they record.
@@ -103,6 +104,8 @@ def plot_section(ds: xr.Dataset, path: str | Path, *, index: int = -1, isotherms
         top.plot(sx, surf.values, color="navy", lw=1.2)
         top.set_ylabel("surface (m)")
         top.axhline(0.0, color="0.6", lw=0.6)
+        if "sea_level" in snap:
+            _sea(top, ax, sx, surf.values, float(snap["sea_level"]))
     bottom = depth_km.max()
     if "base_deflection" in snap:
         deepest = material.values[np.argmax(depth_km)]
@@ -114,6 +117,16 @@ def plot_section(ds: xr.Dataset, path: str | Path, *, index: int = -1, isotherms
     t = float(ds["time"].values[index])
     top.set_title(title or f"section at t = {t / 1e6:.3g} Myr: materials, isotherms and the rock surface")
     return save_png(fig, path, tight=True)
+
+
+def _sea(top, ax, x_km, surface_m, sea_m: float) -> None:
+    """Shade the sea above a submarine rock surface: in the surface panel (m) and on the section (km depth)."""
+    wet = surface_m < sea_m
+    top.axhline(sea_m, color="tab:blue", lw=0.8, ls="--", label=f"sea level {sea_m:g} m")
+    top.fill_between(x_km, surface_m, sea_m, where=wet, color="tab:blue", alpha=0.35, lw=0.0)
+    ax.fill_between(x_km, -surface_m / 1e3, -sea_m / 1e3, where=wet, color="tab:blue", alpha=0.45, lw=0.0,
+                    label="sea")
+    top.legend(loc="upper right", fontsize=7, framealpha=0.8)
 
 
 def _root(ax, snap, base_km: float, colour) -> float:
@@ -215,6 +228,11 @@ def plot_profile(ds: xr.Dataset, path: str | Path, *, row: int | None = None,
         prof = _profile(ds, name, row)
         for i, t in enumerate(times_myr):
             ax.plot(x_km, prof.isel(time=i).values, color=cmap(norm(t)), lw=1.0)
+        if name == elevation and "sea_level" in ds:
+            for i, t in enumerate(times_myr):
+                ax.axhline(float(ds["sea_level"][i]), color=cmap(norm(t)), lw=0.8, ls="--")
+            ax.plot([], [], color="0.3", lw=0.8, ls="--", label="sea level (same colours)")
+            ax.legend(loc="upper right", fontsize=7)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[-1, 0].set_xlabel("x (km)")
