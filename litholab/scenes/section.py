@@ -559,13 +559,15 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
                         save(n)
                         bar.set_postfix(relief=f"{float(np.ptp(section.surface_elevation)):.0f} m")
         if out["png"]:
-            _plots(nc_path, files, stem, spec, section)
+            _plots(nc_path, files, stem, spec, section, markers_path)
         return files.commit()
 
 
-def _plots(nc_path, files, stem: str, spec: SectionScene, section) -> None:
-    """The run's PNGs, drawn from the NetCDF file it wrote."""
+def _plots(nc_path, files, stem: str, spec: SectionScene, section, markers_path=None) -> None:
+    """The run's PNGs, drawn from the NetCDF files it wrote (the strata from the markers where written)."""
     import xarray as xr
+
+    from litholab.io.netcdf import read_marker_snapshot
 
     from .section_plots import plot_ages, plot_profile, plot_section, plot_strata
 
@@ -578,7 +580,8 @@ def _plots(nc_path, files, stem: str, spec: SectionScene, section) -> None:
         if ages:
             plot_ages(ds, files.file(f"{stem}_ages.png"), ages, row=row)
         if "sediment_deposition_time" in ds and np.isfinite(ds["sediment_deposition_time"].isel(time=-1)).any():
-            plot_strata(ds, files.file(f"{stem}_strata.png"))
+            markers = None if markers_path is None else read_marker_snapshot(markers_path)
+            plot_strata(ds, files.file(f"{stem}_strata.png"), markers=markers)
 
 
 #: The per-run summary of a sweep (:func:`litholab.scenes.summary.map_summary`).

@@ -142,7 +142,7 @@ def _root(ax, snap, base_km: float, colour) -> float:
     return float(max(moho.max(), base_km) + 0.05 * base_km)
 
 
-def plot_strata(ds: xr.Dataset, path: str | Path, *, index: int = -1) -> Path:
+def plot_strata(ds: xr.Dataset, path: str | Path, *, index: int = -1, markers: xr.Dataset | None = None) -> Path:
     """Draw the chronostratigraphy: the sediment coloured by deposition age over the other rock in grey.
 
     Parameters
@@ -154,6 +154,12 @@ def plot_strata(ds: xr.Dataset, path: str | Path, *, index: int = -1) -> Path:
         The PNG to write.
     index : int, optional
         Snapshot (default the last).
+    markers : xarray.Dataset, optional
+        The markers of the same snapshot
+        (:func:`litholab.io.netcdf.read_marker_snapshot`: ``x``, ``y`` in m,
+        ``material``, ``deposition_time`` in yr): the sediment is then drawn
+        marker by marker, finer than the section's nodes; without them, node
+        by node.
 
     Returns
     -------
@@ -163,31 +169,41 @@ def plot_strata(ds: xr.Dataset, path: str | Path, *, index: int = -1) -> Path:
     snap = ds.isel(time=index)
     t = float(ds["time"].values[index])
     age = (t - snap["sediment_deposition_time"].values) / 1e6
-    xdim = snap["material"].dims[1]
+    xdim = snap["sediment_deposition_time"].dims[1]
     x_km, depth_km = snap[xdim].values / 1e3, snap["depth"].values / 1e3
-    values, names = _flag_names(ds["material"])
-    air = [int(v) for v, n in zip(values, names) if n == "sticky_air"]
-    rock = ~np.isin(snap["material"].values, air + [-1])
-    if "surface_elevation" in snap:        # nodes above the rock surface show no rock, whatever their stencil holds
-        surf = snap["surface_elevation"]
-        below = depth_km[:, None] >= -np.interp(x_km, snap[surf.dims[0]].values / 1e3, surf.values / 1e3)[None, :]
-        rock &= below
-        age = np.where(below, age, np.nan)
+    surf = snap["surface_elevation"]
+    sx = snap[surf.dims[0]].values / 1e3
+    top_km = -surf.values / 1e3                                   # the rock surface as depth (km)
+    below = depth_km[:, None] >= np.interp(x_km, sx, top_km)[None, :]
+    age = np.where(below, age, np.nan)                            # nodes above the rock surface hold no sediment
     fig, ax = plt.subplots(figsize=(11, 4.2))
-    ax.pcolormesh(x_km, depth_km, np.where(rock, 1.0, np.nan), shading="nearest", cmap="Greys", vmin=0.0,
-                  vmax=4.0, rasterized=True)
-    mesh = ax.pcolormesh(x_km, depth_km, age, shading="nearest", cmap="viridis_r", rasterized=True)
+    if markers is None:
+        mesh = ax.pcolormesh(x_km, depth_km, age, shading="nearest", cmap="viridis_r", rasterized=True, zorder=2)
+        deepest = depth_km[np.isfinite(age).any(axis=1)]
+    else:
+        values, names = _flag_names(ds["material"])
+        sediment = [int(v) for v, n in zip(values, names) if n == "sediment"]
+        on = np.isin(markers["material"].values, sediment) & np.isfinite(markers["deposition_time"].values)
+        marker_age = (t - markers["deposition_time"].values[on]) / 1e6
+        mesh = ax.scatter(markers["x"].values[on] / 1e3, -markers["y"].values[on] / 1e3, c=marker_age, s=8,
+                          cmap="viridis_r", linewidths=0, rasterized=True, zorder=2)
+        deepest = -markers["y"].values[on] / 1e3
     fig.colorbar(mesh, ax=ax, pad=0.01, label="deposition age (Myr)")
-    if "surface_elevation" in snap:
-        surf = snap["surface_elevation"]
-        ax.plot(snap[surf.dims[0]].values / 1e3, -surf.values / 1e3, color="navy", lw=1.0)
-    rows = np.flatnonzero(np.isfinite(age).any(axis=1))
-    top = -float(np.nanmax(snap["surface_elevation"].values)) / 1e3 if "surface_elevation" in snap else depth_km.min()
-    deepest = depth_km[rows].max() if rows.size else depth_km.max()
-    ax.set_ylim(deepest + 0.25 * (deepest - top) + 0.1, top - 0.1)
+    shallowest = float(top_km.min())
+    bottom = max(float(deepest.max()) if deepest.size else float(top_km.max()), float(top_km.max()))
+    bottom += 0.25 * (bottom - shallowest) + 0.1
+    ax.fill_between(sx, top_km, bottom, color="0.85", lw=0.0, zorder=1, label="other rock")
+    ax.plot(sx, top_km, color="navy", lw=1.0, zorder=3, label="rock surface")
+    if "sea_level" in snap:
+        sea_km = -float(snap["sea_level"]) / 1e3
+        ax.fill_between(sx, top_km, sea_km, where=top_km > sea_km, color="tab:blue", alpha=0.45, lw=0.0,
+                        zorder=1, label="sea")
+    ax.set_ylim(bottom, shallowest - 0.1)
     ax.set_xlabel("x (km)")
     ax.set_ylabel("depth (km)")
-    ax.set_title(f"chronostratigraphy at t = {t / 1e6:.3g} Myr: sediment by deposition age, other rock grey")
+    ax.legend(loc="lower left", fontsize=7, framealpha=0.8)
+    carrier = "markers" if markers is not None else "nodes"
+    ax.set_title(f"chronostratigraphy at t = {t / 1e6:.3g} Myr: sediment ({carrier}) by deposition age")
     return save_png(fig, path, tight=True)
 
 
