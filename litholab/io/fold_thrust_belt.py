@@ -12,7 +12,15 @@ time dimension, ready for :class:`~litholab.io.SnapshotWriter`, with a
   x_cell)``: the dominant rock type in each cell and the tracked layer's
   fraction there (from the markers' counts per cell, or the advected
   fractions);
-* ``surface_elevation`` on ``(transport, x_profile)``: the rock surface;
+* ``surface_elevation`` and ``topography`` on ``(transport, x_profile)``:
+  the section's rock surface and Landlab's ``topographic__elevation`` along
+  the profile (m);
+* ``plastic_strain`` on ``(transport, depth_cell, x_cell)``: the markers'
+  mean accumulated plastic strain in each cell (NaN without markers or
+  without the property);
+* ``strain_rate`` and ``viscosity`` on ``(transport, depth, x)``: the
+  second invariant of the deviatoric strain rate (1/s) and the viscosity
+  (Pa s) of the last Stokes solve at the basic nodes (NaN before the first);
 * on ``(transport,)``: ``<layer>_area``, ``<layer>_area_reference``,
   ``<layer>_area_error``, ``<layer>_smeared_fraction`` (see
   :mod:`litholab.scenes.fold_thrust_belt`), ``wall_time`` and ``stokes_solves``.
@@ -30,6 +38,7 @@ import xarray as xr
 
 from litholab.io.conventions import udunits
 from litholab.io.section import on_depth, section_coords
+from litholab.model import strain_rate_invariant
 
 #: ``(units, long_name)`` of the layer's metrics; ``{layer}`` is the layer's name.
 METRIC_ATTRS = {
@@ -60,6 +69,58 @@ def cell_coords(section_grid, *, reference_level: float = 0.0) -> dict[str, xr.D
         "x_cell": xr.DataArray(np.asarray(section_grid.x_centres), dims="x_cell", attrs={
             "units": "m", "long_name": "x of the section's cell centres"}),
     }
+
+
+def cell_mean_strain(section_grid, markers) -> np.ndarray:
+    """Mean ``accumulated_strain`` of the markers in each cell, shape ``(ny, nx)`` rows upward (dimensionless).
+
+    NaN in a cell without markers, and everywhere when the markers carry no
+    ``accumulated_strain`` (no material softens).
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> from litholab.grid import StaggeredGrid
+    >>> g = StaggeredGrid(2, 2, 2.0, 2.0)
+    >>> sw = SimpleNamespace(x=np.array([0.5, 0.5, 1.5]), y=np.array([0.5, 0.5, 1.5]),
+    ...                      properties={"accumulated_strain": np.array([1.0, 3.0, 0.5])})
+    >>> cell_mean_strain(g, sw).tolist()
+    [[2.0, nan], [nan, 0.5]]
+    """
+    g = section_grid
+    strain = getattr(markers, "properties", {}).get("accumulated_strain")
+    if strain is None:
+        return np.full((g.ny, g.nx), np.nan)
+    col = np.clip(((np.asarray(markers.x) - g.x0) / g.dx).astype(np.int64), 0, g.nx - 1)
+    row = np.clip(((np.asarray(markers.y) - g.y0) / g.dy).astype(np.int64), 0, g.ny - 1)
+    cell = row * g.nx + col
+    total = np.bincount(cell, weights=np.asarray(strain, dtype=float), minlength=g.nx * g.ny)
+    count = np.bincount(cell, minlength=g.nx * g.ny)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.where(count > 0, total / count, np.nan).reshape(g.ny, g.nx)
+
+
+def flow_fields(section) -> tuple[np.ndarray, np.ndarray]:
+    """``(strain rate second invariant (1/s), viscosity (Pa s))`` of a section's last Stokes solve at the basic nodes.
+
+    Both have shape ``(ny + 1, nx + 1)`` rows upward; NaN before the first
+    solve (no velocity or viscosity in the model's fields yet).
+    """
+    g = section.section_grid
+    fields = section.model.fields
+    shape = g.shape("basic")
+    eps = (np.asarray(strain_rate_invariant(g, fields["vx"], fields["vy"]), dtype=float).reshape(shape)
+           if "vx" in fields and "vy" in fields else np.full(shape, np.nan))
+    eta = (np.asarray(fields["viscosity_basic"], dtype=float).reshape(shape) if "viscosity_basic" in fields
+           else np.full(shape, np.nan))
+    return eps, eta
+
+
+def map_topography(section) -> np.ndarray:
+    """Landlab's ``topographic__elevation`` (m) along a section's profile, at its ``profile_x``."""
+    profile = section.profile
+    return np.asarray(profile.at_samples(profile.elevation(section.grid.at_node["topographic__elevation"])),
+                      dtype=float)
 
 
 def transport_snapshot(sections: Mapping[str, object], metrics: Mapping[str, Mapping[str, float]], *, layer: str,
@@ -117,6 +178,11 @@ def transport_snapshot(sections: Mapping[str, object], metrics: Mapping[str, Map
     fraction = np.stack([c[materials.id(layer)][::-1] for c in cells])
     material_cell = np.stack([c.argmax(axis=0)[::-1] for c in cells]).astype(np.int32)
     surface = np.stack([np.asarray(sections[m].surface_elevation, dtype=float) for m in methods])
+    topography = np.stack([map_topography(sections[m]) for m in methods])
+    plastic = np.stack([cell_mean_strain(sgrid, sections[m].markers)[::-1] for m in methods])
+    flows = [flow_fields(sections[m]) for m in methods]
+    strain_rate = np.stack([on_depth(sgrid, eps, "strain_rate") for eps, _ in flows])
+    viscosity = np.stack([on_depth(sgrid, eta, "viscosity") for _, eta in flows])
     data = {
         "material": (("transport", "depth", "x"), material, {
             "units": "1", "long_name": "dominant material id", "flag_values": np.arange(len(materials), dtype=np.int32),
@@ -129,6 +195,15 @@ def transport_snapshot(sections: Mapping[str, object], metrics: Mapping[str, Map
         "surface_elevation": (("transport", "x_profile"), surface, {
             "units": "m", "long_name": "elevation of the section's rock surface along the profile",
             "standard_name": "surface_altitude"}),
+        "topography": (("transport", "x_profile"), topography, {
+            "units": "m", "long_name": "Landlab topographic__elevation along the section's profile"}),
+        "plastic_strain": (("transport", "depth_cell", "x_cell"), plastic, {
+            "units": "1", "long_name": "accumulated plastic strain, mean of the markers in each cell "
+                                       "(NaN: no markers or no softening material)"}),
+        "strain_rate": (("transport", "depth", "x"), strain_rate, {
+            "units": "s-1", "long_name": "second invariant of the deviatoric strain rate of the last Stokes solve"}),
+        "viscosity": (("transport", "depth", "x"), viscosity, {
+            "units": "Pa s", "long_name": "effective viscosity of the last Stokes solve"}),
     }
     for key, (units, long_name) in METRIC_ATTRS.items():
         name = f"{layer}_{key}"
@@ -143,4 +218,5 @@ def transport_snapshot(sections: Mapping[str, object], metrics: Mapping[str, Map
     return xr.Dataset(data, coords=coords)
 
 
-__all__ = ["METRIC_ATTRS", "cell_coords", "transport_snapshot"]
+__all__ = ["METRIC_ATTRS", "cell_coords", "cell_mean_strain", "flow_fields", "map_topography",
+           "transport_snapshot"]

@@ -9,7 +9,7 @@ FastscapeEroder + LinearDiffuser. The scene is of the section family
 (:mod:`litholab.scenes.section`: the same ``[grid]``, ``[section]``,
 ``[kinematics]``, ``[stokes]``, ``[time]``, ``[flow]``, ``[fluvial]``,
 ``[hillslope]`` and ``[materials.<name>]``) with its own defaults: a 120 km
-map of 3 rows, a 10 km deep section, ``kind = "cover_push"`` (the rock above
+map of 3 rows, a 7 km deep section, ``kind = "cover_push"`` (the rock above
 the tracked layer enters through the left side), Picard iterations. It adds:
 
 ``[transport]``
@@ -17,8 +17,28 @@ the tracked layer enters through the left side), Picard iterations. It adds:
     ``layer`` (the material whose area and smearing are tracked, default
     ``evaporite``; one of the ``layers``). With ``cover_push`` the default
     ``[kinematics] push_depth`` is the top of that layer: it is the detachment.
+``[kinematics] push_above_surface``
+    With ``cover_push`` (default true): the push wall moves as a whole above
+    ``push_depth`` -- the rock piled above the initial surface at the wall
+    and the sticky air over it move in with the cover, and the air leaves
+    through the top (:func:`wall_push`). Pushing only the rows below the
+    initial surface (false, the family's ``cover_push``) holds the wedge's
+    top at the wall still: the velocity jump at the initial surface then
+    lies inside the wedge and shears it along a flat rooted in the wall.
 ``[output]``
     ``png`` (write the figures).
+
+**Boundary rules of the belt.** Landlab's map has its left edge (the push
+wall) closed and its right edge open: base level is the foreland's far end,
+and rivers drain the wedge away from the wall
+(:func:`litholab.scenes.section.build_map_grid` with ``wall_on_left``). Rock
+that enters through the wall is intact: the markers of the inflow cells
+(the cell column along the wall, in the rows that move in) keep their
+layer by elevation (:func:`litholab.scenes.kinematics.stratigraphy_inflow`)
+and have their accumulated plastic strain set to 0 after every step, the
+state of the undeformed cover outside the box; without it injected markers
+copy the softened strain of the wall's ramp and the whole pushed sheet
+enters softened.
 
 The same set-up runs once per method, in lockstep, so every snapshot holds
 both: ``markers`` (the rock type rides on the markers; the rock that enters
@@ -37,15 +57,19 @@ the majority (0 at the start, the layer lying on whole cells).
 
 The run writes ``<name>.nc`` (a ``transport`` dimension, one snapshot per
 ``output_interval``: the materials and the layer's fraction of each method,
-the rock surface, the metrics, the wall time so far) and, with ``[output]
-png``, ``<name>_materials.png``, ``<name>_layer.png`` and ``<name>_metrics.png``.
+the rock surface and Landlab's topography along the profile, the
+accumulated plastic strain, the strain-rate second invariant and the
+viscosity, the metrics, the wall time so far) and, with ``[output] png``,
+``<name>_materials.png``, ``<name>_layer.png``, ``<name>_metrics.png`` and
+``<name>_strain_rate.png`` (log10 strain rate with the layer boundaries and
+the topography, the first method's, after every 10 km of shortening).
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -55,9 +79,11 @@ from litholab.io import SnapshotWriter, scene_attrs
 from litholab.persist import capture, restore
 from litholab.registry import names
 from litholab.scenes import section as family
-from litholab.scenes.kinematics import inward_velocities
+from litholab.scenes.kinematics import cover_push, inward_velocities, plate_boundaries, stratigraphy_inflow
 from litholab.scenes.schema import Boolean, Key, Names, String
 from litholab.scenes.section import SectionScene
+from litholab.stokes import BoundaryConditions
+from litholab.stokes.boundary import Side
 
 #: Default layers: a two-layer cover over the evaporite and the basement (bottom depths in m).
 DEFAULT_LAYERS = [["carbonate", 2.0e3], ["sandstone", 4.0e3], ["evaporite", 5.0e3], ["basement"]]
@@ -66,8 +92,8 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "model": {"kind": String("fold_thrust_belt", choices=("fold_thrust_belt",))},
     **family.with_defaults(
         family.FAMILY_SCHEMA,
-        grid={"rows": 3, "spacing": 1000.0, "width": 120.0e3, "initial_relief": 0.0},
-        section={"depth": 10.0e3, "air_thickness": 5.0e3, "rows": 30, "advection": "rk2"},
+        grid={"rows": 3, "spacing": 500.0, "width": 120.0e3, "initial_relief": 0.0},
+        section={"depth": 7.0e3, "air_thickness": 6.0e3, "rows": 52, "advection": "rk2"},
         kinematics={"kind": "cover_push", "convergence_rate": 0.01},
         stokes={"nonlinear_tolerance": 1.0e-2, "max_picard": 8},
         time={"dt": 25.0e3, "duration": 3.0e6}),
@@ -75,6 +101,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
                   "layer": String("evaporite")},
     "output": {"png": Boolean(True)},
 }
+SCHEMA["kinematics"]["push_above_surface"] = Boolean(True)
 #: Sections of the scene and the keys each may hold.
 SECTIONS = family.sections_of(SCHEMA)
 
@@ -89,10 +116,13 @@ class FoldThrustBeltScene(SectionScene):
         The carriers of rock type to run (family ``material_transport``).
     layer : str
         The material whose metrics are tracked.
+    push_above_surface : bool
+        ``cover_push`` moves the whole wall above ``push_depth`` (:func:`wall_push`).
     """
 
     methods: tuple = ()
     layer: str = "evaporite"
+    push_above_surface: bool = False
 
 
 def validate(scene: Mapping) -> None:
@@ -140,8 +170,68 @@ def parse(scene: Mapping) -> FoldThrustBeltScene:
                          f"most once and at least one, got {list(tr['methods'])!r}")
     _tracked_layer(spec.section["layers"], tr["layer"])
     spec.section["thermal"] = False
+    whole_wall = v["kinematics"]["push_above_surface"]
+    if spec.kinematics["kind"] != "cover_push":
+        if "push_above_surface" in scene.get("kinematics", {}):
+            raise ValueError(f"scene [kinematics] push_above_surface applies to kind = 'cover_push', got kind = "
+                             f"{spec.kinematics['kind']!r}")
+        whole_wall = False
     return FoldThrustBeltScene(**{**vars(spec), "output": {"png": v["output"]["png"]}}, methods=methods,
-                               layer=tr["layer"])
+                               layer=tr["layer"], push_above_surface=bool(whole_wall))
+
+
+def wall_push(kinematics: Mapping, surface: float = 0.0):
+    """Boundary conditions of a push wall that moves as a whole above ``push_depth``, as a function of the grid.
+
+    Every cell row of the left side whose centre lies above ``surface -
+    push_depth`` (m) -- the cover, the rock piled above ``surface`` at the
+    wall and the sticky air over it -- moves in at ``convergence_rate``
+    (m/yr); the left side below, the right side and the base are fixed
+    free-slip walls, and the inflow leaves through the top at a uniform
+    speed, so that the box's volume balances. It is
+    :func:`~litholab.scenes.kinematics.cover_push` without the velocity jump
+    at ``surface`` inside the wedge.
+
+    Parameters
+    ----------
+    kinematics : mapping
+        ``convergence_rate`` (m/yr, >= 0) and ``push_depth`` (m, > 0).
+    surface : float, optional
+        Elevation of the initial rock surface at the wall (m).
+
+    Returns
+    -------
+    callable
+        ``sgrid -> BoundaryConditions``.
+
+    Examples
+    --------
+    >>> from litholab.grid import StaggeredGrid
+    >>> from litholab.stokes.boundary import resolve
+    >>> g = StaggeredGrid(4, 4, 40.0e3, 8.0e3, y0=-6.0e3)
+    >>> v = resolve(wall_push({"convergence_rate": 0.01, "push_depth": 2.0e3})(g), g)    # the box balances
+    >>> (v.vx_left * SECONDS_PER_YEAR).round(6).tolist()
+    [0.0, 0.0, 0.01, 0.01]
+    """
+    rate, depth = float(kinematics["convergence_rate"]), float(kinematics["push_depth"])
+    if not (np.isfinite(rate) and rate >= 0):
+        raise ValueError(f"wall_push: convergence_rate must be a finite number >= 0 m/yr, got {rate!r}")
+    if not (np.isfinite(depth) and depth > 0):
+        raise ValueError(f"wall_push: push_depth must be a finite number > 0 m, got {depth!r}")
+
+    def conditions(sgrid) -> BoundaryConditions:
+        cover_push(sgrid, kinematics, surface)                 # the family's checks of the same set-up
+        vx_left = np.where(np.asarray(sgrid.y_centres) > surface - depth, rate / SECONDS_PER_YEAR, 0.0)
+        vy_top = np.full(sgrid.nx, vx_left.sum() * sgrid.dy / sgrid.width)
+        return BoundaryConditions(left=Side("free_slip", normal_velocity=vx_left), right="free_slip",
+                                  bottom="free_slip", top=Side("free_slip", normal_velocity=vy_top))
+
+    return conditions
+
+
+def _boundaries(spec: FoldThrustBeltScene):
+    """The scene's Stokes boundary conditions as a function of the section grid."""
+    return wall_push(spec.kinematics) if spec.push_above_surface else plate_boundaries(spec.kinematics)
 
 
 # --------------------------------------------------------------------------- one method's run
@@ -173,7 +263,15 @@ class MethodRun:
     restart_fields = ("run", "inflow_area", "stokes_solves", "wall_s")
 
     def __init__(self, spec: FoldThrustBeltScene, method: str):
-        self.run = family.build(spec, material_transport=method)     # markers: the layering enters
+        boundaries = _boundaries(spec)
+        layers, air = spec.section["layers"], spec.section["air"]
+
+        def inflow(sgrid, materials):                              # markers: the layering enters
+            return stratigraphy_inflow(boundaries(sgrid), sgrid, layers, materials, materials.id(air))
+
+        self.run = family.build(spec, material_transport=method, inflow=inflow if method == "markers" else ())
+        stokes = self.section.model.stokes
+        self.section.model.stokes = replace(stokes, bc=boundaries(self.sgrid))
         self.method, self.layer = method, spec.layer
         self._inward = inward_velocities(self.section.model.stokes.bc, self.sgrid)
         self.initial_area = float(self.fraction().sum()) * self.sgrid.dx * self.sgrid.dy
@@ -201,8 +299,20 @@ class MethodRun:
         self.inflow_area += float(np.sum(np.maximum(left, 0.0) * f[:, 0])
                                   + np.sum(np.maximum(right, 0.0) * f[:, -1])) * self.sgrid.dy * dt_s
         self.run.step(dt)
+        self._intact_inflow()
         self.stokes_solves += sum(int(r.info.get("picard_iterations", 1)) for r in self.section.last_reports)
         self.wall_s += time.perf_counter() - t0
+
+    def _intact_inflow(self) -> None:
+        """Markers in the cells along a side where rock moves in get accumulated strain 0 (intact rock enters)."""
+        sw = self.section.markers
+        if "accumulated_strain" not in sw.properties:
+            return
+        g = self.sgrid
+        left, right = self._inward
+        row = np.clip(((sw.y - g.y0) / g.dy).astype(np.int64), 0, g.ny - 1)
+        entering = ((sw.x < g.x0 + g.dx) & (left[row] > 0.0)) | ((sw.x > g.x1 - g.dx) & (right[row] > 0.0))
+        sw.properties["accumulated_strain"][entering] = 0.0
 
     def metrics(self) -> dict[str, float]:
         """``area``, ``reference_area`` (initial + inflow), ``area_error``, ``smeared_fraction`` of the layer now."""
@@ -237,7 +347,7 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
     -------
     list of pathlib.Path
         ``<name>.nc`` and, with ``[output] png``, ``<name>_materials.png``,
-        ``<name>_layer.png`` and ``<name>_metrics.png``.
+        ``<name>_layer.png``, ``<name>_metrics.png`` and ``<name>_strain_rate.png``.
     """
     from litholab.io.fold_thrust_belt import transport_snapshot
     from litholab.io.output import RunOutput
@@ -283,13 +393,14 @@ def _plots(nc_path, files, stem: str, layer: str) -> None:
     """The run's PNGs, drawn from the NetCDF file it wrote."""
     import xarray as xr
 
-    from .fold_thrust_belt_plots import plot_layer, plot_materials, plot_metrics
+    from .fold_thrust_belt_plots import plot_layer, plot_materials, plot_metrics, plot_strain_rate
 
     with xr.open_dataset(nc_path) as ds:
         plot_materials(ds, files.file(f"{stem}_materials.png"))
+        plot_strain_rate(ds, files.file(f"{stem}_strain_rate.png"))
         plot_layer(ds, files.file(f"{stem}_layer.png"), layer=layer)
         plot_metrics(ds, files.file(f"{stem}_metrics.png"), layer=layer)
 
 
 __all__ = ["DEFAULT_LAYERS", "SCHEMA", "SECTIONS", "FoldThrustBeltScene", "MethodRun", "build", "parse", "run",
-           "validate"]
+           "validate", "wall_push"]

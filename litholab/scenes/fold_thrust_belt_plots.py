@@ -9,6 +9,10 @@
 :func:`plot_metrics`
     The tracked layer's area error and smeared fraction over time, one line
     per method.
+:func:`plot_strain_rate`
+    log10 of the strain-rate second invariant of one method at several
+    snapshots (default after every 10 km of shortening), with the layer
+    boundaries (contours of the dominant material) and the topography over it.
 
 Both read the Dataset of :func:`litholab.io.fold_thrust_belt.transport_snapshot`
 (after :class:`~litholab.io.SnapshotWriter` added ``time``).
@@ -178,4 +182,94 @@ def plot_metrics(ds: xr.Dataset, path: str | Path, *, layer: str | None = None) 
     return save_png(fig, path)
 
 
-__all__ = ["COLOURS", "plot_layer", "plot_materials", "plot_metrics"]
+def shortening_snapshots(ds: xr.Dataset, step: float = 10.0e3) -> list[int]:
+    """Indices of the snapshots after every ``step`` (m) of shortening, and the last.
+
+    The shortening is ``convergence_rate * time``, the rate (m/yr) read from
+    the file's ``section_kinematics`` attribute (``"<kind> at <rate> m/yr"``).
+    A ValueError if ``step`` is not > 0 or the attribute is missing.
+    """
+    if not step > 0:
+        raise ValueError(f"step must be > 0 m of shortening, got {step!r}")
+    kin = str(ds.attrs.get("section_kinematics", ""))
+    if " at " not in kin:
+        raise ValueError(f"the dataset must carry section_kinematics = '<kind> at <rate> m/yr', got {kin!r}")
+    rate = float(kin.split(" at ")[1].split()[0])
+    shortening = rate * np.asarray(ds["time"].values, dtype=float)
+    marks = np.arange(step, shortening[-1] + 0.5 * step, step)
+    idx = [int(np.argmin(np.abs(shortening - m))) for m in marks if np.min(np.abs(shortening - m)) < 0.5 * step]
+    return sorted(set(idx) | {len(shortening) - 1})
+
+
+def plot_strain_rate(ds: xr.Dataset, path: str | Path, *, method: str | None = None, indices=None,
+                     vmin: float = -16.0, vmax: float = -13.0) -> Path:
+    """Draw log10 of the strain-rate second invariant with the layer boundaries and the topography.
+
+    One panel per snapshot: ``strain_rate`` (1/s) at the basic nodes, the
+    boundaries between materials as contours of the dominant material id,
+    and the section's rock surface; a thrust is a narrow band of high strain
+    rate cutting up from the detachment.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A fold-and-thrust-belt run's output (``strain_rate``, ``material`` on
+        ``(time, transport, depth, x)``, ``surface_elevation``).
+    path : path
+        The PNG to write.
+    method : str, optional
+        The transport method drawn (default the first, the markers).
+    indices : sequence of int, optional
+        Snapshots (default :func:`shortening_snapshots`).
+    vmin, vmax : float, optional
+        Colour range of log10 strain rate (log10 of 1/s).
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    if "strain_rate" not in ds:
+        raise ValueError("the dataset holds no strain_rate variable (a run of the current fold_thrust_belt writes it)")
+    plt = pyplot()
+    method = str(ds["transport"].values[0]) if method is None else method
+    if method not in [str(m) for m in ds["transport"].values]:
+        raise ValueError(f"method must be one of {[str(m) for m in ds['transport'].values]}, got {method!r}")
+    indices = shortening_snapshots(ds) if indices is None else list(indices)
+    s = ds.sel(transport=method)
+    x_km, depth_km = s["x"].values / 1e3, s["depth"].values / 1e3
+    names = str(ds["material"].attrs.get("flag_meanings", "")).split()
+    n_mat = len(names)
+    air = names.index("sticky_air") if "sticky_air" in names else None
+    rate = str(ds.attrs.get("section_kinematics", "")).split(" at ")[-1].split()[0]
+    top = -(float(np.nanmax(s["surface_elevation"].values)) + 1.5e3) / 1e3
+    top = max(top, float(depth_km.min()))
+    fig, axes = plt.subplots(len(indices), 1, figsize=(11, 1.2 + 1.9 * len(indices)), sharex=True, squeeze=False)
+    for ax, i in zip(axes[:, 0], indices):
+        snap = s.isel(time=i)
+        eps = snap["strain_rate"].values
+        with np.errstate(divide="ignore", invalid="ignore"):
+            log_eps = np.log10(np.where(eps > 0, eps, np.nan))
+        if air is not None:                                      # the air's flow is not the wedge's
+            log_eps = np.where(snap["material"].values == air, np.nan, log_eps)
+        ax.set_facecolor("#d8e6f2")
+        mesh = ax.pcolormesh(x_km, depth_km, log_eps, shading="nearest", cmap="inferno", vmin=vmin, vmax=vmax,
+                             rasterized=True)
+        ax.contour(x_km, depth_km, snap["material"].values, levels=np.arange(n_mat) + 0.5, colors="cyan",
+                   linewidths=0.5)
+        ax.plot(snap["x_profile"].values / 1e3, -snap["surface_elevation"].values / 1e3, color="white", lw=1.0)
+        ax.set_ylim(float(depth_km.max()), top)
+        ax.set_ylabel("depth (km)")
+        t_myr = float(ds["time"].values[i]) / 1e6
+        try:
+            label = f"{float(rate) * float(ds['time'].values[i]) / 1e3:.0f} km of shortening, "
+        except ValueError:
+            label = ""
+        ax.set_title(f"{method}: {label}{t_myr:.3g} Myr", fontsize=9)
+    axes[-1, 0].set_xlabel("x (km), push wall at x = 0")
+    fig.colorbar(mesh, ax=axes[:, 0].tolist(), shrink=0.9, pad=0.01, label="log10 strain rate II (1/s)")
+    fig.suptitle("strain rate of the rock (air pale blue) with the layer boundaries (cyan) and the rock surface "
+                 "(white)")
+    return save_png(fig, path, tight=True)
+
+
+__all__ = ["COLOURS", "plot_layer", "plot_materials", "plot_metrics", "plot_strain_rate", "shortening_snapshots"]
