@@ -12,8 +12,9 @@
 The other cases of the group live in their own modules:
 ``shear_band_angle`` and ``spiegelman_2016``
 (:mod:`litholab.verify.plasticity_benchmarks`), ``critical_taper``
-(:mod:`litholab.verify.taper`) and ``weak_layer_diffusion``
-(:mod:`litholab.verify.weak_layer`).
+(:mod:`litholab.verify.taper`), ``weak_layer_diffusion``
+(:mod:`litholab.verify.weak_layer`) and ``thrust_sequence``
+(:mod:`litholab.verify.thrust_sequence`).
 """
 
 from __future__ import annotations
@@ -30,6 +31,7 @@ from ..stokes.boundary import Side
 from .plasticity_benchmarks import shear_band_angle, spiegelman_2016
 from .report import Record, timed
 from .taper import critical_taper
+from .thrust_sequence import thrust_sequence_case
 from .weak_layer import weak_layer_diffusion
 
 GROUP = "plasticity"
@@ -94,4 +96,5 @@ CASES = {
     "spiegelman_2016": spiegelman_2016,
     "critical_taper": critical_taper,
     "weak_layer_diffusion": weak_layer_diffusion,
+    "thrust_sequence": thrust_sequence_case,
 }
