@@ -115,8 +115,8 @@ def find_thrusts(x, depth, strain_rate, *, line_depth, peak_factor: float = THRU
     >>> X, Z = np.meshgrid(x, z)
     >>> eps = 1e-16 + 1e-13 * np.exp(-((X - 10.0e3 + Z / np.tan(np.radians(30.0))) / 300.0) ** 2)
     >>> t = find_thrusts(x, z, eps, line_depth=2.0e3)
-    >>> len(t), round(t[0]["x"]), round(t[0]["dip"])
-    (1, 6500, 30)
+    >>> len(t), round(t[0]["x"]), round(t[0]["dip"])    # 10 km - 2 km / tan(30 deg) = 6536 m
+    (1, 6536, 30)
     """
     x = np.asarray(x, dtype=float)
     depth = np.asarray(depth, dtype=float)
@@ -170,7 +170,7 @@ def find_thrusts(x, depth, strain_rate, *, line_depth, peak_factor: float = THRU
             a, b = np.flatnonzero(band)[[0, -1]]
             lo = 0.5 * (x[a - 1] + x[a]) if a > 0 else x[0]       # half way to the neighbours
             hi = 0.5 * (x[b] + x[b + 1]) if b < x.size - 1 else x[-1]
-            out.append(dict(x=float(x[i]), width=float(hi - lo), strain_rate=float(filled[i])))
+            out.append(dict(x=_vertex(x, filled, i), width=float(hi - lo), strain_rate=float(filled[i])))
         return sorted(out, key=lambda t: t["x"])
 
     found = [b for b in bands(line) if b["width"] <= max_width]
@@ -192,6 +192,23 @@ def find_thrusts(x, depth, strain_rate, *, line_depth, peak_factor: float = THRU
         if band["dip"] > 90.0:
             band["dip"] -= 180.0                                 # rises towards the wall: a backthrust
     return found
+
+
+def _vertex(x, values, i: int) -> float:
+    """x (m) of the maximum of the parabola through log ``values`` at nodes ``i - 1, i, i + 1`` (node ``i`` at an end).
+
+    The sub-node position of a peak, so that dips measured over a short
+    vertical distance are not quantised by the node spacing.
+    """
+    if i == 0 or i == len(x) - 1 or min(values[i - 1], values[i + 1]) <= 0:
+        return float(x[i])
+    a, b, c = np.log(values[i - 1]), np.log(values[i]), np.log(values[i + 1])
+    curvature = a - 2.0 * b + c
+    if curvature >= 0:
+        return float(x[i])
+    shift = 0.5 * (a - c) / curvature                      # in node spacings, within (-0.5, 0.5]
+    h = 0.5 * (x[i + 1] - x[i - 1])
+    return float(x[i] + shift * h)
 
 
 def frontal_thrust(thrusts: list[dict]) -> float:

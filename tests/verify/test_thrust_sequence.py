@@ -44,8 +44,8 @@ def test_two_known_bands_are_found_with_their_position_and_dip():
     assert len(found) == 2
     expected_x = [20.0e3 - line / np.tan(np.radians(30.0)), 40.0e3 - line / np.tan(np.radians(45.0))]
     np.testing.assert_allclose([t["x"] for t in found], expected_x, atol=X[1] - X[0])     # within one node
-    # the dip from the lines 0.5 km above and below: within the node spacing's angular resolution
-    np.testing.assert_allclose([t["dip"] for t in found], [30.0, 45.0], atol=4.0)
+    # the dip from the sub-node peaks on the lines 0.5 km above and below
+    np.testing.assert_allclose([t["dip"] for t in found], [30.0, 45.0], atol=1.5)
     assert all(t["width"] < 3.0e3 for t in found)
     assert frontal_thrust(found) == max(t["x"] for t in found)
 
@@ -56,7 +56,7 @@ def test_a_backthrust_has_negative_dip_and_a_line_following_the_surface_works():
                                    / 300.0) ** 2)
     line = np.full(X.size, 2.0e3) + 1.0e-2 * X          # a line deepening towards the foreland
     (t,) = find_thrusts(X, DEPTH, eps, line_depth=line)
-    assert t["dip"] == pytest.approx(-40.0, abs=4.0)
+    assert t["dip"] == pytest.approx(-40.0, abs=1.5)
 
 
 def test_distributed_shortening_and_flats_are_not_thrusts():
