@@ -21,10 +21,14 @@ the tracked layer enters through the left side), Picard iterations. It adds:
     With ``cover_push`` (default true): the push wall moves as a whole above
     ``push_depth`` -- the rock piled above the initial surface at the wall
     and the sticky air over it move in with the cover, and the air leaves
-    through the top (:func:`wall_push`). Pushing only the rows below the
-    initial surface (false, the family's ``cover_push``) holds the wedge's
-    top at the wall still: the velocity jump at the initial surface then
-    lies inside the wedge and shears it along a flat rooted in the wall.
+    through the top (:func:`wall_push`). The rock that enters is then the
+    whole column at the wall, the wedge's height there as well as the
+    cover: the hinterland beyond the wall is taken to be as high as the
+    wedge at the wall and to move in at the plate rate. Pushing only the
+    rows below the initial surface (false, the family's ``cover_push``)
+    takes in the cover alone but holds the wedge's top at the wall still:
+    the velocity jump at the initial surface then lies inside the wedge and
+    shears it along a flat rooted in the wall.
 ``[output]``
     ``png`` (write the figures).
 
