@@ -36,11 +36,12 @@ space = SpaceLargeScaleEroder(grid, K_sed=2e-5, K_br=4e-6, F_f=0.0, phi=0.0, H_s
 space.K_br = "rock__erodibility"           # the exposed bedrock's erodibility, kept up to date by the section
 sea = SimpleSubmarineDiffuser(grid, sea_level=0.0, wave_base=60.0, shallow_water_diffusivity=100.0)
 
-dt = 50e3                                  # yr
+dt, substeps = 50e3, 10                    # yr; SPACE has no adaptive step: 5 kyr sub-steps, routed each
 for step in range(20):
     sea.sea_level = -100.0 * step * dt / 1e6   # sea level falling at 100 m/Myr
-    flow.run_one_step()
-    space.run_one_step(dt)                 # SPACE rebuilds z = bedrock + soil
+    for _ in range(substeps):
+        flow.run_one_step()
+        space.run_one_step(dt / substeps)  # SPACE rebuilds z = bedrock + soil
     sea.run_one_step(dt)                   # diffuses the topography below sea level
     soil[grid.core_nodes] = np.maximum(z - grid.at_node["bedrock__elevation"], 0.0)[grid.core_nodes]
     grid.at_node["bedrock__elevation"][:] = z - soil        # the marine change goes into the cover

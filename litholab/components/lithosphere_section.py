@@ -105,7 +105,11 @@ class LithosphereSection(AgeRecords, Component):
        so that ``topographic__elevation = bedrock__elevation + soil__depth``
        holds after every step (the cover rides on its bedrock); a grid with
        the one field and not the other, or with fields that do not add up,
-       is refused at construction.
+       is refused at construction. Step 1 then also turns the rock between
+       the bedrock (surface minus ``soil__depth``) and the surface into
+       sediment: bedrock that the eroder removed under a cover that grew in
+       the same step (``budget["rock_to_sediment"]``), so that the section's
+       sediment is Landlab's cover.
     4. *Surface state out* at every node: ``rock_type__id`` and
        ``rock__erodibility`` of the surface rock near each sample,
        ``surface__heat_flux`` (``k dT/dz`` at the surface, W/m^2, from the
@@ -208,6 +212,11 @@ class LithosphereSection(AgeRecords, Component):
     thermochronometers, age_interval, age_update, age_options : optional
         :class:`~litholab.components.ages.SurfaceAges`: systems (none),
         record interval (yr, 1e5), ``"record"`` or ``"request"``, options.
+    sea_level, water_density : float, optional
+        A sea level (m; None, the default: no sea) whose water column loads
+        the seafloor in the Stokes solve (the density between the rock surface
+        and the sea level is ``water_density``, kg/m^3, default 1025; see
+        :attr:`sea_level`, which a driver may change between steps).
 
     Attributes
     ----------
@@ -275,7 +284,8 @@ class LithosphereSection(AgeRecords, Component):
                  courant: float = 0.5, max_substeps: int = 1000, apply_tectonics: bool = True,
                  edges: str = "follow", seed: int = 0,
                  thermochronometers: Sequence[str] = (), age_interval: float = 1.0e5, age_update: str = "record",
-                 age_options: Mapping[str, Mapping] | None = None):
+                 age_options: Mapping[str, Mapping] | None = None, sea_level: float | None = None,
+                 water_density: float = 1025.0):
         profile = MapProfile(grid, profile_row=profile_row, surface=surface, x_extent=x_extent, edges=edges)
         ages = MarkerAges(thermochronometers, interval=age_interval, update=age_update, options=age_options,
                           thermal=thermal)
@@ -303,6 +313,9 @@ class LithosphereSection(AgeRecords, Component):
             geotherm=geotherm_in_kelvin(geotherm, surface_temperature),
             initial_temperature=celsius_function_in_kelvin(initial_temperature), thermal_scheme=thermal_scheme,
             markers_per_cell=markers_per_cell, inflow=inflow, advection=advection, courant=courant, seed=seed)
+        surface_process = self._section.surface
+        surface_process.water_density = float(check_positive("water_density", water_density, "kg/m^3"))
+        surface_process.sea_level = sea_level
         self._profile, self._ages, self._max_substeps = profile, ages, int(max_substeps)
         self._apply_tectonics, self._thermal_on = bool(apply_tectonics), bool(thermal)
         self._erodibility = table.values("erodibility")
@@ -347,6 +360,15 @@ class LithosphereSection(AgeRecords, Component):
                           "``eroded + edge_change = deposited + outflux``.")
     material_transport = property(lambda self: "upwind" if self._section.upwind else "markers",
                                   doc="What carries the rock type: 'markers' or 'upwind' (cell fractions).")
+
+    @property
+    def sea_level(self) -> float | None:
+        """Sea level (m) whose water loads the seafloor, or None; set it between steps for a changing sea."""
+        return self._section.surface.sea_level
+
+    @sea_level.setter
+    def sea_level(self, value: float | None) -> None:
+        self._section.surface.sea_level = value
 
     @property
     def time(self) -> float:
@@ -470,7 +492,10 @@ class LithosphereSection(AgeRecords, Component):
         check_finite("topographic__elevation", elevation[p.support], "m")
         h_old, grid = surface.height, self._section.grid
         change, imposed = p.surface_change(elevation, self._reference, h_old)
-        surface.set_surface(np.clip(h_old + change, grid.y0, grid.y1), imposed=imposed)
+        f = self.grid.at_node
+        cover = (np.maximum(p.at_samples(p.elevation(f["soil__depth"])), 0.0)
+                 if "bedrock__elevation" in f else None)
+        surface.set_surface(np.clip(h_old + change, grid.y0, grid.y1), imposed=imposed, cover=cover)
         exchange = time.perf_counter() - t0
         try:
             reports = self.model.run(dt * SECONDS_PER_YEAR, max_steps=self._max_substeps)

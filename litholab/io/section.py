@@ -48,6 +48,8 @@ BUDGET_ATTRS = {
     "deposited": ("m2", "cumulative cross-section area of sediment deposited along the profile (per unit width)"),
     "rock_to_air": ("m2", "cumulative area of markers converted from rock to air (per unit width)"),
     "air_to_sediment": ("m2", "cumulative area of markers converted from air to sediment (per unit width)"),
+    "rock_to_sediment": ("m2", "cumulative area of rock markers turned into sediment under a sediment cover, "
+                               "bedrock eroded under it (per unit width)"),
 }
 
 

@@ -139,12 +139,23 @@ class MarkerSwarm:
     # ------------------------------------------------------------------ generators
     @classmethod
     def regular(cls, grid: StaggeredGrid, per_cell: int = 40, *, jitter: float = 0.5, seed: int = 0,
-                material: int = 0) -> MarkerSwarm:
+                material: int = 0, column_phase: bool = False) -> MarkerSwarm:
         """Markers on a regular sub-grid of each cell, with random jitter.
 
         Each cell gets ``k x k`` markers with ``k = round(sqrt(per_cell))``
         (36 for the default 40); each is moved by up to ``jitter`` of its
         sub-cell spacing in each direction. The markers come sorted by cell.
+
+        With ``column_phase`` each vertical column of markers is instead
+        shifted by its own random fraction of the vertical sub-spacing
+        (wrapped inside its cell, so every cell keeps ``k x k``), and ``jitter``
+        moves the markers in x only: the markers of a column stay evenly
+        spaced in y, but rows no longer line up across columns. A horizontal
+        interface then cuts every column at an independent, uniformly random
+        phase, so the marker count below it is unbiased and off by at most one
+        marker per column -- the initial layout for a rock surface whose
+        erosion and deposition are counted in markers (with aligned rows a
+        flat surface passes a whole row in every column at once).
 
         Parameters
         ----------
@@ -173,7 +184,13 @@ class MarkerSwarm:
         X, Y = np.meshgrid(grid.x0 + hx * (np.arange(mx) + 0.5), grid.y0 + hy * (np.arange(my) + 0.5))
         rng = np.random.default_rng(seed)
         x = X.ravel() + jitter * hx * (rng.random(X.size) - 0.5)
-        y = Y.ravel() + jitter * hy * (rng.random(Y.size) - 0.5)
+        if column_phase:
+            phase = rng.random(mx)[None, :]                                  # one per marker column
+            row = np.arange(my)[:, None]
+            local = (row % k + 0.5 + phase) % k                              # sub-rows, wrapped in the cell
+            y = (grid.y0 + hy * (row - row % k + local)).ravel()
+        else:
+            y = Y.ravel() + jitter * hy * (rng.random(Y.size) - 0.5)
         swarm = cls(x, y, material)
         swarm.sort_by_cell(grid)
         return swarm

@@ -448,7 +448,7 @@ def build_section(x, surface, *, depth: float = 100.0e3, air_thickness: float = 
     grid = section_grid(x, h0, depth=depth, air_thickness=air_thickness, number_of_columns=number_of_columns,
                         number_of_rows=number_of_rows)
     air_id = materials.id(air)
-    swarm = MarkerSwarm.regular(grid, markers_per_cell, seed=seed)
+    swarm = MarkerSwarm.regular(grid, markers_per_cell, seed=seed, column_phase=True)
     surface_at_markers = np.interp(swarm.x, x, h0)
     _populated(swarm, surface_at_markers - swarm.y, surface_at_markers, list(layers), materials, air_id,
                geotherm=geo, surface_t=surface_temperature, initial_temperature=initial_temperature)

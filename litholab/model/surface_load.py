@@ -70,7 +70,8 @@ SURFACE_LOADS = register_names("surface_load", {
 
 
 def chain_density(grid: StaggeredGrid, chain_x, chain_h, x, y, rock_density, air_density, rock_weight, *,
-                  family: str = "vy") -> np.ndarray:
+                  family: str = "vy", sea_level: float | None = None,
+                  water_density: float | None = None) -> np.ndarray:
     """Density on a node family (kg/m^3, vy by default): ``f rho_rock + (1 - f) rho_air`` by the surface chain.
 
     Parameters
@@ -93,6 +94,12 @@ def chain_density(grid: StaggeredGrid, chain_x, chain_h, x, y, rock_density, air
     family : str, optional
         The node family (default ``"vy"``, where Stokes reads density); the
         fraction ``f`` is that of the family's vertical control intervals.
+    sea_level, water_density : float, optional
+        A sea (m, kg/m^3): the part ``f_w`` of a node's interval above the
+        chain and below ``sea_level`` holds water, so that
+        ``rho = f rho_rock + f_w rho_w + (1 - f - f_w) rho_air``; the
+        water column loads the seafloor (a "sticky water" layer cut as
+        sharply as the rock surface). None: no sea.
 
     Returns
     -------
@@ -153,7 +160,13 @@ def chain_density(grid: StaggeredGrid, chain_x, chain_h, x, y, rock_density, air
         raise ValueError("chain_density: no marker has a weight on either side (rock_weight and 1 - rock_weight)")
     rock = air if rock is None else rock
     air = rock if air is None else air
-    return below * rock + (1.0 - below) * air
+    if sea_level is None:
+        return below * rock + (1.0 - below) * air
+    rho_w = float(check_finite("water_density", water_density, "kg/m^3"))
+    sea = np.clip((float(check_finite("sea_level", sea_level, "m")) - (nodes.y[:, None] - 0.5 * grid.dy)) / grid.dy,
+                  0.0, 1.0)
+    wet = np.maximum(sea - below, 0.0)
+    return below * rock + wet * rho_w + (1.0 - below - wet) * air
 
 
 def _side_mean(grid, family, x, y, density, weight, *, prefer_below: bool) -> np.ndarray | None:
@@ -235,11 +248,12 @@ class MarkerSides:
         mixed = v[self.solid] @ self.weights[self.solid] / np.where(a > 0.0, a, 1.0)
         return np.where(a > 0.0, mixed, v[self.air]), air
 
-    def on_nodes(self, rock, air, family: str = "vy") -> np.ndarray:
-        """:func:`chain_density` of the per-marker ``rock`` and ``air`` values on ``family``."""
+    def on_nodes(self, rock, air, family: str = "vy", *, sea_level: float | None = None,
+                 water_density: float | None = None) -> np.ndarray:
+        """:func:`chain_density` of the per-marker ``rock`` and ``air`` values on ``family`` (a sea optional)."""
         sw = self.state.markers
         return chain_density(self.state.grid, self.chain.x, self.chain.y, sw.x, sw.y, rock, air, self.rock_weight,
-                             family=family)
+                             family=family, sea_level=sea_level, water_density=water_density)
 
 
 def surface_load_density(state, temperature=None, reference_temperature: float = 273.0) -> np.ndarray:
@@ -254,6 +268,10 @@ def surface_load_density(state, temperature=None, reference_temperature: float =
         ``rho0 (1 - alpha (T - T0))`` of each side; None: none.
     reference_temperature : float, optional
         ``T0`` of the thermal expansion (K).
+
+    With a sea on the surface process (its ``sea_level``, m, not None, and
+    ``water_density``, kg/m^3) the water between the rock surface and the sea
+    level loads the seafloor.
     """
     sides = MarkerSides(state, "StokesFlow(surface_load='chain')")
     mats = state.materials
@@ -262,7 +280,10 @@ def surface_load_density(state, temperature=None, reference_temperature: float =
         rock_alpha, air_alpha = sides.values(mats.values("thermal_expansion"))
         rock0 = thermal_density(rock0, rock_alpha, temperature, reference_temperature)
         air0 = thermal_density(air0, air_alpha, temperature, reference_temperature)
-    return sides.on_nodes(rock0, air0)
+    surface = state.surface
+    sea_level = getattr(surface, "sea_level", None)
+    return sides.on_nodes(rock0, air0, sea_level=sea_level,
+                          water_density=None if sea_level is None else surface.water_density)
 
 
 def surface_heat_content(state, temperature) -> tuple[np.ndarray, np.ndarray]:

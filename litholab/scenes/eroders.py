@@ -97,6 +97,7 @@ class SpaceEroder:
         if "bedrock__elevation" not in f:
             grid.add_field("bedrock__elevation", z - soil, at="node", units="m")
         self.grid = grid
+        self.router = None        # the map's FlowAccumulator, for the sub-steps (map_eroders sets it)
         k_sed = "rock__erodibility" if options["K_sed"] is None else options["K_sed"]
         self.component = SpaceLargeScaleEroder(
             grid, K_sed=k_sed, K_br="rock__erodibility", F_f=options["F_f"], phi=options["phi"],
@@ -106,10 +107,44 @@ class SpaceEroder:
         self.component.K_br = "rock__erodibility"
         self.component.K_sed = k_sed
 
+    #: Largest fraction of a link that a knickpoint crosses in one sub-step (Landlab's SPACE has no
+    #: adaptive time stepper; its sediment erosion is explicit in the slope).
+    COURANT = 0.5
+
+    def substeps(self, dt: float) -> int:
+        """Sub-steps of ``dt`` (yr) that keep the stream-power celerity ``K q^m S^(n-1)`` under :attr:`COURANT`.
+
+        For ``n = 1`` a knickpoint moves upstream at ``c = K q^m`` (m/yr); the
+        explicit sediment erosion of SPACE is stable while ``c dt`` stays
+        below a link length (the Courant condition of the stream-power
+        advection equation), larger ``dt`` grows the relief without bound.
+        """
+        c = self.component
+        f = self.grid.at_node
+        q = np.asarray(f["surface_water__discharge"], dtype=float)
+        k = np.maximum(np.broadcast_to(c.K_sed, q.shape), np.broadcast_to(c.K_br, q.shape))
+        slope = np.abs(np.asarray(f["topographic__steepest_slope"], dtype=float))
+        core = self.grid.core_nodes
+        celerity = k[core] * q[core] ** c._m_sp * slope[core] ** (c._n_sp - 1.0)
+        links = self.grid.length_of_d8 if hasattr(self.grid, "length_of_d8") else None
+        length = float(np.min(links)) if links is not None else float(self.grid.dx)
+        worst = float(np.max(celerity, initial=0.0)) * dt / (self.COURANT * length)
+        return max(1, int(np.ceil(worst)))
+
     def run_one_step(self, dt: float) -> None:
-        """Put the other processes' change into the cover, then erode and deposit over ``dt`` (yr)."""
+        """Put the other processes' change into the cover, then erode and deposit over ``dt`` (yr) in sub-steps.
+
+        The flow is routed again before every sub-step after the first (by
+        :attr:`router`, the map's ``FlowAccumulator``, when the scene has
+        one): with the receivers of the step's start a node can cut below
+        the receiver it had, and the relief then grows without bound.
+        """
         settle_cover(self.grid)
-        self.component.run_one_step(dt)
+        n = self.substeps(dt)
+        for k in range(n):
+            if k and self.router is not None:
+                self.router.run_one_step()
+            self.component.run_one_step(dt / n)
 
 
 def settle_cover(grid) -> None:
@@ -163,7 +198,10 @@ def map_eroders(grid, flow: Mapping | None, fluvial: Mapping | None, hillslope: 
         steps.append(("flow", RouteFlow(grid, **flow)))
     if fluvial is not None:
         build = choose("fluvial_eroder", fluvial["eroder"], "[fluvial] eroder")
-        steps.append(("fluvial", build(grid, fluvial)))
+        eroder = build(grid, fluvial)
+        if hasattr(eroder, "router") and flow is not None:     # an eroder that sub-steps routes the flow again
+            eroder.router = steps[0][1].component
+        steps.append(("fluvial", eroder))
     if hillslope is not None:
         steps.append(("hillslope", LinearDiffuser(grid, **hillslope)))
     if marine is not None:

@@ -11,6 +11,11 @@
     2): sediment diffuses below sea level with ``D0`` in the shallow water,
     decaying as ``exp(-(h - h_w) / h_w)`` below the wave base ``h_w``, and
     on land with a vanishing diffusivity.
+``water_load``, ``water_density``
+    Whether the water column loads the seafloor in the section's Stokes solve
+    (default false) and its density (kg/m^3, default 1025): the section's
+    nodes between the rock surface and the sea level take the water's
+    density (:func:`litholab.model.surface_load.chain_density`).
 
 The diffuser runs after the river and hillslope processes of each step, with
 the sea level at the step's start (:class:`MarineDiffusion`). Landlab's
@@ -26,11 +31,12 @@ from collections.abc import Callable, Mapping
 
 import numpy as np
 
-from litholab.scenes.schema import Key, Number, check_substeps, check_table, section_table
+from litholab.scenes.schema import Boolean, Key, Number, check_substeps, check_table, section_table
 
 #: Keys of ``[sea]`` and their defaults.
 SEA_SCHEMA = {"level": Key("any", 0.0), "wave_base": Number(60.0, "m", gt=0),
-              "shallow_water_diffusivity": Number(100.0, "m2/yr", ge=0), "tidal_range": Number(2.0, "m", ge=0)}
+              "shallow_water_diffusivity": Number(100.0, "m2/yr", ge=0), "tidal_range": Number(2.0, "m", ge=0),
+              "water_load": Boolean(False), "water_density": Number(1025.0, "kg/m3", gt=0)}
 
 
 class SeaLevel:

@@ -52,7 +52,9 @@ defaults: both read their scene with :func:`parse_family` and build it with
     ``shallow_water_diffusivity`` (m^2/yr), ``tidal_range`` (m): Landlab's
     ``SimpleSubmarineDiffuser`` below the sea level
     (:mod:`litholab.scenes.marine`); the map gains ``water__depth`` (m), the
-    file ``sea_level`` (m) per snapshot, the PNGs the sea.
+    file ``sea_level`` (m) per snapshot, the PNGs the sea; ``water_load``
+    (default false) and ``water_density`` (kg/m^3) load the seafloor with
+    the water column in the section's Stokes solve.
 ``[time]``
     ``dt``, ``duration``, ``output_interval`` (yr; whole numbers of ``dt``).
 ``[flow]``, ``[fluvial]``, ``[hillslope]``
@@ -437,6 +439,9 @@ class SectionRun:
         for _, eroder in self.eroders:
             eroder.run_one_step(dt)
         t1 = time.perf_counter()
+        sea = self.scene.sea
+        if sea is not None and sea["water_load"]:      # the water column of the step's start loads the seafloor
+            self.section.sea_level = sea["level"](self.section.time)
         self.section.run_one_step(dt)
         return {"eroders": t1 - t0, **self.section.last_timings}
 
@@ -490,8 +495,9 @@ def build(scene: Mapping | SectionScene, *, material_transport: str = "markers",
     if inflow is None:
         inflow = layered_inflow(spec) if material_transport == "markers" else ()
     grid = build_map_grid(spec.grid, wall_on_left=spec.kinematics["kind"] == "cover_push")
+    sea = {} if spec.sea is None else {"water_density": spec.sea["water_density"]}
     section = LithosphereSection(grid, boundary_conditions=plate_boundaries(spec.kinematics), inflow=inflow,
-                                 material_transport=material_transport, **spec.section)
+                                 material_transport=material_transport, **spec.section, **sea)
     return SectionRun(spec, grid, section, map_eroders(grid, spec.flow, spec.fluvial, spec.hillslope,
                                                        marine=spec.sea, clock=lambda: section.time))
 

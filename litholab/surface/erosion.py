@@ -37,12 +37,12 @@ import numpy as np
 
 from ..grid import StaggeredGrid
 from ..markers import MaterialChange, cell_ids, markers_per_cell, nearest_marker
-from ..validation import check_finite, check_increasing
+from ..validation import check_finite, check_increasing, check_positive
 from .interface import InterfaceChain
 
 #: Keys of :attr:`SurfaceErosion.budget` (m^2 per unit width; defined there).
-BUDGET_KEYS = ("eroded", "deposited", "rock_to_air", "air_to_sediment", "edge_change", "outflux",
-               "reconciled_rock_to_air", "reconciled_air_to_rock")
+BUDGET_KEYS = ("eroded", "deposited", "rock_to_air", "air_to_sediment", "rock_to_sediment", "edge_change",
+               "outflux", "reconciled_rock_to_air", "reconciled_air_to_rock")
 
 
 def positive_part_integral(x, f) -> float:
@@ -122,6 +122,12 @@ class SurfaceErosion:
     deposition_time : str or None, optional
         Marker property receiving the model time (s) at which a marker became
         sediment; None: not recorded.
+    sea_level : float or None, optional
+        Sea level (m): with the ``"chain"`` surface load the water between the
+        rock surface and it loads the seafloor (None: no water load); it may
+        be set between steps.
+    water_density : float, optional
+        Density of the sea water (kg/m^3, default 1025).
 
     Attributes
     ----------
@@ -141,6 +147,10 @@ class SurfaceErosion:
           converted between the surface before and after the change
           (:meth:`material_changes`), which should match the two above to
           the marker sampling error;
+        * ``"rock_to_sediment"``: with a sediment cover (``set_surface(...,
+          cover=...)``), the area of the rock markers between the bedrock
+          (the surface minus the cover) and the surface: bedrock that the map
+          eroded under its cover, now sediment;
         * ``"reconciled_rock_to_air"``, ``"reconciled_air_to_rock"``: the
           area of the markers the advection left on the wrong side of both
           surfaces, converted to the side they sit on (not erosion or
@@ -177,10 +187,10 @@ class SurfaceErosion:
     """
 
     #: What a restart file keeps (:mod:`litholab.persist`): the chain, the pending change and the budget.
-    restart_fields = ("chain", "_mark", "_before", "_pending", "budget", "last_converted")
+    restart_fields = ("chain", "_mark", "_before", "_pending", "_cover", "budget", "last_converted", "_sea_level")
 
     def __init__(self, x, height, *, air: int, sediment: int | None = None, air_temperature: float | None = None,
-                 deposition_time: str | None = None):
+                 deposition_time: str | None = None, sea_level: float | None = None, water_density: float = 1025.0):
         self.x = check_increasing("x", x, "m").copy()
         h = check_finite("height", height, "m")
         if h.shape != self.x.shape:
@@ -195,14 +205,26 @@ class SurfaceErosion:
         self._pending = False
         self._mark = h.copy()
         self._before = h.copy()
-        self.last_converted = {"rock_to_air": 0, "air_to_sediment": 0}
+        self._cover = None
+        self.last_converted = {"rock_to_air": 0, "air_to_sediment": 0, "rock_to_sediment": 0}
+        self.water_density = float(check_positive("water_density", water_density, "kg/m^3"))
+        self.sea_level = sea_level
+
+    @property
+    def sea_level(self) -> float | None:
+        """Sea level (m) whose water loads the seafloor, or None (no water load)."""
+        return self._sea_level
+
+    @sea_level.setter
+    def sea_level(self, value: float | None) -> None:
+        self._sea_level = None if value is None else float(check_finite("sea_level", value, "m"))
 
     @property
     def height(self) -> np.ndarray:
         """Rock-surface height at the samples :attr:`x` (m), a copy."""
         return np.interp(self.x, self.chain.x, self.chain.y)
 
-    def set_surface(self, height, *, imposed=None) -> None:
+    def set_surface(self, height, *, imposed=None, cover=None) -> None:
         """Take the surface after erosion/deposition; the markers follow at the next model step.
 
         The change from the current surface counts into ``budget["eroded"]``
@@ -219,6 +241,13 @@ class SurfaceErosion:
             The part of the change (m, at :attr:`x`) that a boundary rule
             imposed rather than the surface processes (a base level held by a
             map); None: none of it.
+        cover : array_like or None, optional
+            The sediment cover's thickness under the new surface (m, >= 0, at
+            :attr:`x`; Landlab's ``soil__depth``): rock markers between the
+            bedrock ``height - cover`` and the surface become sediment, so
+            that bedrock eroded under a growing cover in one step is
+            sediment in the section too. None: the whole change is the
+            surface's (rock below, air above it).
         """
         h = check_finite("height", height, "m")
         if h.shape != self.x.shape:
@@ -230,6 +259,12 @@ class SurfaceErosion:
             if i.shape != self.x.shape:
                 raise ValueError(f"imposed must have the shape of x {self.x.shape}, got {i.shape}")
             edge = float(np.sum(0.5 * (i[1:] + i[:-1]) * np.diff(self.x)))    # exact for piecewise linear
+        if cover is not None:
+            cover = check_finite("cover", cover, "m")
+            if cover.shape != self.x.shape or np.any(cover < 0.0):
+                raise ValueError(f"cover must be >= 0 m with the shape of x {self.x.shape}, got shape "
+                                 f"{cover.shape} and minimum {float(cover.min()) if cover.size else None!r}")
+        self._cover = None if cover is None else h - cover
         change = h - self.height
         eroded = positive_part_integral(self.x, -change)
         deposited = positive_part_integral(self.x, change)
@@ -309,14 +344,20 @@ class SurfaceErosion:
         to_sed = np.flatnonzero(is_air & (depth > 0.0) & above_before)            # deposited
         stray_rock = np.flatnonzero(~is_air & (depth < 0.0) & above_before)       # above both surfaces
         stray_air = np.flatnonzero(is_air & (depth > 0.0) & ~above_before)        # below both surfaces
+        buried = np.zeros(0, dtype=np.intp)
+        if self._cover is not None and self.sediment is not None:               # bedrock eroded under the cover
+            buried = np.flatnonzero(~is_air & (sw.material != self.sediment) & (depth >= 0.0)
+                                    & (sw.y > np.interp(sw.x, self.x, self._cover)))
         if to_sed.size and self.sediment is None:
             raise ValueError(f"the surface rose above air markers (deposition of {to_sed.size} markers), but "
                              "sediment=None forbids deposition; name a sediment material")
         area = self._marker_area(grid, sw)
-        for key, idx in (("rock_to_air", to_air), ("air_to_sediment", to_sed),
+        for key, idx in (("rock_to_air", to_air), ("air_to_sediment", to_sed), ("rock_to_sediment", buried),
                          ("reconciled_rock_to_air", stray_rock), ("reconciled_air_to_rock", stray_air)):
             self.budget[key] += float(area[idx].sum())
-        self.last_converted = {"rock_to_air": int(to_air.size), "air_to_sediment": int(to_sed.size)}
+        self.last_converted = {"rock_to_air": int(to_air.size), "air_to_sediment": int(to_sed.size),
+                               "rock_to_sediment": int(buried.size)}
+        to_sed = np.concatenate([to_sed, buried])
         donor = np.zeros(0, dtype=np.intp)
         if stray_air.size:
             rock = np.flatnonzero(~is_air & (depth >= 0.0))
@@ -346,11 +387,14 @@ class SurfaceErosion:
         return grid.dx * grid.dy / counts[cells]
 
     def surface_markers(self, grid: StaggeredGrid, sw, x=None, *, band: float | None = None) -> np.ndarray:
-        """Index of the topmost rock marker under the surface near each sample, the surface rock's one rule.
+        """Index of the rock marker at the surface near each sample, the surface rock's one rule.
 
         Each non-air marker within ``band`` (m, default two cell heights) below
         the surface is assigned to its nearest sample; a sample takes the
-        marker of the smallest depth; a sample without such markers takes its
+        marker nearest to its surface point (the distance from ``(x_s,
+        h(x_s))`` of the marker's horizontal offset and its depth, so that
+        on a slope the rock under the sample wins over shallower rock half a
+        sample up the slope); a sample without such markers takes its
         nearest sample's (:func:`nearest_found`).
 
         Parameters
@@ -374,7 +418,10 @@ class SurfaceErosion:
         out = np.full(xs.size, -1, dtype=np.int64)
         if sel.size:
             bins = np.searchsorted(0.5 * (xs[1:] + xs[:-1]), sw.x[sel])
-            order = np.lexsort((depth[sel], bins))
+            # nearest to the surface point (x_s, h(x_s)), not merely shallowest in the bin: under a slope
+            # the shallowest marker of a bin may sit half a sample away, up or down the slope
+            distance = np.hypot(sw.x[sel] - xs[bins], depth[sel])
+            order = np.lexsort((distance, bins))
             b_sorted = bins[order]
             first = np.flatnonzero(np.r_[True, b_sorted[1:] != b_sorted[:-1]])
             out[b_sorted[first]] = sel[order[first]]

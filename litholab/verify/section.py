@@ -24,6 +24,13 @@ user would, and returning records in the shared format:
 * ``rock_type_switch``: uniform erosion E of a cover of thickness h on rock
   uplifted at E: the surface rock type switches at t = h / E (metric
   ``switch_error_steps``).
+
+The cases of the other section modules join them: the base conditions
+(:mod:`~litholab.verify.section_base`), loads (``section_load``), edges,
+geotherm, flow laws, the orogen (``section_orogen``), ``deposition_age``
+(:mod:`~litholab.verify.section_strata`) and ``submarine_diffusion``
+(:mod:`~litholab.verify.section_marine`: Landlab's marine diffusion under a
+section at rest, and the water load of an Airy basin).
 """
 
 from __future__ import annotations
@@ -336,6 +343,7 @@ from .section_edges import CASES as _EDGES  # noqa: E402
 from .section_geotherm import CASES as _GEOTHERM  # noqa: E402
 from .section_load import CASES as _LOAD  # noqa: E402
 from .section_orogen import CASES as _OROGEN  # noqa: E402
+from .section_marine import CASES as _MARINE  # noqa: E402
 from .section_strata import CASES as _STRATA  # noqa: E402
 
-CASES.update({**_BASE, **_LOAD, **_EDGES, **_GEOTHERM, **_FLOW_LAWS, **_OROGEN, **_STRATA})
+CASES.update({**_BASE, **_LOAD, **_EDGES, **_GEOTHERM, **_FLOW_LAWS, **_OROGEN, **_STRATA, **_MARINE})

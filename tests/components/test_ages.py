@@ -258,10 +258,12 @@ def test_section_ages_at_the_surface_after_erosion():
     ahe, zhe = surface["apatite_he__age"], surface["zircon_he__age"]
     assert ahe.shape == sec.profile_x.shape and np.all(np.isfinite(ahe))
     # the interior samples were eroded; the edge samples follow the section's surface (edges="follow"):
-    # no eroder works there, so their rock was never exhumed and keeps the run time
+    # no eroder works there, so their rock was never exhumed; their surface marker is the shallowest within
+    # half a sample spacing, under the chain's slope down to the first eroded sample, so it may have been
+    # exhumed in part: older than every eroded sample, no older than the run
     eroded = np.isin(sec.profile_x, sec.profile.x_support[sec.profile.support_core])
     assert np.all((0.8 < ahe[eroded]) & (ahe[eroded] < 2.5)), ahe
-    np.testing.assert_allclose(ahe[~eroded], 3.0, rtol=1e-2)
+    assert np.all((ahe[~eroded] > ahe[eroded].max()) & (ahe[~eroded] <= 3.0 + 1e-9)), ahe
     np.testing.assert_allclose(zhe, 3.0, rtol=1e-3)
     # extruded along y like the rock type: every node of a map column has its nearest sample's age
     field = grid.at_node["apatite_he__age"].reshape(grid.shape)

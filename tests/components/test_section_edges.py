@@ -205,3 +205,29 @@ def test_the_section_uplifts_the_bedrock_under_a_cover():
     sec.run_one_step(10e3)                                  # 10 m of uplift
     np.testing.assert_allclose(f["bedrock__elevation"] + f["soil__depth"], f["topographic__elevation"], atol=1e-9)
     np.testing.assert_allclose(f["bedrock__elevation"][grid.core_nodes], 10.0, atol=1e-6)
+
+
+def test_bedrock_eroded_under_a_growing_cover_becomes_sediment_in_the_section():
+    """SPACE may erode 100 m of bedrock and lay 100 m of cover on the same node in one step: the topography
+    does not change, but the section's top 100 m of rock become sediment (budget rock_to_sediment), to
+    within one marker per marker column (the columns' random phases: unbiased, at most one off each)."""
+    grid = RasterModelGrid((3, 21), xy_spacing=500.0)
+    grid.add_zeros("topographic__elevation", at="node")
+    soil = grid.add_zeros("soil__depth", at="node")
+    rock = grid.add_zeros("bedrock__elevation", at="node")
+    sec = LithosphereSection(grid, flow="kinematic", depth=3e3, air_thickness=1e3, number_of_rows=16,
+                             thermal=False, markers_per_cell=16)
+    core = grid.core_nodes
+    rock[core] -= 100.0
+    soil[core] += 100.0
+    sec.run_one_step(1e3)
+    b = sec.budget
+    assert b["eroded"] == 0.0 and b["deposited"] == 0.0 and b["rock_to_air"] == 0.0
+    sg = sec.section_grid
+    interior = (grid.x_of_node[core].max() - grid.x_of_node[core].min()) * 100.0     # between the core nodes
+    one_marker_per_column = 4 * sg.nx * (sg.dx * sg.dy / 16)
+    assert abs(b["rock_to_sediment"] - interior) < one_marker_per_column
+    sw = sec.markers
+    sediment = sw.material == sec.materials.id("sediment")
+    assert np.all(sw.y[sediment] > -100.0 - 1e-6)                 # only the top 100 m
+    assert np.all(np.isfinite(sw["deposition_time"][sediment]))

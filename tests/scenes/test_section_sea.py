@@ -85,3 +85,17 @@ def test_the_section_leaves_the_submarine_diffusion_as_landlab_alone_makes_it():
     assert moved > 1.0                                       # the wedge did spread
     np.testing.assert_allclose(z, ref, rtol=0, atol=1e-9 * moved)
     assert sec.budget["deposited"] > 0.0 and sec.budget["eroded"] > 0.0
+
+
+def test_water_load_hands_the_sea_level_to_the_section_only_when_asked(tiny_section_scene):
+    scene = tiny_section_scene(steps=2)
+    scene["sea"] = {"level": [[0.0, 50.0], [40.0e3, 10.0]], "water_density": 1030.0}
+    run = kind.build(kind.parse(scene))
+    run.step(20.0e3)
+    assert run.section.sea_level is None                        # water_load = false: no load
+    scene["sea"]["water_load"] = True
+    run = kind.build(kind.parse(scene))
+    assert run.section.surface_process.water_density == 1030.0
+    run.step(20.0e3)
+    run.step(20.0e3)
+    assert run.section.sea_level == pytest.approx(30.0)         # the sea of the last step's start, t = 20 kyr

@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from litholab.verify import section_geotherm
-from litholab.verify.report import observed_order
 
 
 def test_the_case_is_named():
@@ -12,12 +11,15 @@ def test_the_case_is_named():
 
 
 def test_held_geotherm_converges_and_its_surface_heat_flow_is_within_1_percent():
-    runs = [section_geotherm._hold_run(rows) for rows in (24, 48)]
-    coarse, fine = runs
+    runs = [section_geotherm._hold_run(rows) for rows in (24, 48, 96)]
+    coarse, fine, finest = runs
     assert fine["h"] == 2500.0
-    # first order: the face conductivities of the heat solver at the conductivity jumps (module notes)
-    assert observed_order(coarse["error"], fine["error"], coarse["h"], fine["h"]) > 0.8
-    assert observed_order(coarse["steady_error"], fine["steady_error"], coarse["h"], fine["h"]) > 0.8
+    # first order: the face conductivities of the heat solver at the conductivity jumps (module notes);
+    # the markers sample those jumps, so one pair of resolutions is noisy: the least-squares order of three
+    h = np.log([r["h"] for r in runs])
+    for key in ("error", "steady_error"):
+        assert np.polyfit(h, np.log([r[key] for r in runs]), 1)[0] > 0.8, [r[key] for r in runs]
+        assert finest[key] < fine[key] < coarse[key]
     assert fine["q3_rel"] < 0.01                               # the second-order surface heat flow at dy = 2.5 km
     # the one-row difference it replaced is off by about H dy / 2 (2.5 mW/m^2 of 73.8 at 2 uW/m^3)
     assert fine["q2_rel"] == pytest.approx(2e-6 * fine["h"] / 2 / fine["qs"], rel=0.5)
