@@ -389,7 +389,7 @@ class SurfaceErosion:
     def surface_markers(self, grid: StaggeredGrid, sw, x=None, *, band: float | None = None) -> np.ndarray:
         """Index of the rock marker at the surface near each sample, the surface rock's one rule.
 
-        Each non-air marker within ``band`` (m, default two cell heights) below
+        Each non-air marker within ``band`` (m, default one cell height) below
         the surface is assigned to its nearest sample; a sample takes the
         marker nearest to its surface point (the distance from ``(x_s,
         h(x_s))`` of the marker's horizontal offset and its depth, so that
@@ -412,7 +412,7 @@ class SurfaceErosion:
             A marker index per sample; all -1 when no sample has a marker.
         """
         xs = self.x if x is None else np.asarray(x, dtype=float)
-        band = 2.0 * grid.dy if band is None else float(band)
+        band = grid.dy if band is None else float(band)   # deeper rock is not the surface's, even in a sparse cell
         depth = self.depth_below_surface(sw)
         sel = np.flatnonzero((sw.material != self.air) & (depth >= -1e-9 * grid.dy) & (depth <= band))
         out = np.full(xs.size, -1, dtype=np.int64)
