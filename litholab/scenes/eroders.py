@@ -211,4 +211,5 @@ def map_eroders(grid, flow: Mapping | None, fluvial: Mapping | None, hillslope: 
     return steps
 
 
-__all__ = ["RouteFlow", "SettleCover", "SpaceEroder", "settle_cover", "erosion_deposition", "fastscape_eroder", "map_eroders"]
+__all__ = ["RouteFlow", "SettleCover", "SpaceEroder", "erosion_deposition", "fastscape_eroder", "map_eroders",
+           "settle_cover"]

@@ -30,7 +30,9 @@ The cases of the other section modules join them: the base conditions
 geotherm, flow laws, the orogen (``section_orogen``), ``deposition_age``
 (:mod:`~litholab.verify.section_strata`) and ``submarine_diffusion``
 (:mod:`~litholab.verify.section_marine`: Landlab's marine diffusion under a
-section at rest, and the water load of an Airy basin).
+section at rest, and the water load of an Airy basin) and ``coupled_budget``
+(:mod:`~litholab.verify.section_budget`: erosion, cover and deposition of a
+running orogen against the markers' conversions).
 """
 
 from __future__ import annotations
@@ -339,11 +341,13 @@ CASES = {
 #: The cases of the compensated orogen, each in its own module (imported here: one group, ``section``).
 from .flow_laws import CASES as _FLOW_LAWS  # noqa: E402
 from .section_base import CASES as _BASE  # noqa: E402
+from .section_budget import CASES as _BUDGET  # noqa: E402
 from .section_edges import CASES as _EDGES  # noqa: E402
 from .section_geotherm import CASES as _GEOTHERM  # noqa: E402
 from .section_load import CASES as _LOAD  # noqa: E402
-from .section_orogen import CASES as _OROGEN  # noqa: E402
 from .section_marine import CASES as _MARINE  # noqa: E402
+from .section_orogen import CASES as _OROGEN  # noqa: E402
 from .section_strata import CASES as _STRATA  # noqa: E402
 
-CASES.update({**_BASE, **_LOAD, **_EDGES, **_GEOTHERM, **_FLOW_LAWS, **_OROGEN, **_STRATA, **_MARINE})
+CASES.update({**_BASE, **_LOAD, **_EDGES, **_GEOTHERM, **_FLOW_LAWS, **_OROGEN, **_STRATA, **_MARINE,
+              **_BUDGET})

@@ -1,6 +1,5 @@
-"""``[sea]`` of the section scenes: a sea level in time, Landlab's submarine diffusion below it, the sea in the files."""
+"""``[sea]`` of the section scenes: a sea level in time, submarine diffusion below it, the sea in the files."""
 
-import copy
 
 import numpy as np
 import pytest

@@ -1,0 +1,105 @@
+"""The budget of a running orogen (group ``section``, case ``coupled_budget``).
+
+The built-in section scene (the Willett-Beaumont S point over a Winkler
+base), heat off, its rivers Landlab's ``SpaceLargeScaleEroder`` (the
+depositing eroder with a sediment cover), from the first step on. Three
+comparisons of what Landlab did with what the section's markers did, per
+unit width, at 16 and 36 markers per cell, after the first 0.25 Myr and at
+the end:
+
+``erosion``
+    Landlab's erosion along the profile (``budget["eroded"]``) against the
+    rock markers turned into air (``budget["rock_to_air"]``).
+``cover``
+    Landlab's sediment cover along the profile (the integral of
+    ``soil__depth``) against the area of the section's sediment markers.
+``deposition``
+    Landlab's deposition along the profile (``budget["deposited"]``)
+    against the air markers turned into sediment
+    (``budget["air_to_sediment"]``).
+
+Markers convert when the surface passes them: the erosion of the range
+(kilometres) spans many markers, the cover on the flanks (tens of metres,
+less than one marker spacing) a few, so the last two scatter with the
+marker layout (see ``benchmarks/README.md``). Markers are seeded: the
+numbers repeat from run to run.
+"""
+
+from __future__ import annotations
+
+from functools import partial
+
+import numpy as np
+
+from .report import Record, timed
+
+GROUP = "section"
+_record = partial(Record.of, GROUP)
+
+#: The run (yr): step, the early check, the end (quick and full).
+BUDGET = dict(dt_yr=50e3, early_yr=0.25e6, quick_yr=2.0e6, full_yr=6.0e6, v_s=1.0)
+
+
+def _scene(per_cell: int, duration: float) -> dict:
+    from litholab.scenes import load_scene
+
+    scene = load_scene("section")
+    for name in ("thermal", "thermochron"):
+        scene.pop(name, None)
+    scene["fluvial"].update(eroder="SpaceLargeScaleEroder", v_s=BUDGET["v_s"])
+    scene["section"]["markers_per_cell"] = per_cell
+    scene["time"].update(dt=BUDGET["dt_yr"], duration=duration, output_interval=duration)
+    return scene
+
+
+def _state(run) -> dict:
+    """The three pairs (m^2 per unit width) of a coupled run now."""
+    sec = run.section
+    surface, g, sw = sec.surface_process, sec.section_grid, sec.markers
+    area = surface._marker_area(g, sw)
+    row = run.grid.nodes[run.scene.section["profile_row"]]
+    soil = run.grid.at_node["soil__depth"][row]
+    b = sec.budget
+    return dict(eroded=b["eroded"], rock_to_air=b["rock_to_air"],
+                cover=float(np.trapezoid(soil, run.grid.x_of_node[row])),
+                sediment_markers=float(area[sw.material == surface.sediment].sum()),
+                deposited=b["deposited"], air_to_sediment=b["air_to_sediment"],
+                rock_to_sediment=b["rock_to_sediment"])
+
+
+def _budget_run(per_cell: int, duration: float) -> dict:
+    from litholab.scenes.section import build
+
+    run = build(_scene(per_cell, duration))
+    out = {}
+    steps = int(round(duration / BUDGET["dt_yr"]))
+    early = int(round(BUDGET["early_yr"] / BUDGET["dt_yr"]))
+    for k in range(1, steps + 1):
+        run.step(BUDGET["dt_yr"])
+        if k in (early, steps):
+            out[k * BUDGET["dt_yr"]] = _state(run)
+    return out
+
+
+#: (metric, Landlab's key, the markers' key) of each comparison.
+PAIRS = (("erosion", "eroded", "rock_to_air"), ("cover", "cover", "sediment_markers"),
+         ("deposition", "deposited", "air_to_sediment"))
+
+
+def coupled_budget(quick: bool) -> list[Record]:
+    """Landlab's erosion, cover and deposition against the markers' conversions in a running orogen."""
+    duration = BUDGET["quick_yr"] if quick else BUDGET["full_yr"]
+    records = []
+    for per_cell in (16, 36):
+        states, wall = timed(_budget_run, per_cell, duration)
+        for t, state in states.items():
+            for name, landlab, markers in PAIRS:
+                ref, value = state[landlab], state[markers]
+                rel = abs(value - ref) / ref if ref > 0 else None
+                records.append(_record("coupled_budget", f"SpaceLargeScaleEroder/{name}", (per_cell,),
+                                       f"{markers}_m2", value, ref, rel, wall, time_yr=t, landlab_key=landlab,
+                                       relative_error=rel, **{k: v for k, v in state.items()}))
+    return records
+
+
+CASES = {"coupled_budget": coupled_budget}
