@@ -22,6 +22,10 @@ m/yr in the scene.
 * ``cover_push``: the rock above ``push_depth`` enters through the left side
   over a fixed basement and against a fixed right side, on a free-slip base;
   as much sticky air leaves through the top.
+* ``backstop``: a fixed backstop at the left side; the rock enters through
+  the right side on a base that moves with it and, below ``push_depth``,
+  leaves under the backstop (the sandbox's moving table); as much sticky air
+  as the wedge displaces leaves through the top.
 
 The base of the first two is ``[kinematics] base`` (family ``section_base``):
 
@@ -182,6 +186,42 @@ def _opened(bc: BoundaryConditions, kinematics: Mapping) -> BoundaryConditions:
                               top=Side(bc.top.kind, normal="traction"))
 
 
+def backstop(sgrid, kinematics: Mapping, surface: float = 0.0) -> BoundaryConditions:
+    """A fixed backstop at the left side; the foreland comes in through the right on a moving base.
+
+    The sandbox's moving table (Buiter et al. 2006, 2016; Davis et al. 1983)
+    in the backstop's frame: the rock below ``surface`` enters through the
+    right side at ``convergence_rate`` with its layering, the base moves with
+    it (no slip, tangential ``-convergence_rate``), and at the backstop the
+    rock deeper than ``push_depth`` below ``surface`` (the detachment and
+    what lies under it) leaves under it while the rock above is stopped: the
+    wedge grows against the backstop from the cover that came in, nothing
+    enters behind it. The sticky air leaves through the top as the wedge
+    rises.
+
+    Examples
+    --------
+    >>> from litholab.grid import StaggeredGrid
+    >>> from litholab.stokes.boundary import resolve
+    >>> g = StaggeredGrid(4, 4, 40.0e3, 8.0e3, y0=-6.0e3)
+    >>> v = resolve(backstop(g, {"convergence_rate": 0.01, "push_depth": 2.0e3}), g)    # the box balances
+    >>> (v.vx_left * SECONDS_PER_YEAR).round(6).tolist(), (v.vx_right * SECONDS_PER_YEAR).round(6).tolist()
+    ([-0.01, -0.01, 0.0, 0.0], [-0.01, -0.01, -0.01, 0.0])
+    """
+    rate = kinematics["convergence_rate"] / SECONDS_PER_YEAR
+    y = sgrid.y_centres
+    vx_right = np.where(y < surface, -rate, 0.0)
+    vx_left = np.where(y < surface - kinematics["push_depth"], -rate, 0.0)
+    vy_top = np.full(sgrid.nx, (vx_left.sum() - vx_right.sum()) * sgrid.dy / sgrid.width)
+    return BoundaryConditions(left=Side("free_slip", normal_velocity=vx_left),
+                              right=Side("free_slip", normal_velocity=vx_right),
+                              bottom=Side("no_slip", tangential_velocity=-rate),
+                              top=Side("free_slip", normal_velocity=vy_top))
+
+
+#: The kinds whose boundaries are walls of a sandbox: a closed map edge at the left, no open base.
+WALL_KINDS = ("cover_push", "backstop")
+
 register("section_kinematics", "basal_discontinuity", Kinematics(basal_discontinuity, 0.5),
          description="plates converge through both sides over a basal velocity discontinuity (Willett 1999)")
 register("section_kinematics", "side_inflow", Kinematics(side_inflow, 1.0),
@@ -190,6 +230,9 @@ register("section_kinematics", "plate_collision", Kinematics(plate_collision, 0.
          description="two lithospheric plates above push_depth converge through both sides over the asthenosphere")
 register("section_kinematics", "cover_push", Kinematics(cover_push, 1.0),
          description="the rock above push_depth enters from the left over a fixed basement; air leaves the top")
+register("section_kinematics", "backstop", Kinematics(backstop, 1.0),
+         description="a fixed backstop at the left; the foreland enters from the right on a moving base and "
+                     "the rock below push_depth leaves under the backstop (the sandbox's moving table)")
 
 
 #: The bases of the plate kinematics (family ``section_base``).
@@ -210,14 +253,14 @@ def boundary_conditions(sgrid, kinematics: Mapping, surface: float = 0.0) -> Bou
         ``kind`` (a member of ``section_kinematics``), ``convergence_rate``
         (m/yr), what the kind reads (``s_point``, ``push_depth``, m) and
         the ``base`` (family ``section_base``, default ``"open"``; not for
-        ``cover_push``, whose basement is fixed) with its
+        the sandbox kinds ``cover_push`` and ``backstop``) with its
         ``winkler_stiffness`` (Pa/m).
     surface : float, optional
         Elevation of the initial rock surface at the sides (m).
     """
     kind = kinematics["kind"]
     bc = choose("section_kinematics", kind, "[kinematics] kind").conditions(sgrid, kinematics, surface)
-    return bc if kind == "cover_push" else _opened(bc, kinematics)
+    return bc if kind in WALL_KINDS else _opened(bc, kinematics)
 
 
 def plate_boundaries(kinematics: Mapping, surface: float = 0.0) -> Callable:
@@ -275,5 +318,5 @@ def stratigraphy_inflow(bc: BoundaryConditions, sgrid, layers, materials, air: i
     return out
 
 
-__all__ = ["Kinematics", "basal_discontinuity", "boundary_conditions", "cover_push", "inward_velocities",
+__all__ = ["WALL_KINDS", "Kinematics", "backstop", "basal_discontinuity", "boundary_conditions", "cover_push", "inward_velocities",
            "plate_boundaries", "plate_collision", "plate_speed", "side_inflow", "stratigraphy_inflow"]

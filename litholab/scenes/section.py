@@ -23,7 +23,7 @@ defaults: both read their scene with :func:`parse_family` and build it with
     ``advection`` (an integrator), ``courant``, ``seed``.
 ``[kinematics]``
     ``kind`` (the family ``section_kinematics``: ``basal_discontinuity``,
-    ``side_inflow``, ``cover_push``; :mod:`litholab.scenes.kinematics`),
+    ``side_inflow``, ``cover_push``, ``backstop``; :mod:`litholab.scenes.kinematics`),
     ``convergence_rate`` (m/yr), ``s_point`` (m, default mid-width) and
     ``push_depth`` (m below the initial surface, default the section's depth),
     ``base`` (family ``section_base``: ``"open"``, default, ``"winkler"``
@@ -95,7 +95,7 @@ from litholab.io import MarkerWriter, SnapshotWriter, scene_attrs
 from litholab.persist import capture, restore
 from litholab.scenes.eroders import map_eroders
 from litholab.scenes.kinds import run_name
-from litholab.scenes.kinematics import plate_boundaries, plate_speed, stratigraphy_inflow
+from litholab.scenes.kinematics import WALL_KINDS, plate_boundaries, plate_speed, stratigraphy_inflow
 from litholab.scenes.marine import SEA_SCHEMA, check_sea
 from litholab.scenes.schema import (
     FLOW_SCHEMA,
@@ -282,9 +282,9 @@ def _kinematics(k: Mapping, width: float, depth: float) -> dict:
     kinematics = {"kind": k["kind"], "convergence_rate": k["convergence_rate"],
                   "s_point": width / 2 if k["s_point"] is None else k["s_point"],
                   "push_depth": depth if k["push_depth"] is None else k["push_depth"], "base": k["base"]}
-    if k["kind"] == "cover_push" and k["base"] != "open":
-        raise ValueError(f"scene [kinematics] base applies to the plate kinematics, not to kind = 'cover_push' "
-                         f"(its basement is a fixed wall), got base = {k['base']!r}")
+    if k["kind"] in WALL_KINDS and k["base"] != "open":
+        raise ValueError(f"scene [kinematics] base applies to the plate kinematics, not to kind = {k['kind']!r} "
+                         f"(a sandbox: its base is a wall or the moving table), got base = {k['base']!r}")
     if k["base"] == "winkler":
         if k["winkler_stiffness"] is None:
             raise ValueError("scene [kinematics] base = 'winkler' needs winkler_stiffness (Pa/m, > 0): "
@@ -494,7 +494,7 @@ def build(scene: Mapping | SectionScene, *, material_transport: str = "markers",
     spec = scene if isinstance(scene, SectionScene) else parse(scene)
     if inflow is None:
         inflow = layered_inflow(spec) if material_transport == "markers" else ()
-    grid = build_map_grid(spec.grid, wall_on_left=spec.kinematics["kind"] == "cover_push")
+    grid = build_map_grid(spec.grid, wall_on_left=spec.kinematics["kind"] in WALL_KINDS)
     sea = {} if spec.sea is None else {"water_density": spec.sea["water_density"]}
     section = LithosphereSection(grid, boundary_conditions=plate_boundaries(spec.kinematics), inflow=inflow,
                                  material_transport=material_transport, **spec.section, **sea)
