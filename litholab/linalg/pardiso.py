@@ -16,6 +16,7 @@ from __future__ import annotations
 import ctypes
 import functools
 import importlib.util
+import os
 
 import numpy as np
 import scipy.sparse as sp
@@ -47,6 +48,25 @@ def pardiso_available() -> bool:
 PARDISO_IPARM = {1: 1, 2: 2, 8: 0, 10: 6, 11: 0, 13: 0, 35: 1}
 
 _pardiso_solver = None
+
+
+@functools.cache
+def _intended_threads() -> int:
+    """MKL threads the process asked for (MKL_NUM_THREADS, else OMP_NUM_THREADS); 0: MKL's own choice.
+
+    numba's parallel loops share MKL's OpenMP runtime here: ``numba.set_num_threads`` (which
+    :func:`litholab.markers.locate.run_prange` calls to run a loop serially and back) resets the
+    runtime's thread count to numba's default, overriding ``OMP_NUM_THREADS``; PARDISO on two
+    threads is not bit-for-bit reproducible, so every call pins MKL's own count to the asked one.
+    """
+    for var in ("MKL_NUM_THREADS", "OMP_NUM_THREADS"):
+        try:
+            n = int(os.environ.get(var, "").split(",")[0])
+        except ValueError:
+            continue
+        if n > 0:
+            return n
+    return 0
 
 
 def shared_pardiso():
@@ -136,12 +156,17 @@ class PardisoFactor:
         err = ctypes.c_int32(0)
         ip, dp = ctypes.POINTER(ctypes.c_int32), ctypes.POINTER(ctypes.c_double)
         one = ctypes.c_int32(1)
-        self._call(self._pt.ctypes.data_as(ctypes.POINTER(self._pt_ctype)), ctypes.byref(one), ctypes.byref(one),
-                   ctypes.byref(ctypes.c_int32(11)), ctypes.byref(ctypes.c_int32(phase)),
-                   ctypes.byref(ctypes.c_int32(self._n)), self._data.ctypes.data_as(dp),
-                   self._ia.ctypes.data_as(ip), self._ja.ctypes.data_as(ip), self._perm.ctypes.data_as(ip),
-                   ctypes.byref(one), self._iparm.ctypes.data_as(ip), ctypes.byref(ctypes.c_int32(0)),
-                   b.ctypes.data_as(dp), x.ctypes.data_as(dp), ctypes.byref(err))
+        threads = shared_pardiso().libmkl.MKL_Set_Num_Threads_Local      # C interface: int by value
+        previous = threads(ctypes.c_int(_intended_threads()))
+        try:
+            self._call(self._pt.ctypes.data_as(ctypes.POINTER(self._pt_ctype)), ctypes.byref(one), ctypes.byref(one),
+                       ctypes.byref(ctypes.c_int32(11)), ctypes.byref(ctypes.c_int32(phase)),
+                       ctypes.byref(ctypes.c_int32(self._n)), self._data.ctypes.data_as(dp),
+                       self._ia.ctypes.data_as(ip), self._ja.ctypes.data_as(ip), self._perm.ctypes.data_as(ip),
+                       ctypes.byref(one), self._iparm.ctypes.data_as(ip), ctypes.byref(ctypes.c_int32(0)),
+                       b.ctypes.data_as(dp), x.ctypes.data_as(dp), ctypes.byref(err))
+        finally:
+            threads(ctypes.c_int(previous))
         if err.value != 0:
             raise SolverError(f"PARDISO phase {phase} failed with MKL error {err.value}")
 
