@@ -17,7 +17,7 @@ grain radius in m, kinetics in SI (J/mol, m^2/s).
 >>> t = np.linspace(0.0, 30.0, 601)              # Myr
 >>> T = 273.15 + 300.0 - 10.0 * t                # K: 10 K/Myr from 300 degC to 0 degC
 >>> [round(float(a), 1) for a in (ages("ahe", t, T)[0], ages("zhe", t, T)[0], ages("aft", t, T)[0])]
-[6.8, 18.5, 8.9]
+[6.7, 18.4, 10.0]
 """
 
 from .diffusion import diffusion_ages, steady_bulk_age

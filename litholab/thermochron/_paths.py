@@ -70,3 +70,14 @@ def check_positive(value, name: str, unit: str) -> float:
     if not np.isfinite(v) or v <= 0:
         raise ValueError(f"{name} must be > 0 ({unit}), got {value!r}")
     return v
+
+
+def check_temperature_step(value, name: str = "max_temperature_step") -> float:
+    """Return ``value`` as a float if it is > 0 K (``inf`` allowed: never subdivide), else raise naming ``name``."""
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a number > 0 (K) or inf, got {value!r}") from None
+    if not v > 0:  # also refuses NaN
+        raise ValueError(f"{name} must be > 0 (K) or inf, got {value!r}")
+    return v

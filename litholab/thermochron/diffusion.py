@@ -14,14 +14,31 @@ the limit of ages much shorter than the parent's half-life).
 
 Discretisation: cell-centred finite volumes on ``rho = r / a`` with exact
 shell volumes and face areas (so the bulk mean carries the geometry's own
-weight), the outer boundary condition on the grain surface half a cell from the
-last centre; second order in radius. In time a theta scheme, Crank-Nicolson
-(``theta = 1/2``, second order) by default, with ``D`` at the mean temperature
-of each step. Where a step's cell Fourier number ``D dt / dr^2`` exceeds
-``fourier_limit`` the step is taken fully implicit: Crank-Nicolson's amplification
-factor tends to -1 on stiff steps (a hot grain) and would leave undamped
-oscillations, while the implicit step is L-stable and, that hot, the age profile
-is at its quasi-steady state anyway.
+weight), the cells graded toward the grain surface (faces at
+``1 - (1 - i/n)^2``, :func:`radial_operator`) and the outer boundary condition
+on the grain surface. A cooling grain's age profile has a boundary layer at its
+surface far thinner than any cell, with the age growing as the logarithm of
+the depth below it: uniform cells converge at first order only on such a
+profile (measured: order 0.95-1.07 from 10 to 320 cells on linear cooling),
+the graded cells at second order (1.71, 1.84, 1.91, 1.97), as on an isothermal
+hold (2.0 for both). In time a theta scheme, Crank-Nicolson (``theta = 1/2``,
+second order) by default, with ``D`` at the mean temperature of each step.
+Where a step's grain-scale Fourier number ``lambda_1 D dt / a^2`` exceeds
+``fourier_limit`` (the slowest mode relaxes by ``exp(-5)`` within the step) the
+step is taken fully implicit: Crank-Nicolson's amplification factor tends to
+-1 on stiff steps (a hot grain) and would leave undamped oscillations, while
+the implicit step is L-stable and, that hot, the age profile is at its
+quasi-steady state anyway. (A criterion on the cell Fourier number instead took
+steps near the closure temperature implicit on coarse paths, first order in
+time.)
+
+Paths are subdivided internally, linear in time between their points, so that
+no step changes temperature by more than ``max_temperature_step``, 1 K by
+default: ``D`` changes by ``exp(Ea dT / (R T^2))`` over a step, 15 % per kelvin
+for AHe near its closure temperature (10 % ZHe, 7 % muscovite Ar), and at 1 K
+a linear cooling path given by its two end points is within 0.01 % of the
+finely sampled path (benchmarks/README.md, issue 23). Steps already finer are
+taken as given, at no extra cost.
 
 Conventions: **temperature in kelvin**, time in Myr, radius in m, ``D0`` in
 m^2/s, ``Ea`` in J/mol; ages in Myr before the last time of the path.
@@ -34,14 +51,21 @@ from numba import njit, prange
 
 from litholab.parallel import DEFAULT, ParallelPolicy
 
-from ._paths import GAS_CONSTANT, SECONDS_PER_MYR, check_paths, check_positive
+from ._paths import GAS_CONSTANT, SECONDS_PER_MYR, check_paths, check_positive, check_temperature_step
 
 #: Exponent ``m`` of ``r`` in the radial Laplacian and in the bulk weight, per geometry.
 GEOMETRY_EXPONENT = {"sphere": 2, "cylinder": 1, "plane": 0}
 #: Default number of radial finite volumes.
 DEFAULT_NODES = 40
-#: Default cell Fourier number above which a Crank-Nicolson step is taken implicit.
+#: Default grain-scale Fourier number ``lambda_1 D dt / a^2`` above which a Crank-Nicolson step is taken implicit.
 DEFAULT_FOURIER_LIMIT = 5.0
+#: Default exponent of the radial grading toward the grain surface (1: uniform cells).
+DEFAULT_GRADING = 2.0
+#: Slowest decay rate ``lambda_1`` of the age equation, in units of ``D / a^2``: ``pi^2`` (sphere), the first
+#: zero of J0 squared (cylinder), ``(pi / 2)^2`` (plane sheet).
+SLOWEST_MODE = {"sphere": np.pi**2, "cylinder": 2.404825557695773**2, "plane": (np.pi / 2.0) ** 2}
+#: Default largest temperature change (K) of one time step (the path is subdivided below it).
+DEFAULT_MAX_TEMPERATURE_STEP = 1.0
 
 
 def check_geometry(geometry: str, parameter: str = "geometry") -> int:
@@ -52,11 +76,18 @@ def check_geometry(geometry: str, parameter: str = "geometry") -> int:
     return GEOMETRY_EXPONENT[geometry]
 
 
-def radial_operator(nodes: int, geometry: str = "sphere"):
-    """Finite-volume radial Laplacian on ``rho = r / a`` in [0, 1].
+def radial_operator(nodes: int, geometry: str = "sphere", grading: float = DEFAULT_GRADING):
+    """Finite-volume radial Laplacian on ``rho = r / a`` in [0, 1], graded toward the grain surface.
 
-    ``(L A)_i = lower_i (A_{i-1} - A_i) + upper_i (A_{i+1} - A_i)`` with
-    ``A_n = 0`` on the grain surface, half a cell beyond the last centre.
+    Faces at ``rho_i = 1 - (1 - i / nodes)^grading`` (``grading = 1``: uniform
+    cells); ``(L A)_i = lower_i (A_{i-1} - A_i) + upper_i (A_{i+1} - A_i)``
+    with fluxes between cell centres and ``A = 0`` on the grain surface, the
+    last centre's distance from it. The grading makes the cells near the
+    surface finer, where a cooling grain's age profile has its boundary layer:
+    its thickness, ``sqrt(D t)`` at the temperature the grain last passed
+    through, is far below a uniform cell, and the profile below it grows with
+    the logarithm of the depth, a profile that uniform cells integrate to first
+    order only; graded cells restore second order (benchmarks/README.md, issue 23).
 
     Parameters
     ----------
@@ -64,6 +95,8 @@ def radial_operator(nodes: int, geometry: str = "sphere"):
         Number of finite volumes (>= 2).
     geometry : str
         ``"sphere"``, ``"cylinder"`` or ``"plane"``.
+    grading : float
+        Exponent of the face mapping, >= 1.
 
     Returns
     -------
@@ -80,58 +113,75 @@ def radial_operator(nodes: int, geometry: str = "sphere"):
     if not isinstance(nodes, (int, np.integer)) or isinstance(nodes, bool) or nodes < 2:
         raise ValueError(f"nodes must be an integer >= 2, got {nodes!r}")
     m = check_geometry(geometry)
-    h = 1.0 / nodes
-    faces = np.arange(nodes + 1) * h
+    q = float(grading)
+    if not (np.isfinite(q) and q >= 1.0):
+        raise ValueError(f"grading must be >= 1 (1: uniform cells), got {grading!r}")
+    xi = np.arange(nodes + 1) / nodes
+    faces = 1.0 - (1.0 - xi) ** q
+    faces[0], faces[-1] = 0.0, 1.0
     volume = (faces[1:] ** (m + 1) - faces[:-1] ** (m + 1)) / (m + 1)
     area = faces ** m
-    lower = area[:-1] / h / volume
-    lower[0] = 0.0  # symmetry at the centre: no flux
-    upper = area[1:] / h / volume
-    upper[-1] = area[-1] / (0.5 * h) / volume[-1]  # to the surface value A = 0
     centre = 0.5 * (faces[1:] + faces[:-1])
+    gap = np.diff(centre)
+    lower = np.zeros(nodes)  # symmetry at the centre: no flux
+    lower[1:] = area[1:-1] / gap / volume[1:]
+    upper = np.empty(nodes)
+    upper[:-1] = area[1:-1] / gap / volume[:-1]
+    upper[-1] = area[-1] / (1.0 - centre[-1]) / volume[-1]  # to the surface value A = 0
     return centre, lower, upper, volume
 
 
 @njit(cache=True, error_model="numpy")
-def _one_path(time, temperature, p, tp, lower, upper, volume, rate, ea_r, theta0, fourier_limit,
-              age, rhs, cprime, profile):
+def _step(age, rhs, cprime, lower, upper, n, slowest, dt, tm, rate, ea_r, theta0, fourier_limit):
+    """One theta step of the age equation over ``dt`` (Myr) at the temperature ``tm`` (K), in place."""
+    f = rate * np.exp(-ea_r / tm) * dt
+    theta = theta0
+    if f * slowest > fourier_limit:
+        theta = 1.0
+    fi = theta * f
+    fe = (1.0 - theta) * f
+    # right-hand side (explicit part) and forward elimination (Thomas algorithm)
+    prev_c = 0.0
+    prev_d = 0.0
+    for i in range(n):
+        a_left = age[i - 1] if i > 0 else 0.0
+        a_right = age[i + 1] if i < n - 1 else 0.0
+        r = age[i] + fe * (lower[i] * (a_left - age[i]) + upper[i] * (a_right - age[i])) + dt
+        sub = -fi * lower[i]
+        sup = -fi * upper[i] if i < n - 1 else 0.0
+        diag = 1.0 + fi * (lower[i] + upper[i])
+        denom = diag - sub * prev_c
+        prev_c = sup / denom
+        prev_d = (r - sub * prev_d) / denom
+        cprime[i] = prev_c
+        rhs[i] = prev_d
+    x = rhs[n - 1]
+    age[n - 1] = x
+    for i in range(n - 2, -1, -1):
+        x = rhs[i] - cprime[i] * x
+        age[i] = x
+
+
+@njit(cache=True, error_model="numpy")
+def _one_path(time, temperature, p, tp, lower, upper, volume, rate, ea_r, theta0, fourier_limit, max_step,
+              slowest, age, rhs, cprime, profile):
     n = lower.shape[0]
     for i in range(n):
         age[i] = 0.0
-    hmax = 0.0
-    for i in range(n):
-        if lower[i] + upper[i] > hmax:
-            hmax = lower[i] + upper[i]
     nsteps = temperature.shape[1]
     for k in range(nsteps - 1):
         dt = time[tp, k + 1] - time[tp, k]
-        tm = 0.5 * (temperature[p, k] + temperature[p, k + 1])
-        f = rate * np.exp(-ea_r / tm) * dt
-        theta = theta0
-        if f * hmax > fourier_limit:
-            theta = 1.0
-        fi = theta * f
-        fe = (1.0 - theta) * f
-        # right-hand side (explicit part) and forward elimination
-        prev_c = 0.0
-        prev_d = 0.0
-        for i in range(n):
-            a_left = age[i - 1] if i > 0 else 0.0
-            a_right = age[i + 1] if i < n - 1 else 0.0
-            r = age[i] + fe * (lower[i] * (a_left - age[i]) + upper[i] * (a_right - age[i])) + dt
-            sub = -fi * lower[i]
-            sup = -fi * upper[i] if i < n - 1 else 0.0
-            diag = 1.0 + fi * (lower[i] + upper[i])
-            denom = diag - sub * prev_c
-            prev_c = sup / denom
-            prev_d = (r - sub * prev_d) / denom
-            cprime[i] = prev_c
-            rhs[i] = prev_d
-        x = rhs[n - 1]
-        age[n - 1] = x
-        for i in range(n - 2, -1, -1):
-            x = rhs[i] - cprime[i] * x
-            age[i] = x
+        t0 = temperature[p, k]
+        dtemp = temperature[p, k + 1] - t0
+        if abs(dtemp) <= max_step:
+            _step(age, rhs, cprime, lower, upper, n, slowest, dt, t0 + 0.5 * dtemp, rate, ea_r, theta0,
+                  fourier_limit)
+        else:
+            # the path is linear in time between its points: equal sub-steps of at most max_step kelvin
+            nsub = int(np.ceil(abs(dtemp) / max_step))
+            for j in range(nsub):
+                _step(age, rhs, cprime, lower, upper, n, slowest, dt / nsub, t0 + (j + 0.5) / nsub * dtemp, rate,
+                      ea_r, theta0, fourier_limit)
     total = 0.0
     vsum = 0.0
     for i in range(n):
@@ -142,7 +192,8 @@ def _one_path(time, temperature, p, tp, lower, upper, volume, rate, ea_r, theta0
 
 
 @njit(cache=True, parallel=True, error_model="numpy")
-def _ages_parallel(time, temperature, lower, upper, volume, rate, ea_r, theta0, fourier_limit, out, profile):
+def _ages_parallel(time, temperature, lower, upper, volume, rate, ea_r, theta0, fourier_limit, max_step, slowest,
+                   out, profile):
     npaths = temperature.shape[0]
     n = lower.shape[0]
     shared = time.shape[0] == 1
@@ -152,11 +203,12 @@ def _ages_parallel(time, temperature, lower, upper, volume, rate, ea_r, theta0, 
         cprime = np.empty(n)
         tp = np.int64(0) if shared else np.int64(p)
         out[p] = _one_path(time, temperature, p, tp, lower, upper, volume, rate, ea_r, theta0, fourier_limit,
-                           age, rhs, cprime, profile)
+                           max_step, slowest, age, rhs, cprime, profile)
 
 
 @njit(cache=True, error_model="numpy")
-def _ages_serial(time, temperature, lower, upper, volume, rate, ea_r, theta0, fourier_limit, out, profile):
+def _ages_serial(time, temperature, lower, upper, volume, rate, ea_r, theta0, fourier_limit, max_step, slowest,
+                 out, profile):
     npaths = temperature.shape[0]
     n = lower.shape[0]
     shared = time.shape[0] == 1
@@ -166,12 +218,14 @@ def _ages_serial(time, temperature, lower, upper, volume, rate, ea_r, theta0, fo
     for p in range(npaths):
         tp = np.int64(0) if shared else np.int64(p)
         out[p] = _one_path(time, temperature, p, tp, lower, upper, volume, rate, ea_r, theta0, fourier_limit,
-                           age, rhs, cprime, profile)
+                           max_step, slowest, age, rhs, cprime, profile)
 
 
 def diffusion_ages(time, temperature, *, activation_energy: float, diffusivity: float, radius: float,
                    geometry: str = "sphere", nodes: int = DEFAULT_NODES, theta: float = 0.5,
-                   fourier_limit: float = DEFAULT_FOURIER_LIMIT, return_profile: bool = False,
+                   fourier_limit: float = DEFAULT_FOURIER_LIMIT,
+                   max_temperature_step: float = DEFAULT_MAX_TEMPERATURE_STEP, grading: float = DEFAULT_GRADING,
+                   return_profile: bool = False,
                    parallel: ParallelPolicy | None = None):
     """Bulk production-diffusion ages (Myr) of a batch of temperature-time paths.
 
@@ -194,8 +248,17 @@ def diffusion_ages(time, temperature, *, activation_energy: float, diffusivity: 
     theta : float
         Time implicitness in [0.5, 1]: 0.5 Crank-Nicolson, 1 implicit.
     fourier_limit : float
-        Cell Fourier number ``D dt / dr^2`` above which a step is taken implicit
-        (``inf``: never).
+        Grain-scale Fourier number ``lambda_1 D dt / a^2`` (``lambda_1`` the
+        slowest decay rate of the geometry, :data:`SLOWEST_MODE`) above which a
+        step is taken implicit (``inf``: never).
+    max_temperature_step : float
+        Largest temperature change (K) of one time step: a step of the path whose
+        temperature changes by more is split into equal sub-steps, the path taken
+        linear in time between its points (``inf``: never split). Steps already
+        finer cost nothing extra.
+    grading : float
+        Exponent of the radial grid's grading toward the surface
+        (:func:`radial_operator`; 1: uniform cells).
     return_profile : bool
         Also return the final radial age profile, shape (npaths, nodes), and the cell centres ``r / a``.
     parallel : ParallelPolicy, optional
@@ -208,10 +271,11 @@ def diffusion_ages(time, temperature, *, activation_energy: float, diffusivity: 
 
     Examples
     --------
-    A cold grain keeps every daughter atom: its age is the time since the path began.
+    A cold grain keeps nearly every daughter atom (a rim a fraction of a micron thick loses some): its
+    age is nearly the time since the path began.
 
     >>> round(float(diffusion_ages([0.0, 10.0], [273.15, 273.15], activation_energy=138e3, diffusivity=50e-4,
-    ...                            radius=60e-6)[0]), 2)
+    ...                            radius=60e-6)[0]), 1)
     10.0
     """
     t, temp = check_paths(time, temperature)
@@ -224,12 +288,14 @@ def diffusion_ages(time, temperature, *, activation_energy: float, diffusivity: 
     limit = float(fourier_limit)
     if not limit > 0:
         raise ValueError(f"fourier_limit must be > 0, got {fourier_limit!r}")
-    centre, lower, upper, volume = radial_operator(nodes, geometry)
+    max_step = check_temperature_step(max_temperature_step)
+    centre, lower, upper, volume = radial_operator(nodes, geometry, grading)
     npaths = temp.shape[0]
     out = np.empty(npaths)
     profile = np.empty((npaths, nodes))
     kernel = _ages_parallel if (parallel or DEFAULT).pays(npaths * nodes, "nodes") else _ages_serial
-    kernel(t, temp, lower, upper, volume, d0 / a**2 * SECONDS_PER_MYR, ea / GAS_CONSTANT, th, limit, out, profile)
+    kernel(t, temp, lower, upper, volume, d0 / a**2 * SECONDS_PER_MYR, ea / GAS_CONSTANT, th, limit, max_step,
+           SLOWEST_MODE[geometry], out, profile)
     if return_profile:
         return out, profile, centre
     return out
@@ -263,5 +329,6 @@ def steady_bulk_age(diffusivity_at_t: float, radius: float, geometry: str = "sph
     return mean / (2.0 * (m + 1.0) * d) / SECONDS_PER_MYR
 
 
-__all__ = ["DEFAULT_FOURIER_LIMIT", "DEFAULT_NODES", "GEOMETRY_EXPONENT", "check_geometry", "diffusion_ages",
+__all__ = ["DEFAULT_FOURIER_LIMIT", "DEFAULT_GRADING", "DEFAULT_MAX_TEMPERATURE_STEP", "DEFAULT_NODES",
+           "SLOWEST_MODE", "GEOMETRY_EXPONENT", "check_geometry", "diffusion_ages",
            "radial_operator", "steady_bulk_age"]

@@ -10,11 +10,14 @@ name      system                                     kinetics
                                                      D0 = 0.46 cm^2/s
 ``mar``   muscovite 40Ar/39Ar, cylinder, a = 100 um  Harrison et al. (2009), 10 kbar:
                                                      Ea = 63 kcal/mol, D0 = 2.3 cm^2/s
-``aft``   apatite fission track                      Ketcham et al. (2007), rmr0 = 0.84
+``aft``   apatite fission track                      Ketcham et al. (2007), rmr0 = 0.84; ages
+                                                     calibrated to the Durango standard (0.893)
 ========  =========================================  ==========================================
 
 Every member has ``ages(time, temperature, **options)`` over a batch of paths
-(temperature in **kelvin**, time in Myr, ages in Myr before the last time) and
+(temperature in **kelvin**, time in Myr, ages in Myr before the last time; paths
+are subdivided to a temperature step each method needs, the path taken linear in
+time between its points: 1 K for the diffusion systems, 2 K for ``aft``) and
 ``field_name``, the Landlab-style name of its age field (``apatite_he__age``).
 Diffusion systems also have ``closure_temperature(cooling_rate)`` (Dodson 1973,
 K, cooling rate in K/Myr).
@@ -36,9 +39,15 @@ from litholab.parallel import ParallelPolicy
 from litholab.registry import check_name, get, names, register
 
 from ._paths import check_positive
-from .diffusion import DEFAULT_FOURIER_LIMIT, DEFAULT_NODES, check_geometry, diffusion_ages
+from .diffusion import (
+    DEFAULT_FOURIER_LIMIT,
+    DEFAULT_MAX_TEMPERATURE_STEP,
+    DEFAULT_NODES,
+    check_geometry,
+    diffusion_ages,
+)
 from .dodson import closure_temperature as dodson_closure_temperature
-from .fission_track import DEFAULT_RMR0, INITIAL_LENGTH_UM, aft_ages
+from .fission_track import AGE_CONVENTIONS, DEFAULT_CONVENTION, DEFAULT_RMR0, INITIAL_LENGTH_UM, aft_ages
 
 #: One calorie (J).
 CALORIE = 4.184
@@ -89,6 +98,7 @@ class DiffusionSystem:
 
     def ages(self, time, temperature, *, radius: float | None = None, nodes: int = DEFAULT_NODES,
              theta: float = 0.5, fourier_limit: float = DEFAULT_FOURIER_LIMIT,
+             max_temperature_step: float = DEFAULT_MAX_TEMPERATURE_STEP,
              parallel: ParallelPolicy | None = None) -> np.ndarray:
         """Bulk ages (Myr) of a batch of paths; see :func:`~litholab.thermochron.diffusion.diffusion_ages`.
 
@@ -100,13 +110,15 @@ class DiffusionSystem:
             Temperature (**K**).
         radius : float, optional
             Grain radius (m); default the system's.
-        nodes, theta, fourier_limit, parallel
-            Radial finite volumes, time implicitness, stiff-step limit, thread policy.
+        nodes, theta, fourier_limit, max_temperature_step, parallel
+            Radial finite volumes, time implicitness, stiff-step limit, largest
+            temperature change of one time step (K; longer steps are subdivided),
+            thread policy.
         """
         return diffusion_ages(time, temperature, activation_energy=self.activation_energy,
                               diffusivity=self.diffusivity, radius=self.radius if radius is None else radius,
                               geometry=self.geometry, nodes=nodes, theta=theta, fourier_limit=fourier_limit,
-                              parallel=parallel)
+                              max_temperature_step=max_temperature_step, parallel=parallel)
 
     def closure_temperature(self, cooling_rate, *, radius: float | None = None):
         """Dodson (1973) closure temperature (K) at ``cooling_rate`` (K/Myr) for this system's geometry."""
@@ -126,8 +138,10 @@ class FissionTrackSystem:
         Kinetic parameter of the apatite (see :func:`~litholab.thermochron.fission_track.aft_ages`).
     initial_length : float
         l0 (um).
-    standard_density : float
-        Reduced density of the age standard (ages are divided by it).
+    convention : str
+        Age calibration (:data:`~litholab.thermochron.fission_track.AGE_CONVENTIONS`): ``"durango"``, the
+        field's (ages divided by the Durango standard's reduced density 0.893, as AFTSolve, HeFTy and
+        pyFTracks), or ``"raw"``.
     length_field_name : str
         Name of the mean-track-length field (um).
     """
@@ -136,22 +150,39 @@ class FissionTrackSystem:
     label: str
     rmr0: float
     initial_length: float
-    standard_density: float
+    convention: str
     field_name: str
     length_field_name: str
     source: str
 
-    def ages_and_lengths(self, time, temperature, *, rmr0: float | None = None,
-                         parallel: ParallelPolicy | None = None):
-        """``(ages in Myr, mean track lengths in um)`` of a batch of paths (temperature in **K**, time in Myr)."""
-        return aft_ages(time, temperature, rmr0=self.rmr0 if rmr0 is None else rmr0,
-                        initial_length=self.initial_length, standard_density=self.standard_density,
-                        parallel=parallel)
+    def __post_init__(self):
+        if self.convention not in AGE_CONVENTIONS:
+            raise ValueError(f"convention must be one of {', '.join(repr(c) for c in AGE_CONVENTIONS)}, "
+                             f"got {self.convention!r}")
 
-    def ages(self, time, temperature, *, rmr0: float | None = None,
-             parallel: ParallelPolicy | None = None) -> np.ndarray:
-        """Fission-track ages (Myr) of a batch of paths (temperature in **K**, time in Myr)."""
-        return self.ages_and_lengths(time, temperature, rmr0=rmr0, parallel=parallel)[0]
+    def ages_and_lengths(self, time, temperature, *, rmr0: float | None = None, initial_length: float | None = None,
+                         convention: str | None = None, **options):
+        """``(ages in Myr, mean track lengths in um)`` of a batch of paths (temperature in **K**, time in Myr).
+
+        Parameters
+        ----------
+        time : array_like, shape (nsteps,) or (npaths, nsteps)
+            Model time (Myr), strictly increasing.
+        temperature : array_like, shape (nsteps,) or (npaths, nsteps)
+            Temperature (**K**).
+        rmr0, initial_length, convention : optional
+            Default the system's.
+        **options
+            Every other option of :func:`~litholab.thermochron.fission_track.aft_ages` (``kappa``,
+            ``standard_density``, ``max_temperature_step``, ``parallel``).
+        """
+        return aft_ages(time, temperature, rmr0=self.rmr0 if rmr0 is None else rmr0,
+                        initial_length=self.initial_length if initial_length is None else initial_length,
+                        convention=self.convention if convention is None else convention, **options)
+
+    def ages(self, time, temperature, **options) -> np.ndarray:
+        """Fission-track ages (Myr) of a batch of paths; options as :meth:`ages_and_lengths`."""
+        return self.ages_and_lengths(time, temperature, **options)[0]
 
 
 AHE = DiffusionSystem("ahe", "apatite (U-Th)/He", 138.0e3, 50.0e-4, 60.0e-6, "sphere", "apatite_he__age",
@@ -161,7 +192,8 @@ ZHE = DiffusionSystem("zhe", "zircon (U-Th)/He", 169.0e3, 0.46e-4, 60.0e-6, "sph
 MAR = DiffusionSystem("mar", "muscovite 40Ar/39Ar", 63.0e3 * CALORIE, 2.3e-4, 100.0e-6, "cylinder",
                       "muscovite_ar__age",
                       "Harrison et al. (2009), GCA 73, 1039: Ea = 63 kcal/mol, D0 = 2.3 cm^2/s at 10 kbar, cylinder")
-AFT = FissionTrackSystem("aft", "apatite fission track", DEFAULT_RMR0, INITIAL_LENGTH_UM, 1.0, "apatite_ft__age",
+AFT = FissionTrackSystem("aft", "apatite fission track", DEFAULT_RMR0, INITIAL_LENGTH_UM, DEFAULT_CONVENTION,
+                         "apatite_ft__age",
                          "apatite_ft__mean_track_length",
                          "Ketcham et al. (2007), Am. Mineral. 92, 799: simultaneous-fit fanning-curvilinear model")
 register("thermochronometer", "ahe", AHE, description="apatite (U-Th)/He, Farley (2000) diffusion in a sphere")
@@ -188,7 +220,10 @@ def ages(name: str, time, temperature, **options) -> np.ndarray:
     temperature : array_like, shape (nsteps,) or (npaths, nsteps)
         Temperature (**K**).
     **options
-        Passed to the system's ``ages`` (``radius``, ``nodes``, ``rmr0``, ``parallel``, ...).
+        Passed to the system's ``ages``: for diffusion systems ``radius``, ``nodes``, ``theta``,
+        ``fourier_limit``, ``max_temperature_step``, ``parallel``; for ``aft`` every option of
+        :func:`~litholab.thermochron.fission_track.aft_ages` (``rmr0``, ``kappa``, ``initial_length``,
+        ``convention``, ``standard_density``, ``max_temperature_step``, ``parallel``).
 
     Returns
     -------
@@ -197,7 +232,7 @@ def ages(name: str, time, temperature, **options) -> np.ndarray:
 
     Examples
     --------
-    >>> [round(float(ages(s, [0.0, 5.0], [283.15, 283.15])[0]), 2) for s in ("ahe", "zhe")]
+    >>> [round(float(ages(s, [0.0, 5.0], [283.15, 283.15])[0]), 1) for s in ("ahe", "zhe")]
     [5.0, 5.0]
     """
     return system(name).ages(time, temperature, **options)

@@ -194,7 +194,7 @@ def path_ages(systems, time, temperature, *, options=None) -> dict[str, np.ndarr
     >>> t = np.linspace(0.0, 10.0, 11)
     >>> out = path_ages(["ahe"], t, np.full((2, 11), 283.15))
     >>> out["apatite_he__age"].round(1).tolist()   # 10 degC: nearly all He retained
-    [10.0, 10.0]
+    [9.9, 9.9]
     """
     options = dict(options or {})
     out = {}

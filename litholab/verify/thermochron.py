@@ -244,6 +244,10 @@ def exhumation_age_case(quick: bool) -> list[Record]:
 
 #: Thermochron.jl's Ketcham2007FC test apatite (F = 1.75, Cl = 0.01, OH = 0.24 apfu).
 THERMOCHRON_JL_RMR0 = 0.8573573076438294
+#: Thermochron.jl's ``modelage`` on the intervals given: the raw sum (no age standard), the left sum over
+#: birth time, and no subdivision of the path.
+THERMOCHRON_JL_OPTIONS = {"convention": "raw", "quadrature": "left", "max_temperature_step": np.inf,
+                          "max_time_growth": np.inf}
 
 
 def interval_path(interval_temperatures_degC):
@@ -270,14 +274,14 @@ def aft_linear_cooling_case(quick: bool) -> list[Record]:
     records = []
     for label, temps, metric, ref in AFT_REFERENCES:
         t, T = interval_path(temps)
-        (age, mtl), wall = timed(aft_ages, t, T, rmr0=THERMOCHRON_JL_RMR0)
+        (age, mtl), wall = timed(aft_ages, t, T, rmr0=THERMOCHRON_JL_RMR0, **THERMOCHRON_JL_OPTIONS)
         value = float(mtl[0] if metric.startswith("mean") else age[0])
-        extra = {"rmr0": THERMOCHRON_JL_RMR0, "l0_um": 16.38, "interval_myr": 1.0, "standard_density": 1.0,
+        extra = {"rmr0": THERMOCHRON_JL_RMR0, "l0_um": 16.38, "interval_myr": 1.0, **THERMOCHRON_JL_OPTIONS,
                  "reference": "Thermochron.jl test/testfissiontrack.jl (Ketcham2007FC)"}
         if metric.startswith("mean"):
             extra["age_myr"] = float(age[0])
             fine_t, fine_T = linear_cooling(10.0, ZERO_CELSIUS + 205.0, end=ZERO_CELSIUS + 5.0, steps=201)
-            fine_age, fine_mtl = aft_ages(fine_t, fine_T, rmr0=THERMOCHRON_JL_RMR0)
+            fine_age, fine_mtl = aft_ages(fine_t, fine_T, rmr0=THERMOCHRON_JL_RMR0, **THERMOCHRON_JL_OPTIONS)
             extra["fine_0.1Myr"] = {"age_myr": float(fine_age[0]), "mean_track_length_um": float(fine_mtl[0])}
         else:
             extra["mean_track_length_um"] = float(mtl[0])

@@ -52,8 +52,19 @@ def test_muscovite_closure_is_near_harrison_2009():
 
 @pytest.mark.parametrize("name", ["ahe", "zhe", "mar"])
 def test_cold_grain_gives_the_accumulation_age(name):
+    """Cold, a grain keeps nearly all its daughters: the age is the exact series' (the sub-micron boundary
+    layer at the surface resolved by the graded cells), within 1 % of the duration."""
+    from litholab.verify.thermochron import isothermal_bulk_age
+
+    member = system(name)
     t = np.linspace(0.0, 50.0, 201)
-    assert ages(name, t, np.full(t.size, C + 0.0))[0] == pytest.approx(50.0, rel=2e-3)
+    d = member.diffusivity * np.exp(-member.activation_energy / (GAS_CONSTANT * C))
+    scale = member.radius**2 / d / MYR
+    age = ages(name, t, np.full(t.size, C + 0.0))[0]
+    if 50.0 / scale > 1e-10:   # the series resolves the loss (AHe: 0.7 % at 0 degC over 50 Myr)
+        assert age == pytest.approx(isothermal_bulk_age(50.0 / scale, member.geometry, terms=200000) * scale,
+                                    rel=1e-3)
+    assert age == pytest.approx(50.0, rel=1e-2)
 
 
 @pytest.mark.parametrize("name, hot", [("ahe", 200.0), ("zhe", 350.0), ("mar", 650.0)])
@@ -85,7 +96,7 @@ def test_cylinder_bulk_uses_the_r_weight_not_the_sphere_weight():
     d = d0 * np.exp(-ea / (GAS_CONSTANT * T))
     t = np.linspace(0.0, 30.0 * a**2 / d / MYR, 601)
     age, profile, centre = diffusion_ages(t, np.full(t.size, T), activation_energy=ea, diffusivity=d0, radius=a,
-                                          geometry="cylinder", nodes=80, return_profile=True)
+                                          geometry="cylinder", nodes=80, grading=1.0, return_profile=True)
     right = a**2 / (8.0 * d) / MYR
     wrong = a**2 / (10.0 * d) / MYR
     assert age[0] == pytest.approx(right, rel=5e-4)
@@ -149,15 +160,15 @@ def test_ketcham_2007_reduced_lengths_match_thermochron_jl():
 
 
 def test_aft_ages_and_lengths_match_thermochron_jl():
-    from litholab.verify.thermochron import AFT_REFERENCES, THERMOCHRON_JL_RMR0, interval_path
+    from litholab.verify.thermochron import AFT_REFERENCES, THERMOCHRON_JL_OPTIONS, THERMOCHRON_JL_RMR0, interval_path
 
     for label, temps, metric, ref in AFT_REFERENCES:
         t, T = interval_path(temps)
-        age, mtl = aft_ages(t, T, rmr0=THERMOCHRON_JL_RMR0)
+        age, mtl = aft_ages(t, T, rmr0=THERMOCHRON_JL_RMR0, **THERMOCHRON_JL_OPTIONS)
         value = mtl[0] if metric.startswith("mean") else age[0]
         assert value == pytest.approx(ref, rel=1e-10), label
     # isothermal residence (Thermochron.jl): 100 Myr at 75 degC
-    age, _ = aft_ages(np.arange(101.0), np.full(101, C + 75.0), rmr0=THERMOCHRON_JL_RMR0)
+    age, _ = aft_ages(np.arange(101.0), np.full(101, C + 75.0), rmr0=THERMOCHRON_JL_RMR0, **THERMOCHRON_JL_OPTIONS)
     assert age[0] == pytest.approx(21.6047849747377, rel=1e-10)
 
 
@@ -165,9 +176,11 @@ def test_aft_hot_is_reset_and_the_standard_normalises():
     t = np.linspace(0.0, 10.0, 101)
     age, mtl = aft_ages(t, np.full(t.size, C + 200.0))
     assert age[0] == 0.0 and np.isnan(mtl[0])
-    raw, _ = aft_ages(t, np.full(t.size, C + 10.0))
-    norm, _ = aft_ages(t, np.full(t.size, C + 10.0), standard_density=0.893)
-    assert norm[0] == pytest.approx(raw[0] / 0.893)
+    raw, _ = aft_ages(t, np.full(t.size, C + 10.0), convention="raw")
+    norm, _ = aft_ages(t, np.full(t.size, C + 10.0))   # the field's default: the Durango standard
+    assert norm[0] == pytest.approx(raw[0] / 0.893, rel=1e-12)
+    assert ages("aft", t, np.full(t.size, C + 10.0), convention="raw")[0] == pytest.approx(raw[0], rel=1e-12)
+    assert aft_ages(t, np.full(t.size, C + 10.0), standard_density=0.95)[0][0] == pytest.approx(raw[0] / 0.95)
     assert rmr0_from_dpar(1.5) == 0.84 and rmr0_from_dpar(5.0) == 0.0
 
 
