@@ -417,6 +417,51 @@ def section_snapshot(section, grid, maps: Iterable[str], *, fields: Iterable[str
                     combine_attrs="drop_conflicts")
 
 
+def detrital_dataset(grid, age_fields, outlets, age_grid, *, relative_error: float) -> xr.Dataset:
+    """Detrital age densities at the map's ``outlets`` for each age field, on ``(outlet, detrital_age)``.
+
+    Parameters
+    ----------
+    grid : landlab.RasterModelGrid
+        The map with Landlab's flow routing and ``rock__exhumation_rate`` (m/yr).
+    age_fields : sequence of str
+        Node fields of surface ages (Myr), e.g. ``apatite_he__age``.
+    outlets : sequence
+        Outlets (:func:`litholab.components.detrital.outlet_nodes`: ``"left"``,
+        ``"right"``, node ids).
+    age_grid : array_like
+        Ages of the density (Myr).
+    relative_error : float
+        Relative 1-sigma error of a grain age.
+
+    Returns
+    -------
+    xarray.Dataset
+        ``detrital_<field>_density`` (1/Myr) and ``detrital_<field>_supply``
+        (m3/yr, the eroded volume rate the catchment's dated nodes deliver),
+        NaN before the ages and the routing exist.
+    """
+    from litholab.components.detrital import detrital_age_pdf
+
+    a = np.asarray(age_grid, dtype=float)
+    names = [str(o) for o in outlets]
+    data = {}
+    for name in age_fields:
+        system = name.split("__")[0]
+        if "flow__receiver_node" in grid.at_node and name in grid.at_node:
+            pdf, supply = detrital_age_pdf(grid, name, list(outlets), a, relative_error=relative_error)
+        else:
+            pdf, supply = np.full((len(names), a.size), np.nan), np.full(len(names), np.nan)
+        data[f"detrital_{system}_density"] = (("outlet", "detrital_age"), pdf, {
+            "units": "Myr-1", "long_name": f"erosion-weighted density of detrital {system.replace('_', ' ')} ages "
+                                          "of the sediment leaving each outlet"})
+        data[f"detrital_{system}_supply"] = (("outlet",), supply, {
+            "units": "m3 yr-1", "long_name": "eroded volume rate of the catchment's dated nodes"})
+    coords = {"outlet": ("outlet", np.array(names, dtype=str), {"units": "1", "long_name": "outlet of the map"}),
+              "detrital_age": ("detrital_age", a, {"units": "Myr", "long_name": "detrital grain age"})}
+    return xr.Dataset(data, coords=coords)
+
+
 def deposition_age(ds: xr.Dataset, x, depth, *, time: int = -1) -> np.ndarray:
     """Deposition age (Myr before the snapshot) of the sediment at points of a section file; NaN off sediment.
 
@@ -515,6 +560,6 @@ def section_marker_snapshot(markers, *, stride: int = 1, single: bool = True) ->
     return arrays
 
 
-__all__ = ["MODEL_FIELDS", "budget_dataset", "deposition_age", "map_dataset", "marker_variables",
+__all__ = ["MODEL_FIELDS", "budget_dataset", "deposition_age", "detrital_dataset", "map_dataset", "marker_variables",
            "model_section_fields", "node_material", "on_depth", "profile_dataset", "section_coords",
            "section_dataset", "section_marker_snapshot", "section_snapshot", "shares_x"]

@@ -318,5 +318,6 @@ def stratigraphy_inflow(bc: BoundaryConditions, sgrid, layers, materials, air: i
     return out
 
 
-__all__ = ["WALL_KINDS", "Kinematics", "backstop", "basal_discontinuity", "boundary_conditions", "cover_push", "inward_velocities",
-           "plate_boundaries", "plate_collision", "plate_speed", "side_inflow", "stratigraphy_inflow"]
+__all__ = ["WALL_KINDS", "Kinematics", "backstop", "basal_discontinuity", "boundary_conditions", "cover_push",
+           "inward_velocities", "plate_boundaries", "plate_collision", "plate_speed", "side_inflow",
+           "stratigraphy_inflow"]

@@ -47,6 +47,12 @@ defaults: both read their scene with :func:`parse_family` and build it with
 ``[thermochron]``
     ``systems`` (the family ``thermochronometer``) and ``interval`` (yr
     between marker temperature records); needs ``[thermal]``.
+    ``detrital_outlets`` (``"left"``, ``"right"``: the map's open edges)
+    writes per snapshot the erosion-weighted density of each system's
+    surface ages in the sediment leaving there
+    (:mod:`litholab.components.detrital`; ``detrital_max_age`` Myr, default
+    1.25 times the run, ``detrital_error``, a grain age's relative 1-sigma,
+    default 0.05) and ``<name>_detrital.png``.
 ``[sea]``
     ``level`` (m, or ``[[t yr, level m], ...]``), ``wave_base`` (m),
     ``shallow_water_diffusivity`` (m^2/yr), ``tidal_range`` (m): Landlab's
@@ -153,7 +159,9 @@ SCHEMA: dict[str, dict[str, Key]] = {
     "thermal": {"scheme": String("implicit", family="thermal_scheme"),
                 "surface_temperature": Number(0.0, "degC", ge=-273.15),
                 "basal_temperature": Number(None, "degC", ge=-273.15), "geotherm": Key("any", None)},
-    "thermochron": {"systems": Names([]), "interval": Number(1.0e5, "yr", gt=0)},
+    "thermochron": {"systems": Names([]), "interval": Number(1.0e5, "yr", gt=0), "detrital_outlets": Names([]),
+                    "detrital_max_age": Number(None, "Myr", gt=0),
+                    "detrital_error": Number(0.05, "1", ge=0, lt=1)},
     "sea": SEA_SCHEMA,
     "output": {"maps": Names(None), "section": Names(None), "markers": Boolean(True),
                "marker_stride": Integer(4, ge=1), "png": Boolean(True)},
@@ -205,6 +213,9 @@ class SectionScene:
         The scene as loaded.
     sea : dict or None
         The checked ``[sea]`` (:func:`litholab.scenes.marine.check_sea`; None: no sea).
+    detrital : dict or None
+        The detrital output of ``[thermochron]`` (``outlets``, ``ages`` Myr,
+        ``relative_error``; None: not written).
     """
 
     grid: dict
@@ -218,6 +229,7 @@ class SectionScene:
     name: str = "section"
     raw: dict = field(default_factory=dict)
     sea: dict | None = None
+    detrital: dict | None = None
 
 
 def validate(scene: Mapping) -> None:
@@ -276,6 +288,21 @@ def _stokes_options(st: Mapping) -> dict:
     return {"fssa": fssa, "viscosity_mean": st["viscosity_mean"], "gravity": st["gravity"],
             "nonlinear_tolerance": tol, "max_picard": st["max_picard"],
             "picard_acceleration": st["picard_acceleration"]}
+
+
+def _detrital(tc: Mapping, systems, duration_yr: float) -> dict | None:
+    """The checked detrital output of ``[thermochron]`` (None without outlets): outlets, age grid (Myr), error."""
+    outlets = list(tc["detrital_outlets"])
+    if not outlets:
+        return None
+    bad = [o for o in outlets if o not in ("left", "right")]
+    if bad or len(set(outlets)) != len(outlets):
+        raise ValueError(f"scene [thermochron] detrital_outlets must name the map's open edges 'left' and/or "
+                         f"'right', each once, got {outlets!r}")
+    if not systems:
+        raise ValueError("scene [thermochron] detrital_outlets need ages: name [thermochron] systems")
+    top = duration_yr / 1e6 * 1.25 if tc["detrital_max_age"] is None else tc["detrital_max_age"]
+    return {"outlets": outlets, "ages": np.linspace(0.0, top, 501), "relative_error": tc["detrital_error"]}
 
 
 def _kinematics(k: Mapping, width: float, depth: float) -> dict:
@@ -368,6 +395,7 @@ def parse(scene: Mapping) -> SectionScene:
                              "(ages come from the markers' temperature)")
         if systems:
             section.update(thermochronometers=systems, age_interval=tc["interval"])
+        spec.detrital = _detrital(tc, systems, spec.time["duration"])
     spec.sea = check_sea(scene, spec.time["dt"], spec.grid["spacing"])
     o = v["output"]
     default_fields = ["material"] + (["temperature"] if section["thermal"] else []) + [
@@ -523,7 +551,7 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
     """
     from litholab.io.output import RunOutput
     from litholab.io.restart import Checkpointer, start_or_resume
-    from litholab.io.section import marker_variables, section_marker_snapshot, section_snapshot
+    from litholab.io.section import detrital_dataset, marker_variables, section_marker_snapshot, section_snapshot
     from litholab.scenes import progress_bar
 
     spec = parse(scene)
@@ -539,6 +567,7 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
             restore(built, restored.state)
         grid, section = built.grid, built.section
         marine = dict(built.eroders).get("marine")
+        age_names = [m for m, (_, units, _) in age_fields(section.thermochronometers).items() if units == "Myr"]
         nc_path = files.file(f"{stem}.nc")
         markers_path = files.file(f"{stem}_markers.nc") if out["markers"] else None
         marker_vars = marker_variables(section.markers, materials=section.materials)
@@ -550,8 +579,13 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
                 t_yr = n * times["dt"]
                 if marine is not None:
                     marine.mark(t_yr)
-                writer.append(t_yr, section_snapshot(section, grid, out["maps"], fields=out["section"], m_sp=m_sp,
-                                                     sea_level=None if marine is None else marine.sea_level))
+                snap = section_snapshot(section, grid, out["maps"], fields=out["section"], m_sp=m_sp,
+                                        sea_level=None if marine is None else marine.sea_level)
+                if spec.detrital is not None:
+                    d = spec.detrital
+                    snap = snap.merge(detrital_dataset(grid, age_names, d["outlets"], d["ages"],
+                                                       relative_error=d["relative_error"]))
+                writer.append(t_yr, snap)
                 if markers_writer is not None:
                     markers_writer.append(t_yr, section_marker_snapshot(section.markers, stride=out["marker_stride"]))
                 checkpoints.save(n, capture(built), time=t_yr, grid=writer, markers=markers_writer)
@@ -575,7 +609,7 @@ def _plots(nc_path, files, stem: str, spec: SectionScene, section, markers_path=
 
     from litholab.io.netcdf import read_marker_snapshot
 
-    from .section_plots import plot_ages, plot_profile, plot_section, plot_strata
+    from .section_plots import plot_ages, plot_detrital, plot_profile, plot_section, plot_strata
 
     with xr.open_dataset(nc_path) as ds:
         plot_section(ds, files.file(f"{stem}_section.png"))
@@ -585,6 +619,8 @@ def _plots(nc_path, files, stem: str, spec: SectionScene, section, markers_path=
         ages = [m for m, (_, units, _) in age_fields(section.thermochronometers).items() if units == "Myr"]
         if ages:
             plot_ages(ds, files.file(f"{stem}_ages.png"), ages, row=row)
+        if any(name.startswith("detrital_") for name in ds.data_vars):
+            plot_detrital(ds, files.file(f"{stem}_detrital.png"))
         if "sediment_deposition_time" in ds and np.isfinite(ds["sediment_deposition_time"].isel(time=-1)).any():
             markers = None if markers_path is None else read_marker_snapshot(markers_path)
             plot_strata(ds, files.file(f"{stem}_strata.png"), markers=markers)

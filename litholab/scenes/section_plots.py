@@ -10,6 +10,8 @@
 :func:`plot_ages`
     Thermochronometer ages along the profile at the last snapshot, with the
     topography and the cumulative exhumation they record.
+:func:`plot_detrital`
+    The detrital age densities of the sediment leaving each outlet.
 
 Both read the Dataset that :func:`litholab.io.section.section_snapshot` builds
 (after :class:`~litholab.io.SnapshotWriter` has added ``time``), so they can
@@ -204,6 +206,43 @@ def plot_strata(ds: xr.Dataset, path: str | Path, *, index: int = -1, markers: x
     ax.legend(loc="lower left", fontsize=7, framealpha=0.8)
     carrier = "markers" if markers is not None else "nodes"
     ax.set_title(f"chronostratigraphy at t = {t / 1e6:.3g} Myr: sediment ({carrier}) by deposition age")
+    return save_png(fig, path, tight=True)
+
+
+def plot_detrital(ds: xr.Dataset, path: str | Path, *, index: int = -1) -> Path:
+    """Draw the detrital age densities of each outlet at snapshot ``index``, one panel per system.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        A section run's output with ``detrital_<system>_density`` (1/Myr) on
+        ``(time, outlet, detrital_age)``.
+    path : path
+        The PNG to write.
+    index : int, optional
+        Snapshot (default the last).
+
+    Returns
+    -------
+    pathlib.Path
+    """
+    plt = pyplot()
+    names = [n for n in ds.data_vars if n.startswith("detrital_") and n.endswith("_density")]
+    snap = ds.isel(time=index)
+    t = float(ds["time"].values[index])
+    fig, axes = plt.subplots(len(names), 1, figsize=(8, 2.6 * len(names) + 0.6), squeeze=False)
+    for ax, name in zip(axes[:, 0], names):
+        system = name[len("detrital_"):-len("_density")]
+        for outlet in snap["outlet"].values:
+            ax.plot(snap["detrital_age"].values, snap[name].sel(outlet=outlet).values, lw=1.2,
+                    label=f"{outlet} outlet")
+        ax.axvline(t / 1e6, color="0.5", lw=0.8, ls="--", label="run time (not reset)")
+        ax.set_ylabel(f"{system.replace('_', ' ')}\ndensity (1/Myr)")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[-1, 0].set_xlabel("detrital grain age (Myr)")
+    axes[0, 0].set_title(f"detrital ages of the sediment leaving each outlet at t = {t / 1e6:.3g} Myr "
+                         "(erosion-weighted)")
     return save_png(fig, path, tight=True)
 
 

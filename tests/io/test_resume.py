@@ -73,7 +73,10 @@ def assert_bit_for_bit(reference, resumed):
     assert list(got) == list(ref)
     for name in ref:
         assert got[name].dtype == ref[name].dtype and got[name].shape == ref[name].shape, name
-        assert got[name].tobytes() == ref[name].tobytes(), f"{resumed}: {name} differs from {reference}"
+        if ref[name].dtype == object:              # strings (netCDF4 reads them as objects: compare values)
+            assert got[name].tolist() == ref[name].tolist(), f"{resumed}: {name} differs from {reference}"
+        else:
+            assert got[name].tobytes() == ref[name].tobytes(), f"{resumed}: {name} differs from {reference}"
 
 
 def kill_paused(scene, out, tag, count):

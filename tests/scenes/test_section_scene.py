@@ -201,10 +201,16 @@ def test_tiny_run_writes_netcdf_markers_and_pngs(tmp_path, tiny_section_scene):
 
     paths = run_scene(tiny_section_scene(steps=2), tmp_path, progress=False)  # kind "section" -> this runner
     names = sorted(p.name for p in paths)
-    assert names == ["section.nc", "section_ages.png", "section_markers.nc", "section_profile.png",
-                     "section_section.png"]
+    assert names == ["section.nc", "section_ages.png", "section_detrital.png", "section_markers.nc",
+                     "section_profile.png", "section_section.png"]
     with xr.open_dataset(tmp_path / "section.nc") as ds:
         assert ds.sizes["time"] == 3
+        # [thermochron] detrital_outlets: a density per outlet and system, normalised once ages exist
+        pdf = ds["detrital_apatite_he_density"]
+        assert pdf.dims == ("time", "outlet", "detrital_age") and list(ds["outlet"].values) == ["left", "right"]
+        assert pdf.attrs["units"] == "Myr-1" and np.isnan(pdf[0]).all()         # no ages before two records
+        area = np.trapezoid(pdf[-1].values, ds["detrital_age"].values, axis=-1)
+        np.testing.assert_allclose(area[np.isfinite(area)], 1.0, atol=1e-3)
         assert ds["temperature"].dims == ("time", "depth", "x")
         assert ds["topographic__elevation"].dims == ("time", "y", "x")
         assert ds.sizes["x"] == 17 and ds.sizes["depth"] == 9 and ds.sizes["y"] == 5
@@ -304,6 +310,19 @@ def test_space_keeps_its_cover_on_the_bedrock_the_section_uplifts(tiny_section_s
         uplift += f["topographic__tectonic_change"][core].sum()
     assert f["soil__depth"].max() > 0.0 and run.section.budget["deposited"] > 0.0
     assert uplift > 0.0
+
+
+@pytest.mark.parametrize("thermochron, message", [
+    ({"detrital_outlets": ["top"]}, r"detrital_outlets must name the map's open edges 'left' and/or 'right'"),
+    ({"detrital_outlets": ["left", "left"]}, r"each once, got \['left', 'left'\]"),
+    ({"detrital_outlets": ["left"], "systems": []}, r"detrital_outlets need ages"),
+    ({"detrital_error": 1.5}, r"detrital_error"),
+])
+def test_bad_detrital_outputs_are_refused(tiny_section_scene, thermochron, message):
+    scene = tiny_section_scene()
+    scene["thermochron"].update(thermochron)
+    with pytest.raises(ValueError, match=message):
+        kind.parse(scene)
 
 
 @pytest.mark.parametrize("fluvial, message", [
