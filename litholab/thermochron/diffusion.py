@@ -37,8 +37,14 @@ no step changes temperature by more than ``max_temperature_step``, 1 K by
 default: ``D`` changes by ``exp(Ea dT / (R T^2))`` over a step, 15 % per kelvin
 for AHe near its closure temperature (10 % ZHe, 7 % muscovite Ar), and at 1 K
 a linear cooling path given by its two end points is within 0.01 % of the
-finely sampled path (benchmarks/README.md, issue 23). Steps already finer are
-taken as given, at no extra cost.
+finely sampled path (benchmarks/README.md, issue 23). In time, a (sub-)step at
+most twice the previous one (from a grain-scale Fourier number of 1e-3 at the
+start of the path) and of Fourier number at most 0.2 until the profile has
+relaxed (Fourier numbers summing to ``fourier_limit``) after a transient: a
+long step after the start or after a change of temperature, where
+Crank-Nicolson is accurate only for Fourier numbers up to about 1 (an
+isothermal hold given by its two ends is then within about 0.1 % of the finely
+sampled hold). Steps already finer, or quasi-steady, are taken as given.
 
 Conventions: **temperature in kelvin**, time in Myr, radius in m, ``D0`` in
 m^2/s, ``Ea`` in J/mol; ages in Myr before the last time of the path.
@@ -59,6 +65,12 @@ GEOMETRY_EXPONENT = {"sphere": 2, "cylinder": 1, "plane": 0}
 DEFAULT_NODES = 40
 #: Default grain-scale Fourier number ``lambda_1 D dt / a^2`` above which a Crank-Nicolson step is taken implicit.
 DEFAULT_FOURIER_LIMIT = 5.0
+#: Largest ratio of a sub-step to the previous one while the age profile is not quasi-steady.
+STEP_GROWTH = 2.0
+#: Largest grain-scale Fourier number of a sub-step while the profile relaxes after a transient.
+RAMP_FOURIER = 0.2
+#: Grain-scale Fourier number of the first sub-step of a path, times STEP_GROWTH.
+START_FOURIER = 1e-3
 #: Default exponent of the radial grading toward the grain surface (1: uniform cells).
 DEFAULT_GRADING = 2.0
 #: Slowest decay rate ``lambda_1`` of the age equation, in units of ``D / a^2``: ``pi^2`` (sphere), the first
@@ -131,12 +143,13 @@ def radial_operator(nodes: int, geometry: str = "sphere", grading: float = DEFAU
     return centre, lower, upper, volume
 
 
-@njit(cache=True, error_model="numpy")
+@njit(cache=True, error_model="numpy", inline="always")
 def _step(age, rhs, cprime, lower, upper, n, slowest, dt, tm, rate, ea_r, theta0, fourier_limit):
     """One theta step of the age equation over ``dt`` (Myr) at the temperature ``tm`` (K), in place."""
     f = rate * np.exp(-ea_r / tm) * dt
+    z = f * slowest
     theta = theta0
-    if f * slowest > fourier_limit:
+    if z > fourier_limit:
         theta = 1.0
     fi = theta * f
     fe = (1.0 - theta) * f
@@ -160,28 +173,60 @@ def _step(age, rhs, cprime, lower, upper, n, slowest, dt, tm, rate, ea_r, theta0
     for i in range(n - 2, -1, -1):
         x = rhs[i] - cprime[i] * x
         age[i] = x
+    return z
 
 
 @njit(cache=True, error_model="numpy")
 def _one_path(time, temperature, p, tp, lower, upper, volume, rate, ea_r, theta0, fourier_limit, max_step,
-              slowest, age, rhs, cprime, profile):
+              slowest, growth, max_fourier, age, rhs, cprime, profile):
     n = lower.shape[0]
     for i in range(n):
         age[i] = 0.0
     nsteps = temperature.shape[1]
+    # length (Myr) of the previous sub-step: the first sub-step has a grain-scale Fourier number of at most
+    # max_fourier / growth at the first temperature, so that steps ramp up geometrically from the cold start
+    h_prev = max_fourier / growth / (rate * np.exp(-ea_r / temperature[p, 0]) * slowest)
+    quasi = False
     for k in range(nsteps - 1):
         dt = time[tp, k + 1] - time[tp, k]
         t0 = temperature[p, k]
         dtemp = temperature[p, k + 1] - t0
-        if abs(dtemp) <= max_step:
-            _step(age, rhs, cprime, lower, upper, n, slowest, dt, t0 + 0.5 * dtemp, rate, ea_r, theta0,
-                  fourier_limit)
-        else:
-            # the path is linear in time between its points: equal sub-steps of at most max_step kelvin
+        # the path is linear in time between its points: sub-steps of at most max_step kelvin ...
+        nsub = 1
+        h_temp = dt
+        if abs(dtemp) > max_step:
             nsub = int(np.ceil(abs(dtemp) / max_step))
-            for j in range(nsub):
-                _step(age, rhs, cprime, lower, upper, n, slowest, dt / nsub, t0 + (j + 0.5) / nsub * dtemp, rate,
-                      ea_r, theta0, fourier_limit)
+            h_temp = dt / nsub
+        if quasi or h_temp <= growth * h_prev:
+            # ... taken as they are (already fine or quasi-steady)
+            if nsub == 1:
+                z = _step(age, rhs, cprime, lower, upper, n, slowest, dt, t0 + 0.5 * dtemp, rate, ea_r, theta0,
+                          fourier_limit)
+            else:
+                for j in range(nsub):
+                    z = _step(age, rhs, cprime, lower, upper, n, slowest, h_temp, t0 + (j + 0.5) / nsub * dtemp,
+                              rate, ea_r, theta0, fourier_limit)
+            h_prev = h_temp
+            quasi = z > fourier_limit
+        else:
+            # ... and at most `growth` times the previous one and of a grain-scale Fourier number of at most 1
+            # until the profile has relaxed (Fourier numbers summing to fourier_limit): a long step after a
+            # transient, where Crank-Nicolson is accurate only for Fourier numbers up to about 1
+            pos = 0.0
+            zsum = 0.0
+            while pos < dt:
+                h = h_temp
+                if not quasi:
+                    tm = t0 + dtemp * ((pos + 0.5 * min(h, growth * h_prev)) / dt)
+                    h = min(h, growth * h_prev, RAMP_FOURIER / (rate * np.exp(-ea_r / tm) * slowest))
+                if h >= dt - pos:
+                    h = dt - pos
+                tm = t0 + dtemp * ((pos + 0.5 * h) / dt)
+                z = _step(age, rhs, cprime, lower, upper, n, slowest, h, tm, rate, ea_r, theta0, fourier_limit)
+                zsum += z
+                quasi = quasi or zsum > fourier_limit
+                h_prev = h
+                pos += h
     total = 0.0
     vsum = 0.0
     for i in range(n):
@@ -193,7 +238,7 @@ def _one_path(time, temperature, p, tp, lower, upper, volume, rate, ea_r, theta0
 
 @njit(cache=True, parallel=True, error_model="numpy")
 def _ages_parallel(time, temperature, lower, upper, volume, rate, ea_r, theta0, fourier_limit, max_step, slowest,
-                   out, profile):
+                   growth, max_fourier, out, profile):
     npaths = temperature.shape[0]
     n = lower.shape[0]
     shared = time.shape[0] == 1
@@ -203,12 +248,12 @@ def _ages_parallel(time, temperature, lower, upper, volume, rate, ea_r, theta0, 
         cprime = np.empty(n)
         tp = np.int64(0) if shared else np.int64(p)
         out[p] = _one_path(time, temperature, p, tp, lower, upper, volume, rate, ea_r, theta0, fourier_limit,
-                           max_step, slowest, age, rhs, cprime, profile)
+                           max_step, slowest, growth, max_fourier, age, rhs, cprime, profile)
 
 
 @njit(cache=True, error_model="numpy")
 def _ages_serial(time, temperature, lower, upper, volume, rate, ea_r, theta0, fourier_limit, max_step, slowest,
-                 out, profile):
+                 growth, max_fourier, out, profile):
     npaths = temperature.shape[0]
     n = lower.shape[0]
     shared = time.shape[0] == 1
@@ -218,7 +263,7 @@ def _ages_serial(time, temperature, lower, upper, volume, rate, ea_r, theta0, fo
     for p in range(npaths):
         tp = np.int64(0) if shared else np.int64(p)
         out[p] = _one_path(time, temperature, p, tp, lower, upper, volume, rate, ea_r, theta0, fourier_limit,
-                           max_step, slowest, age, rhs, cprime, profile)
+                           max_step, slowest, growth, max_fourier, age, rhs, cprime, profile)
 
 
 def diffusion_ages(time, temperature, *, activation_energy: float, diffusivity: float, radius: float,
@@ -295,7 +340,7 @@ def diffusion_ages(time, temperature, *, activation_energy: float, diffusivity: 
     profile = np.empty((npaths, nodes))
     kernel = _ages_parallel if (parallel or DEFAULT).pays(npaths * nodes, "nodes") else _ages_serial
     kernel(t, temp, lower, upper, volume, d0 / a**2 * SECONDS_PER_MYR, ea / GAS_CONSTANT, th, limit, max_step,
-           SLOWEST_MODE[geometry], out, profile)
+           SLOWEST_MODE[geometry], STEP_GROWTH, START_FOURIER, out, profile)
     if return_profile:
         return out, profile, centre
     return out
