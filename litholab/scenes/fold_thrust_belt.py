@@ -54,8 +54,8 @@ through a side is the initial layering, a
 **The layer's metrics** (per method, at every snapshot;
 :func:`litholab.model.composition.layer_metrics`): its area (m^2 per unit
 width), the error against the reference area -- the initial area plus the
-layer's area that entered through the pushing side (the inflow velocity times
-the layer's fraction in the boundary column, summed over the steps) -- and
+layer's net area through the sides (the inward velocity times the layer's
+fraction in the boundary column, summed over the steps: in minus out) -- and
 the smeared fraction, the part of the layer in cells where it is no longer
 the majority (0 at the start, the layer lying on whole cells).
 
@@ -300,8 +300,8 @@ class MethodRun:
         f = self.fraction()
         dt_s = dt * SECONDS_PER_YEAR
         left, right = self._inward
-        self.inflow_area += float(np.sum(np.maximum(left, 0.0) * f[:, 0])
-                                  + np.sum(np.maximum(right, 0.0) * f[:, -1])) * self.sgrid.dy * dt_s
+        # net: what enters minus what leaves (a backstop lets the detachment out under it)
+        self.inflow_area += float(np.sum(left * f[:, 0]) + np.sum(right * f[:, -1])) * self.sgrid.dy * dt_s
         self.run.step(dt)
         self._intact_inflow()
         self.stokes_solves += sum(int(r.info.get("picard_iterations", 1)) for r in self.section.last_reports)

@@ -301,3 +301,26 @@ def test_upwind_section_takes_rock_type_from_the_fractions():
         sec.material_fraction("salt")
     sec.run_one_step(1.0e3)
     assert sec.model.fields["material_fraction"].shape == f.shape
+
+
+def test_a_backstop_builds_the_wedge_from_what_came_in_and_lets_the_detachment_out(tmp_path):
+    """kind = "backstop": the foreland enters from the right on a moving base and the rock below the
+    detachment's top leaves under the backstop. The evaporite that leaves is counted (net flux through the
+    sides), so its area stays within the markers' sampling of the reference; the left wall lets no cover in."""
+    from litholab.scenes.kinematics import boundary_conditions, inward_velocities
+
+    scene = tiny(duration=0.25e6)
+    scene["kinematics"]["kind"] = "backstop"
+    scene["kinematics"].pop("push_above_surface", None)
+    scene["transport"]["methods"] = ["markers"]
+    spec = kind.parse(scene)
+    g = StaggeredGrid(80, 18, 40.0e3, 9.0e3, y0=-6.0e3)
+    left, right = inward_velocities(boundary_conditions(g, spec.kinematics), g)
+    y = g.y_centres
+    assert np.all(left[y > -spec.kinematics["push_depth"]] == 0.0)      # nothing enters behind the wedge
+    assert np.all(left[y < -spec.kinematics["push_depth"]] < 0.0)       # the detachment and basement leave
+    assert np.all(right[y < 0.0] > 0.0)                                  # the foreland comes in
+    files = run_scene(scene, tmp_path, progress=False)
+    with xr.open_dataset(next(f for f in files if f.suffix == ".nc")) as ds:
+        err = ds["evaporite_area_error"].sel(transport="markers").values
+        assert np.all(np.abs(err) < 0.02), err
