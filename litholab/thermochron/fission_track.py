@@ -87,6 +87,9 @@ DEFAULT_MAX_TEMPERATURE_STEP = 2.0
 DEFAULT_TIME_GROWTH = 0.1
 #: Shortest piece of the geometric grading, as a fraction of the path's duration.
 MIN_PIECE_FRACTION = 1e-4
+#: Largest ratio of a piece to the next younger one (with the grading): where the path's intervals change
+#: length abruptly, as at the end of a long hot interval, the pieces ramp up instead of jumping.
+PIECE_RATIO = 2.0
 
 
 def rmr0_from_dpar(dpar):
@@ -143,6 +146,8 @@ def _one_path(time, temperature, p, tp, c0, c1, c2, c3, alpha, rmr0, kappa, smyr
     rlr_next = 0.0
     t_end = time[tp, nint]
     h_min = (t_end - time[tp, 0]) * min_fraction
+    h_prev = np.inf
+    graded = growth < np.inf
     for k in range(nint - 1, -1, -1):
         t_start = time[tp, k]
         t_stop = time[tp, k + 1]
@@ -157,13 +162,15 @@ def _one_path(time, temperature, p, tp, c0, c1, c2, c3, alpha, rmr0, kappa, smyr
             h_temp = dt_myr / np.ceil(abs(dtemp) / max_step)
         pos = t_stop
         while pos > t_start:
-            h = min(h_temp, max(growth * (t_end - pos), h_min))
+            h = min(h_temp, max(growth * (t_end - pos), h_min), PIECE_RATIO * h_prev)
             if h >= pos - t_start:
                 h = pos - t_start
                 tm = t0 + 0.5 * dtemp if h == dt_myr else t0 + dtemp * (0.5 * h / dt_myr)
             else:
                 tm = t0 + dtemp * ((pos - 0.5 * h - t_start) / dt_myr)
             pos -= h
+            if graded:
+                h_prev = h
             dt = h * smyr
             x = np.log(1.0 / tm) - c3
             youngest = first
