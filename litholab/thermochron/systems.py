@@ -41,6 +41,7 @@ from litholab.registry import check_name, get, names, register
 from ._paths import check_positive
 from .diffusion import (
     DEFAULT_FOURIER_LIMIT,
+    DEFAULT_GRADING,
     DEFAULT_MAX_TEMPERATURE_STEP,
     DEFAULT_NODES,
     check_geometry,
@@ -98,7 +99,7 @@ class DiffusionSystem:
 
     def ages(self, time, temperature, *, radius: float | None = None, nodes: int = DEFAULT_NODES,
              theta: float = 0.5, fourier_limit: float = DEFAULT_FOURIER_LIMIT,
-             max_temperature_step: float = DEFAULT_MAX_TEMPERATURE_STEP,
+             max_temperature_step: float = DEFAULT_MAX_TEMPERATURE_STEP, grading: float = DEFAULT_GRADING,
              parallel: ParallelPolicy | None = None) -> np.ndarray:
         """Bulk ages (Myr) of a batch of paths; see :func:`~litholab.thermochron.diffusion.diffusion_ages`.
 
@@ -110,15 +111,15 @@ class DiffusionSystem:
             Temperature (**K**).
         radius : float, optional
             Grain radius (m); default the system's.
-        nodes, theta, fourier_limit, max_temperature_step, parallel
+        nodes, theta, fourier_limit, max_temperature_step, grading, parallel
             Radial finite volumes, time implicitness, stiff-step limit, largest
             temperature change of one time step (K; longer steps are subdivided),
-            thread policy.
+            radial grading exponent (1: uniform cells), thread policy.
         """
         return diffusion_ages(time, temperature, activation_energy=self.activation_energy,
                               diffusivity=self.diffusivity, radius=self.radius if radius is None else radius,
                               geometry=self.geometry, nodes=nodes, theta=theta, fourier_limit=fourier_limit,
-                              max_temperature_step=max_temperature_step, parallel=parallel)
+                              max_temperature_step=max_temperature_step, grading=grading, parallel=parallel)
 
     def closure_temperature(self, cooling_rate, *, radius: float | None = None):
         """Dodson (1973) closure temperature (K) at ``cooling_rate`` (K/Myr) for this system's geometry."""
@@ -221,7 +222,7 @@ def ages(name: str, time, temperature, **options) -> np.ndarray:
         Temperature (**K**).
     **options
         Passed to the system's ``ages``: for diffusion systems ``radius``, ``nodes``, ``theta``,
-        ``fourier_limit``, ``max_temperature_step``, ``parallel``; for ``aft`` every option of
+        ``fourier_limit``, ``max_temperature_step``, ``grading``, ``parallel``; for ``aft`` every option of
         :func:`~litholab.thermochron.fission_track.aft_ages` (``rmr0``, ``kappa``, ``initial_length``,
         ``convention``, ``standard_density``, ``max_temperature_step``, ``parallel``).
 

@@ -13,9 +13,26 @@ Cases (``CASES``), each returning records in the shared format:
 * ``radial_convergence``: a grain held at one temperature for a tenth of its
   diffusion time ``a^2 / D``, sphere and cylinder, against the analytic bulk
   age of the age equation (eigenfunction series); error against the number of
-  radial volumes, observed order near 2. ``extra`` also records the
-  self-convergence order of a linear-cooling path into the cold (where the
-  late, sub-cell boundary layer at the grain surface makes the order lower).
+  radial volumes, observed order near 2. And a smooth path, AHe on linear
+  cooling at 10 K/Myr from 200 degC into the cold, on the default graded cells
+  and on uniform ones, against the Richardson extrapolation of the two finest
+  graded runs: the order and the error at the default node count (the late,
+  sub-cell boundary layer at the grain surface makes uniform cells first
+  order).
+* ``coarse_path``: linear cooling at 1, 10 and 100 K/Myr (from 300 degC; the
+  muscovite from 700 degC) given by its two end points and by 100 points,
+  against the same path sampled every 0.02 K, for every registered system
+  (tolerance 0.5 %); ``extra`` keeps the age without the temperature
+  subdivision (``max_temperature_step = inf``; for AFT also without the time
+  grading and with the left sum, the scheme before issue 23) against the fine
+  path computed the same way. Isothermal 20 Myr holds given by two points are
+  recorded beside them (same tolerance).
+* ``aft_convention``: the default AFT ages against pyFTracks' ``Ketcham2007``
+  (``calculate_age``, the Durango standard 0.893, rmr0 = 0.84) on linear,
+  isothermal and reheating paths (tolerance 1 %); needs the ``verify`` extra
+  (``pip install litholab[verify]``). pyFTracks' mean track length is the
+  unprojected mean (Ketcham et al. 1999's conversion), litholab's the c-axis
+  projection: both are kept in ``extra``, not compared.
 * ``exhumation_age``: a sample exhumed at 1 mm/yr through the steady geotherm
   of the column verification (``litholab.column.analytic.steady_geotherm``);
   the age against the depth of the closure isotherm (Dodson's Tc at the local
@@ -34,6 +51,7 @@ from scipy.optimize import brentq
 from scipy.special import jn_zeros
 
 from litholab.column.analytic import steady_geotherm
+from litholab.registry import names
 from litholab.thermochron import aft_ages, diffusion_ages, system
 from litholab.thermochron._paths import GAS_CONSTANT, SECONDS_PER_MYR
 
@@ -147,31 +165,164 @@ def hold_run(geometry: str, nodes: int) -> tuple[float, float]:
     return age, isothermal_bulk_age(p["tau"], geometry) * scale
 
 
-def cooling_self_convergence(nodes_list) -> list[float]:
+def cooling_self_convergence(nodes_list, grading: float | None = None) -> list[float]:
     """AHe ages (Myr) of 10 K/Myr cooling from 200 to 0 degC on ``nodes_list`` radial volumes."""
     t, T = linear_cooling(10.0, ZERO_CELSIUS + 200.0, steps=4001)
-    return [float(system("ahe").ages(t, T, nodes=n)[0]) for n in nodes_list]
+    options = {} if grading is None else {"grading": grading}
+    return [float(system("ahe").ages(t, T, nodes=n, **options)[0]) for n in nodes_list]
+
+
+#: Radial resolutions of the smooth cooling path; the reference extrapolates from the two finest.
+COOLING_NODES = [10, 20, 40, 80, 160, 320, 640]
 
 
 def radial_convergence_case(quick: bool) -> list[Record]:
-    """Isothermal holding against the analytic series: error against radial resolution."""
+    """Isothermal holding against the analytic series, and a smooth cooling path against its extrapolation."""
     warm_up()
     resolutions = [10, 20, 40, 80] if quick else [10, 20, 40, 80, 160]
     records = []
     for geometry in ("sphere", "cylinder"):
+        previous = None
         for n in resolutions:
             (age, ref), wall = timed(hold_run, geometry, n)
+            error = abs(age - ref) / ref
+            order = None if previous is None else float(np.log2(previous / error))
+            previous = error
             records.append(Record(
                 case="radial_convergence", group=GROUP, method=f"crank-nicolson/{geometry}", resolution=n,
-                metric="bulk_age_rel", value=age, reference=ref, error=abs(age - ref) / ref, wall_s=wall,
+                metric="bulk_age_rel", value=age, reference=ref, error=error, order=order, wall_s=wall,
                 extra={"h": 1.0 / n, "tau": HOLD["tau"], "temperature_K": HOLD["temperature"],
                        "time_steps": HOLD["steps"] - 1}))
-    cool_nodes = [20, 40, 80, 160]
-    ages, wall = timed(cooling_self_convergence, cool_nodes)
-    diffs = np.abs(np.diff(ages))
-    orders = [float(np.log2(diffs[i] / diffs[i + 1])) for i in range(len(diffs) - 1)]
-    records[-1].extra["cooling_self_convergence"] = {"nodes": cool_nodes, "ages_myr": ages, "orders": orders,
-                                                     "wall_s": wall, "path": "AHe, 10 K/Myr, 200 -> 0 degC"}
+    # the smooth path: Richardson extrapolation (order 2) of the two finest graded runs
+    timings = {}
+    ages = {}
+    for label, grading in (("graded", None), ("uniform", 1.0)):
+        ages[label] = []
+        timings[label] = []
+        for n in COOLING_NODES:
+            a, wall = timed(cooling_self_convergence, [n], grading)
+            ages[label].append(a[0])
+            timings[label].append(wall)
+    fine, finer = ages["graded"][-2], ages["graded"][-1]
+    reference = finer + (finer - fine) / 3.0
+    for label in ("graded", "uniform"):
+        errors = [abs(a - reference) / reference for a in ages[label]]
+        for i, n in enumerate(COOLING_NODES[:-1] if label == "graded" else COOLING_NODES):
+            order = None if i == 0 else float(np.log2(errors[i - 1] / errors[i]))
+            records.append(Record(
+                case="radial_convergence", group=GROUP, method=f"crank-nicolson/sphere/cooling/{label}",
+                resolution=n, metric="bulk_age_rel", value=ages[label][i], reference=reference, error=errors[i],
+                order=order, wall_s=timings[label][i],
+                extra={"path": "AHe, 10 K/Myr, 200 -> 0 degC, 4000 steps",
+                       "grading": "faces 1 - (1 - i/n)^2" if label == "graded" else "uniform",
+                       "reference": f"Richardson (order 2) from graded {COOLING_NODES[-2]} and "
+                                    f"{COOLING_NODES[-1]} cells", "default_nodes": n == 40}))
+    return records
+
+
+# --- coarse_path ----------------------------------------------------------------------------------
+
+#: Linear cooling starts (K) per system; cooling to 0 degC.
+COARSE_START = {"ahe": ZERO_CELSIUS + 300.0, "zhe": ZERO_CELSIUS + 300.0, "aft": ZERO_CELSIUS + 300.0,
+                "mar": ZERO_CELSIUS + 700.0}
+#: Isothermal holds (system, degC) of 20 Myr given by their two end points.
+COARSE_HOLDS = [("ahe", 60.0), ("zhe", 180.0), ("aft", 90.0)]
+COARSE_TOLERANCE = 0.005
+
+
+def unsubdivided(name: str) -> dict:
+    """The options that switch a system's internal subdivision off (the scheme before issue 23)."""
+    if name == "aft":
+        return {"max_temperature_step": np.inf, "max_time_growth": np.inf, "quadrature": "left"}
+    return {"max_temperature_step": np.inf}
+
+
+def coarse_path_case(quick: bool) -> list[Record]:
+    """Two-point and 100-point linear paths against the finely sampled path; isothermal holds beside them."""
+    warm_up()
+    records = []
+    for name in names("thermochronometer"):
+        member = system(name)
+        start = COARSE_START.get(name, ZERO_CELSIUS + 300.0)
+        for rate in (1.0, 10.0, 100.0):
+            duration = (start - ZERO_CELSIUS) / rate
+            fine_t = np.linspace(0.0, duration, int(round((start - ZERO_CELSIUS) / 0.02)) + 1)
+            fine, fine_wall = timed(member.ages, fine_t, start - rate * fine_t)
+            raw_fine = member.ages(fine_t, start - rate * fine_t, **unsubdivided(name))[0]
+            for points in (2, 100):
+                t = np.linspace(0.0, duration, points)
+                age, wall = timed(member.ages, t, start - rate * t)
+                before = float(member.ages(t, start - rate * t, **unsubdivided(name))[0])
+                records.append(Record(
+                    case="coarse_path", group=GROUP, method=f"{name}/linear/{rate:g}K_per_Myr", resolution=points,
+                    metric="age_rel", value=float(age[0]), reference=float(fine[0]),
+                    error=abs(float(age[0]) - float(fine[0])) / float(fine[0]), wall_s=wall,
+                    extra={"tolerance_rel": COARSE_TOLERANCE, "start_K": start, "end_K": ZERO_CELSIUS,
+                           "fine_points": int(fine_t.size), "fine_wall_s": fine_wall,
+                           "unsubdivided_age_myr": before,
+                           "unsubdivided_error_rel": abs(before - raw_fine) / raw_fine}))
+    for name, celsius in COARSE_HOLDS:
+        member = system(name)
+        fine_t = np.linspace(0.0, 20.0, 20001)
+        fine = float(member.ages(fine_t, np.full(fine_t.size, ZERO_CELSIUS + celsius))[0])
+        age, wall = timed(member.ages, [0.0, 20.0], [ZERO_CELSIUS + celsius] * 2)
+        before = float(member.ages([0.0, 20.0], [ZERO_CELSIUS + celsius] * 2, **unsubdivided(name))[0])
+        records.append(Record(
+            case="coarse_path", group=GROUP, method=f"{name}/hold/{celsius:g}degC", resolution=2, metric="age_rel",
+            value=float(age[0]), reference=fine, error=abs(float(age[0]) - fine) / fine, wall_s=wall,
+            extra={"tolerance_rel": COARSE_TOLERANCE, "duration_myr": 20.0, "fine_points": 20001,
+                   "unsubdivided_age_myr": before}))
+    return records
+
+
+# --- aft_convention -------------------------------------------------------------------------------
+
+#: Paths in pyFTracks' convention (time in Ma before present, oldest last; temperature in K), with a label.
+AFT_CONVENTION_PATHS = [
+    ("linear/1K_per_Myr", [0.0, 200.0], [ZERO_CELSIUS, ZERO_CELSIUS + 200.0]),
+    ("linear/10K_per_Myr", [0.0, 20.0], [ZERO_CELSIUS, ZERO_CELSIUS + 200.0]),
+    ("linear/100K_per_Myr", [0.0, 2.0], [ZERO_CELSIUS, ZERO_CELSIUS + 200.0]),
+    ("hold/20degC", [0.0, 100.0], [ZERO_CELSIUS + 20.0, ZERO_CELSIUS + 20.0]),
+    ("hold/60degC", [0.0, 100.0], [ZERO_CELSIUS + 60.0, ZERO_CELSIUS + 60.0]),
+    ("reheating/readme", [0.0, 43.0, 44.0, 100.0], [283.0, 283.0, 403.0, 403.0]),
+]
+AFT_CONVENTION_TOLERANCE = 0.01
+
+
+def pyftracks_age(time_ma, temperature):
+    """pyFTracks' ``Ketcham2007`` age (Myr) and mean track length (um) for rmr0 = 0.84 and l0 = 16.38 um."""
+    import pyFTracks
+
+    history = pyFTracks.ThermalHistory(time=[float(x) for x in time_ma], temperature=[float(x) for x in temperature])
+    # Dpar 1.75 um gives rmr0 = 0.84 (pyFTracks' rmr0 entry point fails to call its lambda in 0.2.8)
+    model = pyFTracks.Ketcham2007({"ETCH_PIT_LENGTH": 1.75})
+    model.history = history
+    _, age, _ = model.calculate_age(track_l0=16.38)
+    return float(age), float(model.MTL), int(len(history.time))
+
+
+def aft_convention_case(quick: bool) -> list[Record]:
+    """Default AFT ages against pyFTracks (the verify extra) on linear, isothermal and reheating paths."""
+    warm_up()
+    try:
+        import pyFTracks  # noqa: F401
+    except ImportError as err:
+        raise RuntimeError("aft_convention needs pyFTracks: pip install 'litholab[verify]'") from err
+    records = []
+    for label, time_ma, temperature in AFT_CONVENTION_PATHS:
+        time_ma = np.asarray(time_ma, dtype=float)
+        t = (time_ma.max() - time_ma)[::-1]
+        T = np.asarray(temperature, dtype=float)[::-1]
+        (age, mtl), wall = timed(aft_ages, t, T)
+        (ref, ref_mtl, ref_nodes), ref_wall = timed(pyftracks_age, time_ma, temperature)
+        records.append(Record(
+            case="aft_convention", group=GROUP, method=f"ketcham2007/durango/{label}", resolution=int(t.size),
+            metric="age_rel", value=float(age[0]), reference=ref, error=abs(float(age[0]) - ref) / ref, wall_s=wall,
+            extra={"tolerance_rel": AFT_CONVENTION_TOLERANCE, "rmr0": 0.84, "l0_um": 16.38,
+                   "standard_density": 0.893, "mean_track_length_um": float(mtl[0]),
+                   "pyftracks_mean_length_um": ref_mtl, "pyftracks_nodes": ref_nodes, "pyftracks_wall_s": ref_wall,
+                   "raw_convention_age_myr": float(aft_ages(t, T, convention="raw")[0][0]),
+                   "reference": "pyFTracks 0.2.8 Ketcham2007.calculate_age (std_length_reduction 0.893)"}))
     return records
 
 
@@ -296,4 +447,6 @@ CASES = {
     "radial_convergence": radial_convergence_case,
     "exhumation_age": exhumation_age_case,
     "aft_linear_cooling": aft_linear_cooling_case,
+    "coarse_path": coarse_path_case,
+    "aft_convention": aft_convention_case,
 }

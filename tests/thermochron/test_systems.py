@@ -197,8 +197,60 @@ def test_aft_hot_is_reset_and_the_standard_normalises():
     (lambda: diffusion_ages([0.0, 1.0], [300.0, 300.0], activation_energy=1e5, diffusivity=1e-4, radius=1e-4,
                             nodes=1), "nodes must be an integer >= 2"),
     (lambda: closure_temperature("aft", 10.0), "system must be a diffusion system"),
+    (lambda: ages("aft", [0.0, 1.0], [300.0, np.nan]), "temperature must be finite"),
+    (lambda: ages("aft", [0.0, 2.0, 1.0], [300.0, 300.0, 300.0]), "time must increase strictly"),
+    (lambda: ages("zhe", [0.0, np.nan], [300.0, 300.0]), "time must be finite"),
+    (lambda: ages("ahe", [0.0, 1.0], [300.0, 300.0], max_temperature_step=0.0), "max_temperature_step must be > 0"),
+    (lambda: ages("aft", [0.0, 1.0], [300.0, 300.0], max_temperature_step=np.nan), "max_temperature_step must be"),
+    (lambda: ages("aft", [0.0, 1.0], [300.0, 300.0], max_time_growth=-1.0), "max_time_growth must be > 0"),
+    (lambda: ages("aft", [0.0, 1.0], [300.0, 300.0], convention="hefty"), "convention must be one of 'durango'"),
+    (lambda: ages("aft", [0.0, 1.0], [300.0, 300.0], standard_density=1.5), "standard_density must be in"),
+    (lambda: ages("aft", [0.0, 1.0], [300.0, 300.0], quadrature="simpson"), "quadrature must be 'trapezoid'"),
+    (lambda: ages("ahe", [0.0, 1.0], [300.0, 300.0], grading=0.5), "grading must be >= 1"),
     (lambda: closure_temperature("ahe", -1.0), "cooling_rate must be > 0"),
 ])
 def test_bad_input_names_the_parameter(call, match):
     with pytest.raises(ValueError, match=match):
         call()
+
+
+@pytest.mark.parametrize("name, start", [("ahe", 300.0), ("zhe", 300.0), ("mar", 700.0), ("aft", 300.0)])
+@pytest.mark.parametrize("rate", [1.0, 10.0, 100.0])
+def test_two_end_points_of_a_linear_path_give_the_finely_sampled_age(name, start, rate):
+    """Issue 23: the two end points of linear cooling gave AHe/AFT 0 Ma and ZHe 19.93 instead of 18.48 Ma;
+    the internal subdivision brings them within 0.5 % of the path sampled every 0.05 K."""
+    duration = start / rate
+    fine_t = np.linspace(0.0, duration, int(start / 0.05) + 1)
+    fine = ages(name, fine_t, C + start - rate * fine_t)[0]
+    two = ages(name, [0.0, duration], [C + start, C])[0]
+    assert two == pytest.approx(fine, rel=5e-3)
+    # finer than the threshold, a path is taken as given: subdividing further changes nothing
+    assert ages(name, fine_t, C + start - rate * fine_t, max_temperature_step=np.inf)[0] == pytest.approx(
+        fine, rel=1e-12)
+
+
+def test_ages_aft_accepts_every_aft_ages_option():
+    import inspect
+
+    options = set(inspect.signature(aft_ages).parameters) - {"time", "temperature"}
+    t = np.linspace(0.0, 30.0, 31)
+    T = C + 150.0 - 5.0 * t
+    chosen = {"rmr0": 0.8, "kappa": 0.25, "initial_length": 16.0, "convention": "raw", "standard_density": 0.9,
+              "max_temperature_step": 1.0, "max_time_growth": 0.2, "quadrature": "left",
+              "parallel": ParallelPolicy(min_nodes=0)}
+    assert options == set(chosen)
+    age, mtl = aft_ages(t, T, **chosen)
+    assert ages("aft", t, T, **chosen)[0] == pytest.approx(age[0], rel=1e-13)
+    assert system("aft").ages_and_lengths(t, T, **chosen)[1][0] == pytest.approx(mtl[0], rel=1e-13)
+
+
+def test_aft_default_is_the_durango_calibration():
+    """The default divides by the Durango standard's 0.893 (AFTSolve, HeFTy, pyFTracks); raw by name."""
+    from litholab.thermochron.fission_track import AGE_CONVENTIONS
+
+    t = np.linspace(0.0, 30.0, 301)
+    T = C + 150.0 - 5.0 * t
+    default = ages("aft", t, T)[0]
+    assert AGE_CONVENTIONS["durango"] == pytest.approx(14.47 / 16.21, abs=5e-4)
+    assert ages("aft", t, T, convention="raw")[0] == pytest.approx(0.893 * default, rel=1e-12)
+    assert system("aft").convention == "durango"

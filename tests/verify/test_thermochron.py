@@ -2,17 +2,25 @@
 
 from __future__ import annotations
 
+import importlib.util
+
 import numpy as np
+import pytest
 
 from litholab.bench.thermochron import BENCHES, cooling_paths
 from litholab.verify import GROUPS
 from litholab.verify.thermochron import CASES
 
+HAS_PYFTRACKS = importlib.util.find_spec("pyFTracks") is not None
+
 
 def test_every_quick_case_is_within_its_tolerance():
     assert GROUPS["thermochron"] == "litholab.verify.thermochron"
-    assert set(CASES) == {"dodson", "radial_convergence", "exhumation_age", "aft_linear_cooling"}
+    assert set(CASES) == {"dodson", "radial_convergence", "exhumation_age", "aft_linear_cooling", "coarse_path",
+                          "aft_convention"}
     for name, case in CASES.items():
+        if name == "aft_convention" and not HAS_PYFTRACKS:
+            continue
         records = case(True)
         assert records, name
         for r in records:
@@ -23,7 +31,9 @@ def test_every_quick_case_is_within_its_tolerance():
                 assert r.error <= 0.03, r.method
             elif name == "aft_linear_cooling":
                 assert r.error <= 1e-9 * abs(r.reference), r.method
-            else:
+            elif name in ("coarse_path", "aft_convention"):
+                assert r.error <= r.extra["tolerance_rel"], r.method
+            elif not r.method.endswith("/uniform"):   # uniform cells: the comparison, first order
                 assert r.error < 0.02, r.method
 
 
@@ -56,3 +66,43 @@ def test_surface_sample_paths_follow_the_rock_up_the_geotherm():
     np.testing.assert_allclose(depth[:, 0], info["start_depth_m"], rtol=1e-9)
     a = ages("ahe", t, temp)
     np.testing.assert_allclose(a, age_direct, rtol=1e-4)   # nodes every 100 m: interpolation error only
+
+
+def test_coarse_paths_converge_to_the_finely_sampled_path():
+    """Two-point and 100-point linear paths within 0.5 % of the path sampled every 0.02 K, for every system
+    and rate; without the subdivision a two-point AHe or AFT path has no age at all."""
+    from litholab.verify.thermochron import coarse_path_case
+
+    records = coarse_path_case(True)
+    linear = [r for r in records if "/linear/" in r.method]
+    assert {r.method.split("/")[0] for r in linear} == {"ahe", "zhe", "mar", "aft"}
+    assert {r.resolution for r in linear} == {2, 100}
+    for r in records:
+        assert r.error <= 0.005, (r.method, r.resolution, r.error)
+    for r in linear:
+        if r.resolution == 2 and r.method.split("/")[0] in ("ahe", "aft"):
+            assert r.extra["unsubdivided_error_rel"] > 0.99, r.method   # 0 Ma before issue 23
+
+
+def test_radial_convergence_is_second_order_on_a_smooth_cooling_path():
+    from litholab.verify.thermochron import radial_convergence_case
+
+    records = [r for r in radial_convergence_case(True) if "/cooling/" in r.method]
+    graded = {r.resolution: r for r in records if r.method.endswith("graded")}
+    uniform = {r.resolution: r for r in records if r.method.endswith("uniform")}
+    assert all(1.8 < graded[n].order < 2.1 for n in (40, 80, 160, 320)), {n: r.order for n, r in graded.items()}
+    assert all(0.9 < uniform[n].order < 1.4 for n in (20, 40, 80, 160)), {n: r.order for n, r in uniform.items()}
+    # at the default 40 cells the graded grid is more than ten times closer than the uniform one
+    assert graded[40].error < 1e-3 and graded[40].error < uniform[40].error / 10
+
+
+@pytest.mark.skipif(not HAS_PYFTRACKS, reason="pyFTracks (the verify extra) is not installed")
+def test_default_aft_ages_match_pyftracks():
+    from litholab.verify.thermochron import aft_convention_case
+
+    records = aft_convention_case(True)
+    assert len(records) == 6
+    for r in records:
+        assert r.error <= 0.01, (r.method, r.value, r.reference)
+        # the raw convention is 0.893 times the default, i.e. about 10.7 % below pyFTracks
+        assert r.extra["raw_convention_age_myr"] == pytest.approx(0.893 * r.value, rel=1e-12)
