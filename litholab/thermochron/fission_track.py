@@ -25,14 +25,14 @@ Thermochron.jl's ``modelage``). It takes the intervals in reverse order, which
 is what makes it O(nsteps) per path; for monotonic histories the order changes
 the reduced length by a few 1e-4.
 
-* age (Myr) = sum over intervals of ``rho_k dt_k`` divided by the reduced
-  density of the age standard. By default (``convention="durango"``) that is
+* age (Myr) = the integral of ``rho`` over birth time (the sum over
+  populations below) divided by the reduced density of the age standard. By default (``convention="durango"``) that is
   the field's calibration, 0.893: the Durango standard's spontaneous over
   induced mean length, 14.47 / 16.21 um, taken as its density reduction
   (Ketcham et al. 2000's AFTSolve, HeFTy, pyFTracks' ``calculate_age``, which
   divide by ``std_length_reduction = 0.893``); ``convention="raw"`` divides by
   1 (the raw sum, as Thermochron.jl's ``modelage``);
-* mean track length (um) = ``l0 sum(rho_k r_k dt_k) / sum(rho_k dt_k)``
+* mean track length (um) = ``l0 int(rho r) / int(rho)`` over birth time
   (populations weighted by the tracks born in them, ``dt_k``, times their
   observation probability, taken equal to their reduced density), the
   c-axis-projected length for ``l0 = 16.38`` um.
@@ -43,13 +43,16 @@ a quadrature in birth time: the trapezoid rule by default (second order; AFTSolv
 and pyFTracks average the lengths of adjacent populations, after Willett 1992),
 the left sum of Thermochron.jl's ``modelage`` by name (first order in the
 interval). Paths are subdivided internally, linear in time between their
-points: into pieces of at most ``max_temperature_step`` (2 K: the annealing
-rate changes by about 10 % per kelvin in the partial annealing zone, and the
-convergence study of benchmarks/README.md, issue 23, puts linear cooling at 1 to
-100 K/Myr within 0.06 % of its limit at 2 K) and of at most ``max_time_growth``
-(0.1) times their time before the present, since lengths depend on the
-logarithm of the annealing time (an isothermal path given by its two ends is
-then within 0.15 % of its limit).
+points: into pieces of at most ``max_temperature_step`` (2 K, chosen from the
+convergence study of benchmarks/README.md, issue 23: linear cooling at 1 to
+100 K/Myr within 0.06 % of its limit at 2 K with the trapezoid, where the left
+sum is 0.9-1.2 % off), of at most ``max_time_growth`` (0.1) times their time
+before the present, since lengths depend on the logarithm of the annealing time
+(an isothermal path given by its two ends is then within 0.15 % of its limit),
+and of at most twice the next younger piece (a long hot interval before a
+cooling one ramps up instead of taking half the cooled population's density
+over its whole length). The youngest piece, 1e-4 of the path, takes its
+start's density, so that a path hot to the end keeps no tracks.
 
 Conventions: temperature in **kelvin**, time in Myr; ages in Myr before the
 last time of the path, lengths in um.

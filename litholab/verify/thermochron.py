@@ -30,7 +30,8 @@ Cases (``CASES``), each returning records in the shared format:
 * ``aft_convention``: the default AFT ages against pyFTracks' ``Ketcham2007``
   (``calculate_age``, the Durango standard 0.893, rmr0 = 0.84) on linear,
   isothermal and reheating paths (tolerance 1 %); needs the ``verify`` extra
-  (``pip install litholab[verify]``). pyFTracks' mean track length is the
+  (``pip install litholab[verify]``; without it one record with ``extra.skipped``
+  and a NaN error). pyFTracks' mean track length is the
   unprojected mean (Ketcham et al. 1999's conversion), litholab's the c-axis
   projection: both are kept in ``extra``, not compared.
 * ``exhumation_age``: a sample exhumed at 1 mm/yr through the steady geotherm
@@ -254,7 +255,8 @@ def coarse_path_case(quick: bool) -> list[Record]:
                 age, wall = timed(member.ages, t, start - rate * t)
                 before = float(member.ages(t, start - rate * t, **unsubdivided(name))[0])
                 records.append(Record(
-                    case="coarse_path", group=GROUP, method=f"{name}/linear/{rate:g}K_per_Myr", resolution=points,
+                    case="coarse_path", group=GROUP, method=f"{name}/{points}_points/linear/{rate:g}K_per_Myr",
+                    resolution=points,
                     metric="age_rel", value=float(age[0]), reference=float(fine[0]),
                     error=abs(float(age[0]) - float(fine[0])) / float(fine[0]), wall_s=wall,
                     extra={"tolerance_rel": COARSE_TOLERANCE, "start_K": start, "end_K": ZERO_CELSIUS,
@@ -268,7 +270,8 @@ def coarse_path_case(quick: bool) -> list[Record]:
         age, wall = timed(member.ages, [0.0, 20.0], [ZERO_CELSIUS + celsius] * 2)
         before = float(member.ages([0.0, 20.0], [ZERO_CELSIUS + celsius] * 2, **unsubdivided(name))[0])
         records.append(Record(
-            case="coarse_path", group=GROUP, method=f"{name}/hold/{celsius:g}degC", resolution=2, metric="age_rel",
+            case="coarse_path", group=GROUP, method=f"{name}/2_points/hold/{celsius:g}degC", resolution=2,
+            metric="age_rel",
             value=float(age[0]), reference=fine, error=abs(float(age[0]) - fine) / fine, wall_s=wall,
             extra={"tolerance_rel": COARSE_TOLERANCE, "duration_myr": 20.0, "fine_points": 20001,
                    "unsubdivided_age_myr": before}))
@@ -306,8 +309,12 @@ def aft_convention_case(quick: bool) -> list[Record]:
     warm_up()
     try:
         import pyFTracks  # noqa: F401
-    except ImportError as err:
-        raise RuntimeError("aft_convention needs pyFTracks: pip install 'litholab[verify]'") from err
+    except ImportError:
+        # not installed: one record that says so, so that the rest of a verify run goes on
+        return [Record(case="aft_convention", group=GROUP, method="ketcham2007/durango/skipped", resolution=0,
+                       metric="age_rel", value=None, reference=None, error=float("nan"), wall_s=0.0,
+                       extra={"skipped": "pyFTracks is not installed: pip install 'litholab[verify]'",
+                              "tolerance_rel": AFT_CONVENTION_TOLERANCE})]
     records = []
     for label, time_ma, temperature in AFT_CONVENTION_PATHS:
         time_ma = np.asarray(time_ma, dtype=float)
