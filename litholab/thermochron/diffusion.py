@@ -219,14 +219,15 @@ def _one_path(time, temperature, p, tp, lower, upper, volume, rate, ea_r, theta0
                 if not quasi:
                     tm = t0 + dtemp * ((pos + 0.5 * min(h, growth * h_prev)) / dt)
                     h = min(h, growth * h_prev, RAMP_FOURIER / (rate * np.exp(-ea_r / tm) * slowest))
-                if h >= dt - pos:
+                last = h >= dt - pos
+                if last:
                     h = dt - pos
                 tm = t0 + dtemp * ((pos + 0.5 * h) / dt)
                 z = _step(age, rhs, cprime, lower, upper, n, slowest, h, tm, rate, ea_r, theta0, fourier_limit)
                 zsum += z
                 quasi = quasi or zsum > fourier_limit
                 h_prev = h
-                pos += h
+                pos = dt if last else pos + h
     total = 0.0
     vsum = 0.0
     for i in range(n):

@@ -169,9 +169,10 @@ def _one_path(time, temperature, p, tp, c0, c1, c2, c3, alpha, rmr0, kappa, smyr
             if h >= pos - t_start:
                 h = pos - t_start
                 tm = t0 + 0.5 * dtemp if h == dt_myr else t0 + dtemp * (0.5 * h / dt_myr)
+                pos = t_start
             else:
                 tm = t0 + dtemp * ((pos - 0.5 * h - t_start) / dt_myr)
-            pos -= h
+                pos -= h
             if graded:
                 h_prev = h
             dt = h * smyr
