@@ -209,9 +209,9 @@ def _one_path(time, temperature, p, tp, lower, upper, volume, rate, ea_r, theta0
             h_prev = h_temp
             quasi = z > fourier_limit
         else:
-            # ... and at most `growth` times the previous one and of a grain-scale Fourier number of at most 1
-            # until the profile has relaxed (Fourier numbers summing to fourier_limit): a long step after a
-            # transient, where Crank-Nicolson is accurate only for Fourier numbers up to about 1
+            # ... and at most `growth` times the previous one and of a grain-scale Fourier number of at most
+            # RAMP_FOURIER until the profile has relaxed (Fourier numbers summing to fourier_limit): a long step
+            # after a transient, where Crank-Nicolson is accurate only for Fourier numbers up to about 1
             pos = 0.0
             zsum = 0.0
             while pos < dt:
