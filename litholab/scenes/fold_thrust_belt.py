@@ -4,21 +4,26 @@ Why numerical diffusion of rock type is unacceptable (Gerya 2019, ch. 8): a
 layered sedimentary cover over a thin weak evaporite detachment and a stiff
 basement, under sticky air (:class:`~litholab.components.LithosphereSection`,
 Stokes flow with frictional-plastic layers and Picard iterations, no heat), is
-shortened from one side and eroded by Landlab's FlowAccumulator +
+shortened against a backstop and eroded by Landlab's FlowAccumulator +
 FastscapeEroder + LinearDiffuser. The scene is of the section family
 (:mod:`litholab.scenes.section`: the same ``[grid]``, ``[section]``,
 ``[kinematics]``, ``[stokes]``, ``[time]``, ``[flow]``, ``[fluvial]``,
 ``[hillslope]`` and ``[materials.<name>]``) with its own defaults: a 120 km
-map of 3 rows, a 7 km deep section, ``kind = "cover_push"`` (the rock above
-the tracked layer enters through the left side), Picard iterations. It adds:
+map of 3 rows, a 7 km deep section, ``kind = "backstop"`` (a fixed backstop
+at the left; the foreland enters through the right side on a moving base and
+the rock below the tracked layer's top leaves under the backstop: the
+sandbox's moving table, :func:`litholab.scenes.kinematics.backstop`), Picard
+iterations. It adds:
 
 ``[transport]``
     ``methods`` (names among ``markers``, ``upwind``; default both) and
     ``layer`` (the material whose area and smearing are tracked, default
-    ``evaporite``; one of the ``layers``). With ``cover_push`` the default
-    ``[kinematics] push_depth`` is the top of that layer: it is the detachment.
+    ``evaporite``; one of the ``layers``). With ``backstop`` or ``cover_push``
+    the default ``[kinematics] push_depth`` is the top of that layer: it is the
+    detachment.
 ``[kinematics] push_above_surface``
-    With ``cover_push`` (default true): the push wall moves as a whole above
+    With ``kind = "cover_push"`` (a push wall at the left instead of the
+    backstop; default true there): the push wall moves as a whole above
     ``push_depth`` -- the rock piled above the initial surface at the wall
     and the sticky air over it move in with the cover, and the air leaves
     through the top (:func:`wall_push`). The rock that enters is then the
@@ -32,17 +37,20 @@ the tracked layer enters through the left side), Picard iterations. It adds:
 ``[output]``
     ``png`` (write the figures).
 
-**Boundary rules of the belt.** Landlab's map has its left edge (the push
-wall) closed and its right edge open: base level is the foreland's far end,
-and rivers drain the wedge away from the wall
+**Boundary rules of the belt.** Landlab's map has its left edge (the
+backstop or push wall) closed and its right edge open: base level is the
+foreland's far end, and rivers drain the wedge away from the backstop
 (:func:`litholab.scenes.section.build_map_grid` with ``wall_on_left``). Rock
-that enters through the wall is intact: the markers of the inflow cells
-(the cell column along the wall, in the rows that move in) keep their
-layer by elevation (:func:`litholab.scenes.kinematics.stratigraphy_inflow`)
-and have their accumulated plastic strain set to 0 after every step, the
-state of the undeformed cover outside the box; without it injected markers
-copy the softened strain of the wall's ramp and the whole pushed sheet
-enters softened.
+that enters through a side is intact: the markers of the inflow cells (the
+cell column along that side, in the rows that move in) keep their layer by
+elevation (:func:`litholab.scenes.kinematics.stratigraphy_inflow`) and have
+their accumulated plastic strain set to 0 after every step, the state of
+the undeformed cover outside the box. The pressure constant of the closed
+box is zero in the top-left (air) cell
+(:data:`litholab.scenes.kinematics.AIR_TOP_PRESSURE`), so the cover's
+pressure is its overburden: with the default zero mean the upper 2 km had a
+negative pressure, which the Drucker-Prager yield clips to zero, and the
+belt decoupled along a flat at the initial surface instead of thrusting.
 
 The same set-up runs once per method, in lockstep, so every snapshot holds
 both: ``markers`` (the rock type rides on the markers; the rock that enters
@@ -83,7 +91,14 @@ from litholab.io import SnapshotWriter, scene_attrs
 from litholab.persist import capture, restore
 from litholab.registry import names
 from litholab.scenes import section as family
-from litholab.scenes.kinematics import cover_push, inward_velocities, plate_boundaries, stratigraphy_inflow
+from litholab.scenes.kinematics import (
+    AIR_TOP_PRESSURE,
+    WALL_KINDS,
+    cover_push,
+    inward_velocities,
+    plate_boundaries,
+    stratigraphy_inflow,
+)
 from litholab.scenes.schema import Boolean, Key, Names, String
 from litholab.scenes.section import SectionScene
 from litholab.stokes import BoundaryConditions
@@ -98,7 +113,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         family.FAMILY_SCHEMA,
         grid={"rows": 3, "spacing": 500.0, "width": 120.0e3, "initial_relief": 0.0},
         section={"depth": 7.0e3, "air_thickness": 6.0e3, "rows": 52, "advection": "rk2"},
-        kinematics={"kind": "cover_push", "convergence_rate": 0.01},
+        kinematics={"kind": "backstop", "convergence_rate": 0.01},
         stokes={"nonlinear_tolerance": 1.0e-2, "max_picard": 8},
         time={"dt": 25.0e3, "duration": 3.0e6}),
     "transport": {"methods": Names(["markers", "upwind"], family="material_transport"),
@@ -143,8 +158,8 @@ def _tracked_layer(layers, layer: str) -> int:
 
 
 def _push_depth(layers, tables) -> float | None:
-    """The default ``push_depth`` of ``cover_push``: the bottom of the layer above the tracked one (m)."""
-    if tables["kinematics"]["kind"] != "cover_push":
+    """The default ``push_depth`` of the sandbox kinds: the bottom of the layer above the tracked one (m)."""
+    if tables["kinematics"]["kind"] not in WALL_KINDS:
         return None
     layer = tables["transport"]["layer"]
     above = _tracked_layer(layers, layer) - 1
@@ -228,7 +243,8 @@ def wall_push(kinematics: Mapping, surface: float = 0.0):
         vx_left = np.where(np.asarray(sgrid.y_centres) > surface - depth, rate / SECONDS_PER_YEAR, 0.0)
         vy_top = np.full(sgrid.nx, vx_left.sum() * sgrid.dy / sgrid.width)
         return BoundaryConditions(left=Side("free_slip", normal_velocity=vx_left), right="free_slip",
-                                  bottom="free_slip", top=Side("free_slip", normal_velocity=vy_top))
+                                  bottom="free_slip", top=Side("free_slip", normal_velocity=vy_top),
+                                  **AIR_TOP_PRESSURE)
 
     return conditions
 

@@ -124,6 +124,13 @@ def plate_collision(sgrid, kinematics: Mapping, surface: float = 0.0) -> Boundar
                               top="free_slip")
 
 
+#: The pressure constant of a closed sandbox: zero in the top-left cell (sticky air), so that the rock's
+#: pressure is its overburden. The default (zero mean over the cells) shifts it down by the box's mean
+#: lithostatic pressure: the rock near the surface then has a negative pressure, which a pressure-
+#: dependent yield stress clips to zero, leaving the upper kilometres as weak as their cohesion.
+AIR_TOP_PRESSURE = {"pressure": "point", "pressure_value": 0.0, "pressure_cell": (-1, 0)}
+
+
 def cover_push(sgrid, kinematics: Mapping, surface: float = 0.0) -> BoundaryConditions:
     """The rock above ``push_depth`` enters through the left side; sticky air leaves through the top.
 
@@ -145,7 +152,7 @@ def cover_push(sgrid, kinematics: Mapping, surface: float = 0.0) -> BoundaryCond
     vx_left = np.where((y < surface) & (y > surface - kinematics["push_depth"]), rate, 0.0)
     vy_top = np.full(sgrid.nx, vx_left.sum() * sgrid.dy / sgrid.width)
     return BoundaryConditions(left=Side("free_slip", normal_velocity=vx_left), right="free_slip",
-                              bottom="free_slip", top=Side("free_slip", normal_velocity=vy_top))
+                              bottom="free_slip", top=Side("free_slip", normal_velocity=vy_top), **AIR_TOP_PRESSURE)
 
 
 def _with_the_air_above(side: Side) -> Side:
@@ -216,7 +223,7 @@ def backstop(sgrid, kinematics: Mapping, surface: float = 0.0) -> BoundaryCondit
     return BoundaryConditions(left=Side("free_slip", normal_velocity=vx_left),
                               right=Side("free_slip", normal_velocity=vx_right),
                               bottom=Side("no_slip", tangential_velocity=-rate),
-                              top=Side("free_slip", normal_velocity=vy_top))
+                              top=Side("free_slip", normal_velocity=vy_top), **AIR_TOP_PRESSURE)
 
 
 #: The kinds whose boundaries are walls of a sandbox: a closed map edge at the left, no open base.
@@ -318,6 +325,6 @@ def stratigraphy_inflow(bc: BoundaryConditions, sgrid, layers, materials, air: i
     return out
 
 
-__all__ = ["WALL_KINDS", "Kinematics", "backstop", "basal_discontinuity", "boundary_conditions", "cover_push",
-           "inward_velocities", "plate_boundaries", "plate_collision", "plate_speed", "side_inflow",
+__all__ = ["AIR_TOP_PRESSURE", "WALL_KINDS", "Kinematics", "backstop", "basal_discontinuity", "boundary_conditions",
+           "cover_push", "inward_velocities", "plate_boundaries", "plate_collision", "plate_speed", "side_inflow",
            "stratigraphy_inflow"]

@@ -43,6 +43,9 @@ Cases (``CASES``), each returning records in the shared format:
   its ``Ketcham2007FC`` with rmr0 = 0.8573573 and l0 = 16.38 um, 1-Myr
   isothermal intervals, no standard normalisation): mean track length at
   10 K/Myr (14.538333 um) and ages at 0.5, 1 and 2 K/Myr.
+* ``detrital_pdf`` (:mod:`litholab.verify.detrital`): two zones of steady
+  erosion in one catchment; the detrital density's mode weights against the
+  sediment each zone supplies.
 """
 
 from __future__ import annotations
@@ -457,3 +460,7 @@ CASES = {
     "coarse_path": coarse_path_case,
     "aft_convention": aft_convention_case,
 }
+
+from .detrital import CASES as _DETRITAL  # noqa: E402  (the detrital distributions, their own module)
+
+CASES.update(_DETRITAL)

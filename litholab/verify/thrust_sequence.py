@@ -2,7 +2,8 @@
 
 The built-in ``fold_thrust_belt`` scene (:mod:`litholab.scenes.fold_thrust_belt`:
 a frictional-plastic cover that softens with plastic strain, over a weak
-frictional detachment, pushed from the left wall) runs with markers only.
+frictional detachment, shortened against a backstop at the left) runs with
+markers only.
 A thrust is a localised band of high strain rate cutting up through the
 cover from the detachment (:func:`find_thrusts`): along a horizontal line in
 the lower cover the second invariant of the strain rate has a peak above
@@ -11,8 +12,9 @@ comes from the shift of the same peak on two lines half a kilometre above
 and below.
 
 A thrust ramp is fixed to its footwall, and the footwall of the frontal
-thrust is the undeformed foreland, which does not move: the frontal thrust
-stays where it formed until a new one takes over. So a jump of the frontal
+thrust is the undeformed foreland, which moves at most at the plate rate
+(towards a backstop): the frontal thrust stays where it formed, or drifts
+with the foreland, until a new one takes over. So a jump of the frontal
 thrust towards the foreland by more than ``min_separation`` is a new thrust
 (:func:`thrust_sequence`). Critical-taper wedges grow that way, thrust after
 thrust from the hinterland to the foreland (Davis et al. 1983; Dahlen 1990;
@@ -53,18 +55,20 @@ GROUP = "plasticity"
 #: thrust, in cover thicknesses (imbricate thrusts of critical wedges are 1-3 sheet thicknesses apart, so a
 #: wider band is distributed shortening, not one thrust). ``min_separation_sheets``: the smallest forward
 #: jump of the frontal thrust that is a new thrust, in cover thicknesses (half a sheet: more than the peak's
-#: wander by a cell or two). ``dip_offset``: the lines above and below for the dip (m). Records after every
+#: wander by a cell or two). ``dip_offset``: the lines above and below for the dip (m); ``max_dip``: the
+#: steepest band that is a thrust (degrees; the shear along the backstop is vertical). Records after every
 #: ``step`` of shortening (m); the thrusts required; the section's cell rows (the scene's 52 are cells of
 #: 0.5 x 0.25 km, 26 square cells of 0.5 km) and the duration (yr) of each mode.
 THRUST_SEQUENCE = dict(step=10.0e3, line_fraction=0.75, peak_factor=10.0, max_width_sheets=3.0,
-                       min_separation_sheets=0.5, dip_offset=0.5e3, required=2,
+                       min_separation_sheets=0.5, dip_offset=0.5e3, max_dip=60.0, required=2,
                        quick=dict(rows=(52,), duration=2.0e6), full=dict(rows=(26, 52), duration=3.0e6))
 
 _record = partial(Record.of, GROUP, "thrust_sequence")
 
 
 def find_thrusts(x, depth, strain_rate, *, line_depth, peak_factor: float = THRUST_SEQUENCE["peak_factor"],
-                 max_width: float = 12.0e3, dip_offset: float = THRUST_SEQUENCE["dip_offset"]) -> list[dict]:
+                 max_width: float = 12.0e3, dip_offset: float = THRUST_SEQUENCE["dip_offset"],
+                 max_dip: float = THRUST_SEQUENCE["max_dip"]) -> list[dict]:
     """Thrusts as localised bands of high strain rate crossing a horizontal line.
 
     Along the line at ``line_depth`` every local
@@ -76,6 +80,10 @@ def find_thrusts(x, depth, strain_rate, *, line_depth, peak_factor: float = THRU
     ``dip_offset`` above and below: positive when the thrust dips towards
     the wall (x = 0) and rises towards the foreland (a forethrust),
     negative for a backthrust, NaN if the band is not found on both lines.
+    A band steeper than ``max_dip`` is not a thrust (Andersonian thrusts dip
+    about 45 - phi / 2, 25-35 deg here; the shear along a vertical wall or
+    backstop is a band of about 90 deg) and is left out, as is a band whose
+    peak lies at either end of the line (the wall's own shear).
 
     Parameters
     ----------
@@ -95,6 +103,8 @@ def find_thrusts(x, depth, strain_rate, *, line_depth, peak_factor: float = THRU
         Widest band counted as a thrust (m, > 0).
     dip_offset : float, optional
         Vertical distance of the lines used for the dip (m, > 0).
+    max_dip : float, optional
+        Steepest band counted as a thrust (degrees, default 60).
 
     Returns
     -------
@@ -191,7 +201,8 @@ def find_thrusts(x, depth, strain_rate, *, line_depth, peak_factor: float = THRU
         band["dip"] = float(np.degrees(np.arctan2(dz, xu[iu] - xl[il])))
         if band["dip"] > 90.0:
             band["dip"] -= 180.0                                 # rises towards the wall: a backthrust
-    return found
+    # a band at the section's end is the shear along the wall or backstop, not a thrust
+    return [band for band in found if not abs(band["dip"]) > max_dip and x[0] < band["x"] < x[-1]]
 
 
 def _vertex(x, values, i: int) -> float:

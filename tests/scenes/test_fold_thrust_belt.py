@@ -82,7 +82,7 @@ def test_builtin_scene_parses_to_the_stated_set_up():
     # at least 8-10 cells across the cover for thrust ramps: 16 rows of 0.25 km over the 4 km cover
     cell_height = (spec.section["depth"] + spec.section["air_thickness"]) / spec.section["number_of_rows"]
     assert spec.kinematics["push_depth"] / cell_height >= 10
-    assert spec.push_above_surface is True
+    assert spec.kinematics["kind"] == "backstop" and spec.push_above_surface is False
     assert spec.section["thermal"] is False and spec.section["stokes"]["nonlinear_tolerance"] == 1e-2
     assert spec.section["stokes"]["picard_acceleration"] == "none"
     scene = copy.deepcopy(load_scene("fold_thrust_belt"))
@@ -159,7 +159,9 @@ def test_markers_keep_the_layer_and_upwind_smears_it(tiny_run):
         upwind_err = ds["evaporite_area_error"].sel(transport="upwind").values
         fraction = ds["evaporite_fraction"].isel(time=-1).load()
     assert np.max(np.abs(err)) <= 0.02                       # markers: area within 2 %
-    assert np.max(np.abs(upwind_err)) <= 1e-6                # upwind is conservative: the area stays
+    # upwind is conservative: its area follows the net flux through the sides, counted with each step's
+    # starting fraction in the boundary cells (the model sub-steps within a step: 1e-3 of the area)
+    assert np.max(np.abs(upwind_err)) <= 1e-3
     # both spread the layer where the wedge deforms it near the wall (real thickening into partial cells);
     # within 0.25 Myr the smeared fractions are alike (the belt's full run separates them, see the slow test)
     assert float(smeared.sel(transport="upwind")) > 0.0
@@ -216,8 +218,14 @@ def test_base_level_is_the_foreland_and_the_wedge_at_the_wall_is_not_eroded(tiny
     # the wedge stands highest at the push wall and falls towards the open (base-level) foreland edge
     assert end[0] >= end.max() - 50.0 and end[0] > 500.0
     assert abs(end[-1]) < 0.02 * end[0]
-    # Landlab's topography and the section's rock surface agree at the wall (no erosion pit at the wall)
-    np.testing.assert_allclose(topo.isel(time=-1, x_profile=0), surface.isel(time=-1, x_profile=0), atol=50.0)
+    # Landlab's topography and the section's rock surface agree at the wall (no erosion pit at the wall), to
+    # less than one step's growth of the wedge there (5 steps of 25 kyr between snapshots): the wall's map
+    # node is closed, no eroder works on it
+    wall = topo.isel(x_profile=0).values
+    one_step = (wall[-1] - wall[-2]) / 5.0
+    assert one_step > 0.0
+    np.testing.assert_allclose(topo.isel(time=-1, x_profile=0), surface.isel(time=-1, x_profile=0),
+                               atol=one_step)
     assert np.all(np.diff(topo.isel(x_profile=0).values) >= 0)      # it grows all the time
 
 
@@ -237,7 +245,7 @@ def test_wall_push_moves_the_whole_wall_above_the_detachment_and_balances():
 
 def test_push_above_surface_is_refused_with_other_kinematics():
     scene = copy.deepcopy(load_scene("fold_thrust_belt"))
-    scene["kinematics"].update(kind="side_inflow")
+    scene["kinematics"].update(kind="side_inflow", push_above_surface=True)
     with pytest.raises(ValueError, match=r"\[kinematics\] push_above_surface applies to kind = 'cover_push'"):
         kind.parse(scene)
     scene["kinematics"].pop("push_above_surface")
@@ -245,18 +253,23 @@ def test_push_above_surface_is_refused_with_other_kinematics():
     assert kind.parse(scene).push_above_surface is False
 
 
-def test_rock_entering_through_the_wall_is_intact():
+@pytest.mark.parametrize("kinematics, side, rows", [
+    ({"kind": "backstop"}, "right", lambda y: y < 0.0),                       # the foreland, below the surface
+    ({"kind": "cover_push", "push_above_surface": True}, "left", lambda y: y > -2.0e3),   # the wall's rows
+])
+def test_rock_entering_through_a_side_is_intact(kinematics, side, rows):
     scene = tiny(duration=50.0e3)
     scene["transport"]["methods"] = ["markers"]
+    scene["kinematics"].update(kinematics)
     (belt,) = kind.build(scene)
     for _ in range(2):
         belt.step(25.0e3)
     sw, g = belt.section.markers, belt.sgrid
     strain = sw.properties["accumulated_strain"]
-    pushed = sw.y > -2.0e3                                # the rows that move in: the cover and what lies above
-    wall = (sw.x < g.x0 + g.dx) & pushed
-    assert wall.any() and np.all(strain[wall] == 0.0)
-    assert strain[~wall].max() > 0.0                      # the rock deforms once inside
+    at_side = (sw.x < g.x0 + g.dx) if side == "left" else (sw.x > g.x1 - g.dx)
+    entering = at_side & rows(sw.y)
+    assert entering.any() and np.all(strain[entering] == 0.0)
+    assert strain[~entering].max() > 0.0                  # the rock deforms once inside
 
 
 # --------------------------------------------------------------------------- the component's new options
