@@ -294,6 +294,14 @@ def layer_materials(below, layers: Sequence[tuple[str, float | None]], materials
     return material
 
 
+#: The pressure constant of a closed section: zero in the top-left cell, the top of the sticky air, so that
+#: the rock's pressure is its overburden. A zero mean over the cells (:class:`BoundaryConditions`' default)
+#: shifts it down by the box's mean lithostatic pressure, negative in the upper kilometres of the rock,
+#: where a pressure-dependent yield stress clips it to zero. An open side's traction fixes the pressure
+#: instead.
+AIR_TOP_PRESSURE = {"pressure": "point", "pressure_value": 0.0, "pressure_cell": (-1, 0)}
+
+
 def stokes_flow(stokes, boundary_conditions, grid: StaggeredGrid) -> StokesFlow:
     """The section's :class:`StokesFlow` from its options and boundary conditions.
 
@@ -305,7 +313,8 @@ def stokes_flow(stokes, boundary_conditions, grid: StaggeredGrid) -> StokesFlow:
         :data:`SECTION_STOKES_DEFAULTS`.
     boundary_conditions : BoundaryConditions or callable or None
         The velocity conditions, or a function of the section grid that makes
-        them; None: those of ``stokes`` or free slip on every side.
+        them; None: those of ``stokes`` or free slip on every side with the
+        pressure zero at the top of the air (:data:`AIR_TOP_PRESSURE`).
     grid : StaggeredGrid
         The section grid.
 
@@ -322,7 +331,7 @@ def stokes_flow(stokes, boundary_conditions, grid: StaggeredGrid) -> StokesFlow:
     if isinstance(stokes, StokesFlow):
         if bc is not None and stokes.bc is not None:
             raise ValueError("boundary_conditions are given twice: as boundary_conditions and as stokes.bc")
-        return replace(stokes, bc=bc or stokes.bc or BoundaryConditions())
+        return replace(stokes, bc=bc or stokes.bc or BoundaryConditions(**AIR_TOP_PRESSURE))
     if stokes is not None and not isinstance(stokes, Mapping):
         raise TypeError(f"stokes must be a StokesFlow, a mapping of its options or None, got {type(stokes).__name__}")
     options = {**SECTION_STOKES_DEFAULTS, **(stokes or {})}
@@ -331,7 +340,7 @@ def stokes_flow(stokes, boundary_conditions, grid: StaggeredGrid) -> StokesFlow:
     if unknown:
         raise ValueError(f"stokes: unknown option(s) {unknown}; StokesFlow takes {', '.join(allowed)} "
                          "(the boundary conditions are boundary_conditions)")
-    return StokesFlow(bc=bc or BoundaryConditions(), **options)
+    return StokesFlow(bc=bc or BoundaryConditions(**AIR_TOP_PRESSURE), **options)
 
 
 def prescribed_flow(velocity: Callable, grid: StaggeredGrid) -> PrescribedFlow:
@@ -501,5 +510,5 @@ def _marker_updates_and_composition(materials: MaterialTable, material_transport
     return extra
 
 
-__all__ = ["SECTION_STOKES_DEFAULTS", "Section", "build_section", "layer_materials", "linear_geotherm",
-           "prescribed_flow", "section_grid", "stokes_flow"]
+__all__ = ["AIR_TOP_PRESSURE", "SECTION_STOKES_DEFAULTS", "Section", "build_section", "layer_materials",
+           "linear_geotherm", "prescribed_flow", "section_grid", "stokes_flow"]

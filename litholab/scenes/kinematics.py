@@ -56,6 +56,7 @@ import numpy as np
 
 from litholab import SECONDS_PER_YEAR
 from litholab.markers import Inflow, Stratigraphy
+from litholab.model.section import AIR_TOP_PRESSURE  # zero pressure at the top of the air (a closed sandbox)
 from litholab.registry import check_name, choose, register, register_names
 from litholab.stokes import BoundaryConditions, Side
 
@@ -124,11 +125,6 @@ def plate_collision(sgrid, kinematics: Mapping, surface: float = 0.0) -> Boundar
                               top="free_slip")
 
 
-#: The pressure constant of a closed sandbox: zero in the top-left cell (sticky air), so that the rock's
-#: pressure is its overburden. The default (zero mean over the cells) shifts it down by the box's mean
-#: lithostatic pressure: the rock near the surface then has a negative pressure, which a pressure-
-#: dependent yield stress clips to zero, leaving the upper kilometres as weak as their cohesion.
-AIR_TOP_PRESSURE = {"pressure": "point", "pressure_value": 0.0, "pressure_cell": (-1, 0)}
 
 
 def cover_push(sgrid, kinematics: Mapping, surface: float = 0.0) -> BoundaryConditions:
