@@ -43,6 +43,8 @@ Cases (``CASES``), each returning records in the shared format:
   its ``Ketcham2007FC`` with rmr0 = 0.8573573 and l0 = 16.38 um, 1-Myr
   isothermal intervals, no standard normalisation): mean track length at
   10 K/Myr (14.538333 um) and ages at 0.5, 1 and 2 K/Myr.
+* ``ft_sphere`` (:mod:`litholab.verify.alpha`): Farley et al. (1996)'s Ft of a
+  sphere against a Monte Carlo of alpha ejection (tolerance 0.5 %).
 * ``detrital_pdf`` (:mod:`litholab.verify.detrital`): two zones of steady
   erosion in one catchment; the detrital density's mode weights against the
   sediment each zone supplies.
@@ -461,6 +463,7 @@ CASES = {
     "aft_convention": aft_convention_case,
 }
 
+from .alpha import CASES as _ALPHA  # noqa: E402  (alpha ejection, its own module)
 from .detrital import CASES as _DETRITAL  # noqa: E402  (the detrital distributions, their own module)
 
-CASES.update(_DETRITAL)
+CASES.update({**_DETRITAL, **_ALPHA})
