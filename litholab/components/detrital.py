@@ -4,7 +4,7 @@ The sediment leaving an outlet mixes the rock eroded in its catchment, each
 node contributing in proportion to its erosion rate times its cell area (the
 sediment flux it supplies; Brewer et al. 2003, Ruhl & Hodges 2005, Pecube's
 detrital module, Whipp et al. 2009). A grain from a node carries that node's
-surface age, measured with an uncertainty; the distribution of grain ages
+surface age, dated with an uncertainty; the distribution of grain ages
 at the outlet is then the erosion-weighted probability density
 
     p(a) = sum_i w_i N(a; a_i, s_i) / sum_i w_i,   w_i = max(E_i, 0) A_i,

@@ -19,9 +19,9 @@ weight), the cells graded toward the grain surface (faces at
 on the grain surface. A cooling grain's age profile has a boundary layer at its
 surface far thinner than any cell, with the age growing as the logarithm of
 the depth below it: uniform cells converge at first order only on such a
-profile (measured: order 0.95-1.07 from 10 to 320 cells on linear cooling),
-the graded cells at second order (1.71, 1.84, 1.91, 1.97), as on an isothermal
-hold (2.0 for both). In time a theta scheme, Crank-Nicolson (``theta = 1/2``,
+profile, the graded cells at second order, as both do on an isothermal hold
+(the orders are ``verify thermochron radial_convergence``'s records and
+benchmarks/README's). In time a theta scheme, Crank-Nicolson (``theta = 1/2``,
 second order) by default, with ``D`` at the mean temperature of each step.
 Where a step's grain-scale Fourier number ``lambda_1 D dt / a^2`` exceeds
 ``fourier_limit`` (the slowest mode relaxes by ``exp(-5)`` within the step) the

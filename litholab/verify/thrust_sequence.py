@@ -76,7 +76,7 @@ def find_thrusts(x, depth, strain_rate, *, line_depth, peak_factor: float = THRU
     strongest first; a weaker maximum inside a stronger band's full width at
     half maximum belongs to it); a band whose full width at half maximum is
     no wider than ``max_width`` is a thrust, at its maximum.
-    Its dip is measured from the maxima of the same band on the lines
+    Its dip comes from the maxima of the same band on the lines
     ``dip_offset`` above and below: positive when the thrust dips towards
     the wall (x = 0) and rises towards the foreland (a forethrust),
     negative for a backthrust, NaN if the band is not found on both lines.
@@ -208,7 +208,7 @@ def find_thrusts(x, depth, strain_rate, *, line_depth, peak_factor: float = THRU
 def _vertex(x, values, i: int) -> float:
     """x (m) of the maximum of the parabola through log ``values`` at nodes ``i - 1, i, i + 1`` (node ``i`` at an end).
 
-    The sub-node position of a peak, so that dips measured over a short
+    The sub-node position of a peak, so that dips taken over a short
     vertical distance are not quantised by the node spacing.
     """
     if i == 0 or i == len(x) - 1 or min(values[i - 1], values[i + 1]) <= 0:

@@ -98,7 +98,8 @@ def test_radial_convergence_is_second_order_on_a_smooth_cooling_path():
     assert graded[40].error < 1e-3 and graded[40].error < uniform[40].error / 10
 
 
-@pytest.mark.skipif(not HAS_PYFTRACKS, reason="pyFTracks (the verify extra) is not installed")
+@pytest.mark.skipif(not HAS_PYFTRACKS, reason="compares with pyFTracks, an optional dependency: "
+                                              "pip install litholab[verify] (the verify case then records a skip)")
 def test_default_aft_ages_match_pyftracks():
     from litholab.verify.thermochron import aft_convention_case
 
