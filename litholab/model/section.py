@@ -457,14 +457,10 @@ def build_section(x, surface, *, depth: float = 100.0e3, air_thickness: float = 
     grid = section_grid(x, h0, depth=depth, air_thickness=air_thickness, number_of_columns=number_of_columns,
                         number_of_rows=number_of_rows)
     air_id = materials.id(air)
-    swarm = MarkerSwarm.regular(grid, markers_per_cell, seed=seed, column_phase=True)
-    surface_at_markers = np.interp(swarm.x, x, h0)
-    _populated(swarm, surface_at_markers - swarm.y, surface_at_markers, list(layers), materials, air_id,
-               geotherm=geo, surface_t=surface_temperature, initial_temperature=initial_temperature)
-    heat = None if geo is None else Thermal(bc=ThermalBC(
-        top=("temperature", surface_temperature),
-        bottom=("temperature", geo.base_temperature(np.interp(grid.x_nodes, x, h0)))), scheme=thermal_scheme,
-        surface_heat="chain")
+    swarm = _layered_markers(grid, x, h0, list(layers), materials, air_id, int(markers_per_cell), seed,
+                             geotherm=geo, surface_t=surface_temperature, initial_temperature=initial_temperature)
+    heat = None if geo is None else _heat(grid, geo.base_temperature(np.interp(grid.x_nodes, x, h0)),
+                                          surface_temperature, thermal_scheme)
     motion = (stokes_flow(stokes, boundary_conditions, grid) if flow == "stokes"
               else prescribed_flow(kinematic_velocity or _at_rest, grid))
     population = _population(inflow, grid, materials, list(layers), int(markers_per_cell), seed)
@@ -476,6 +472,21 @@ def build_section(x, surface, *, depth: float = 100.0e3, air_thickness: float = 
                   advection=advection, courant=courant, surface=process,
                   **_marker_updates_and_composition(materials, material_transport))
     return Section(model, process, materials, air_id, sediment_id, geo)
+
+
+def _layered_markers(grid: StaggeredGrid, x, h0, layers: list, materials: MaterialTable, air_id: int, per_cell: int,
+                     seed: int, **temperature) -> MarkerSwarm:
+    """The section's markers: regular columns with random phases (``column_phase``), the layers, air, temperature."""
+    swarm = MarkerSwarm.regular(grid, per_cell, seed=seed, column_phase=True)
+    surface_at_markers = np.interp(swarm.x, x, h0)
+    _populated(swarm, surface_at_markers - swarm.y, surface_at_markers, layers, materials, air_id, **temperature)
+    return swarm
+
+
+def _heat(grid: StaggeredGrid, base_temperature, surface_temperature: float, scheme: str) -> Thermal:
+    """Heat with the top at ``surface_temperature`` and the base at ``base_temperature`` (K), sides insulated."""
+    return Thermal(bc=ThermalBC(top=("temperature", surface_temperature), bottom=("temperature", base_temperature)),
+                   scheme=scheme, surface_heat="chain")
 
 
 def _checked_geotherm(geotherm, thermal: bool, initial_temperature, **setting):

@@ -226,6 +226,42 @@ def _aft_serial(time, temperature, c0, c1, c2, c3, alpha, rmr0, kappa, smyr, max
                   trapezoid, out)
 
 
+def _checked_options(rmr0, kappa, initial_length, convention, standard_density, max_temperature_step,
+                     max_time_growth, quadrature) -> tuple:
+    """:func:`aft_ages`' options checked: ``(rmr0, kappa, standard density, temperature step, time growth,
+    smallest piece as a fraction of the path)``; a ValueError names the option that is out of range."""
+    rmr0 = float(rmr0)
+    if not 0.0 <= rmr0 < 1.0:
+        raise ValueError(f"rmr0 must be in [0, 1), got {rmr0!r}")
+    kappa = 1.04 - rmr0 if kappa is None else float(kappa)
+    if not kappa > 0:
+        raise ValueError(f"kappa must be > 0, got {kappa!r}")
+    if not (np.isfinite(initial_length) and initial_length > 0):
+        raise ValueError(f"initial_length must be > 0 (um), got {initial_length!r}")
+    if standard_density is None:
+        if not isinstance(convention, str) or convention not in AGE_CONVENTIONS:
+            raise ValueError(f"convention must be one of {', '.join(repr(c) for c in AGE_CONVENTIONS)}, "
+                             f"got {convention!r}")
+        standard_density = AGE_CONVENTIONS[convention]
+    try:
+        standard_density = float(standard_density)
+    except (TypeError, ValueError):
+        raise ValueError(f"standard_density must be a number in (0, 1], got {standard_density!r}") from None
+    if not 0.0 < standard_density <= 1.0:
+        raise ValueError(f"standard_density must be in (0, 1], got {standard_density!r}")
+    max_step = check_temperature_step(max_temperature_step)
+    try:
+        growth = float(max_time_growth)
+    except (TypeError, ValueError):
+        raise ValueError(f"max_time_growth must be a number > 0 or inf, got {max_time_growth!r}") from None
+    if not growth > 0:
+        raise ValueError(f"max_time_growth must be > 0 or inf, got {max_time_growth!r}")
+    min_fraction = MIN_PIECE_FRACTION if np.isfinite(growth) else 1.0
+    if quadrature not in ("trapezoid", "left"):
+        raise ValueError(f"quadrature must be 'trapezoid' or 'left', got {quadrature!r}")
+    return rmr0, kappa, standard_density, max_step, growth, min_fraction
+
+
 def aft_ages(time, temperature, *, rmr0: float = DEFAULT_RMR0, kappa: float | None = None,
              initial_length: float = INITIAL_LENGTH_UM, convention: str = DEFAULT_CONVENTION,
              standard_density: float | None = None, max_temperature_step: float = DEFAULT_MAX_TEMPERATURE_STEP,
@@ -294,35 +330,9 @@ def aft_ages(time, temperature, *, rmr0: float = DEFAULT_RMR0, kappa: float | No
     100.5
     """
     t, temp = check_paths(time, temperature)
-    rmr0 = float(rmr0)
-    if not 0.0 <= rmr0 < 1.0:
-        raise ValueError(f"rmr0 must be in [0, 1), got {rmr0!r}")
-    kappa = 1.04 - rmr0 if kappa is None else float(kappa)
-    if not kappa > 0:
-        raise ValueError(f"kappa must be > 0, got {kappa!r}")
-    if not (np.isfinite(initial_length) and initial_length > 0):
-        raise ValueError(f"initial_length must be > 0 (um), got {initial_length!r}")
-    if standard_density is None:
-        if not isinstance(convention, str) or convention not in AGE_CONVENTIONS:
-            raise ValueError(f"convention must be one of {', '.join(repr(c) for c in AGE_CONVENTIONS)}, "
-                             f"got {convention!r}")
-        standard_density = AGE_CONVENTIONS[convention]
-    try:
-        standard_density = float(standard_density)
-    except (TypeError, ValueError):
-        raise ValueError(f"standard_density must be a number in (0, 1], got {standard_density!r}") from None
-    if not 0.0 < standard_density <= 1.0:
-        raise ValueError(f"standard_density must be in (0, 1], got {standard_density!r}")
-    max_step = check_temperature_step(max_temperature_step)
-    try:
-        growth = float(max_time_growth)
-    except (TypeError, ValueError):
-        raise ValueError(f"max_time_growth must be a number > 0 or inf, got {max_time_growth!r}") from None
-    if not growth > 0:
-        raise ValueError(f"max_time_growth must be > 0 or inf, got {max_time_growth!r}")
-    min_fraction = MIN_PIECE_FRACTION if np.isfinite(growth) else 1.0
-    if quadrature not in ("trapezoid", "left"):
-        raise ValueError(f"quadrature must be 'trapezoid' or 'left', got {quadrature!r}")
+    rmr0, kappa, standard_density, max_step, growth, min_fraction = _checked_options(
+        rmr0, kappa, initial_length, convention, standard_density, max_temperature_step, max_time_growth,
+        quadrature)
     c = KETCHAM_2007
     out = np.empty((temp.shape[0], 2))
     kernel = _aft_parallel if (parallel or DEFAULT).pays(temp.size, "nodes") else _aft_serial

@@ -128,6 +128,22 @@ def find_thrusts(x, depth, strain_rate, *, line_depth, peak_factor: float = THRU
     >>> len(t), round(t[0]["x"]), round(t[0]["dip"])    # 10 km - 2 km / tan(30 deg) = 6536 m
     (1, 6536, 30)
     """
+    x, z, field, line = _checked_lines(x, depth, strain_rate, line_depth, peak_factor=peak_factor,
+                                       max_width=max_width, dip_offset=dip_offset)
+    found = [b for b in _bands(x, z, field, line, peak_factor) if b["width"] <= max_width]
+    if not found:
+        return []
+    upper = _bands(x, z, field, np.clip(line - dip_offset, z[0], z[-1]), peak_factor)
+    lower = _bands(x, z, field, np.clip(line + dip_offset, z[0], z[-1]), peak_factor)
+    reach = max_width + dip_offset / np.tan(np.radians(10.0))    # a ramp dipping >= 10 deg stays this close
+    for band in found:
+        band["dip"] = _dip(band["x"], upper, lower, 2.0 * dip_offset, reach)
+    # a band at the section's end is the shear along the wall or backstop, not a thrust
+    return [band for band in found if not abs(band["dip"]) > max_dip and x[0] < band["x"] < x[-1]]
+
+
+def _checked_lines(x, depth, strain_rate, line_depth, *, peak_factor, max_width, dip_offset):
+    """:func:`find_thrusts`' inputs checked; ``(x, depths increasing, strain rate on them, line depth per column)``."""
     x = np.asarray(x, dtype=float)
     depth = np.asarray(depth, dtype=float)
     eps = np.asarray(strain_rate, dtype=float)
@@ -148,61 +164,55 @@ def find_thrusts(x, depth, strain_rate, *, line_depth, peak_factor: float = THRU
                          f"{np.max(depth):g}] m at every x, got {line_depth!r}")
     if np.any(eps[np.isfinite(eps)] < 0):
         raise ValueError("strain_rate must be >= 0 1/s (a second invariant)")
-
     order = np.argsort(depth)
-    z, field = depth[order], eps[order]
+    return x, depth[order], eps[order], line
 
-    def line_at(d):
-        """The strain rate along the line at depths ``d`` (m, one per column), linear between node rows."""
-        k = np.clip(np.searchsorted(z, d) - 1, 0, z.size - 2)
-        w = np.clip((d - z[k]) / (z[k + 1] - z[k]), 0.0, 1.0)
-        cols = np.arange(x.size)
-        return (1.0 - w) * field[k, cols] + w * field[k + 1, cols]
 
-    def bands(d):
-        line = line_at(d)
-        finite = np.isfinite(line)
-        if not finite.any():
-            return []
-        filled = np.where(finite, line, 0.0)
-        median = float(np.median(line[finite]))
-        left, right = np.r_[-np.inf, filled[:-1]], np.r_[filled[1:], -np.inf]
-        peaks = np.flatnonzero((filled >= left) & (filled > right) & (filled > peak_factor * median))
-        claimed = np.zeros(x.size, dtype=bool)
-        out = []
-        for i in peaks[np.argsort(filled[peaks])[::-1]]:          # the strongest first
-            if claimed[i]:
-                continue
-            half = filled >= 0.5 * filled[i]                         # full width at half maximum
-            runs = np.cumsum(np.r_[True, half[1:] != half[:-1]])
-            band = runs == runs[i]
-            claimed |= band
-            a, b = np.flatnonzero(band)[[0, -1]]
-            lo = 0.5 * (x[a - 1] + x[a]) if a > 0 else x[0]       # half way to the neighbours
-            hi = 0.5 * (x[b] + x[b + 1]) if b < x.size - 1 else x[-1]
-            out.append(dict(x=_vertex(x, filled, i), width=float(hi - lo), strain_rate=float(filled[i])))
-        return sorted(out, key=lambda t: t["x"])
+def _line_at(x, z, field, d) -> np.ndarray:
+    """The strain rate along the line at depths ``d`` (m, one per column), linear between node rows ``z``."""
+    k = np.clip(np.searchsorted(z, d) - 1, 0, z.size - 2)
+    w = np.clip((d - z[k]) / (z[k + 1] - z[k]), 0.0, 1.0)
+    cols = np.arange(x.size)
+    return (1.0 - w) * field[k, cols] + w * field[k + 1, cols]
 
-    found = [b for b in bands(line) if b["width"] <= max_width]
-    if not found:
+
+def _bands(x, z, field, d, peak_factor) -> list[dict]:
+    """Bands of high strain rate along the line at ``d``: ``x`` (m), ``width`` (m, FWHM), ``strain_rate``, by x."""
+    values = _line_at(x, z, field, d)
+    finite = np.isfinite(values)
+    if not finite.any():
         return []
-    upper, lower = bands(np.clip(line - dip_offset, z[0], z[-1])), bands(np.clip(line + dip_offset, z[0], z[-1]))
-    dz = 2.0 * dip_offset
-    reach = max_width + dip_offset / np.tan(np.radians(10.0))    # a ramp dipping >= 10 deg stays this close
-    for band in found:
-        band["dip"] = float("nan")
-        if dz <= 0 or not upper or not lower:
+    filled = np.where(finite, values, 0.0)
+    median = float(np.median(values[finite]))
+    left, right = np.r_[-np.inf, filled[:-1]], np.r_[filled[1:], -np.inf]
+    peaks = np.flatnonzero((filled >= left) & (filled > right) & (filled > peak_factor * median))
+    claimed = np.zeros(x.size, dtype=bool)
+    out = []
+    for i in peaks[np.argsort(filled[peaks])[::-1]]:          # the strongest first
+        if claimed[i]:
             continue
-        xu = np.array([b["x"] for b in upper])
-        xl = np.array([b["x"] for b in lower])
-        iu, il = int(np.argmin(np.abs(xu - band["x"]))), int(np.argmin(np.abs(xl - band["x"])))
-        if abs(xu[iu] - band["x"]) > reach or abs(xl[il] - band["x"]) > reach:
-            continue
-        band["dip"] = float(np.degrees(np.arctan2(dz, xu[iu] - xl[il])))
-        if band["dip"] > 90.0:
-            band["dip"] -= 180.0                                 # rises towards the wall: a backthrust
-    # a band at the section's end is the shear along the wall or backstop, not a thrust
-    return [band for band in found if not abs(band["dip"]) > max_dip and x[0] < band["x"] < x[-1]]
+        half = filled >= 0.5 * filled[i]                         # full width at half maximum
+        runs = np.cumsum(np.r_[True, half[1:] != half[:-1]])
+        band = runs == runs[i]
+        claimed |= band
+        a, b = np.flatnonzero(band)[[0, -1]]
+        lo = 0.5 * (x[a - 1] + x[a]) if a > 0 else x[0]       # half way to the neighbours
+        hi = 0.5 * (x[b] + x[b + 1]) if b < x.size - 1 else x[-1]
+        out.append(dict(x=_vertex(x, filled, i), width=float(hi - lo), strain_rate=float(filled[i])))
+    return sorted(out, key=lambda t: t["x"])
+
+
+def _dip(x0: float, upper: list, lower: list, dz: float, reach: float) -> float:
+    """Dip (degrees) of the band at ``x0`` from its peaks on the lines ``dz`` apart; NaN if one is missing."""
+    if not upper or not lower:
+        return float("nan")
+    xu = np.array([b["x"] for b in upper])
+    xl = np.array([b["x"] for b in lower])
+    iu, il = int(np.argmin(np.abs(xu - x0))), int(np.argmin(np.abs(xl - x0)))
+    if abs(xu[iu] - x0) > reach or abs(xl[il] - x0) > reach:
+        return float("nan")
+    dip = float(np.degrees(np.arctan2(dz, xu[iu] - xl[il])))
+    return dip - 180.0 if dip > 90.0 else dip                   # rising towards the wall: a backthrust
 
 
 def _vertex(x, values, i: int) -> float:
