@@ -40,6 +40,10 @@ The base of the first two is ``[kinematics] base`` (family ``section_base``):
 * ``winkler``: the same with a Winkler base of stiffness
   ``winkler_stiffness`` (Pa/m; default ``(rho_mantle - rho_deepest layer) g``
   is the caller's to give): the cheap compensation of crust-only models;
+  with ``elastic_thickness`` (m) the foundation carries an elastic plate
+  (the mantle lithosphere of Beaumont et al. 1992 and Willett et al. 1993)
+  that spreads the range's load over its flexural wavelength: foreland
+  basins beside the range;
 * ``outflow``: the closed box of earlier versions: the inflow leaves through
   the base at a prescribed uniform rate, so the whole box sinks.
 
@@ -59,6 +63,7 @@ from litholab.markers import Inflow, Stratigraphy
 from litholab.model.section import AIR_TOP_PRESSURE  # zero pressure at the top of the air (a closed sandbox)
 from litholab.registry import check_name, choose, register, register_names
 from litholab.stokes import BoundaryConditions, Side
+from litholab.stokes.boundary import flexural_rigidity
 
 
 @dataclass(frozen=True)
@@ -183,6 +188,8 @@ def _opened(bc: BoundaryConditions, kinematics: Mapping) -> BoundaryConditions:
     extra = {}
     if base == "winkler":
         extra["winkler_stiffness"] = kinematics.get("winkler_stiffness")
+        if kinematics.get("elastic_thickness") is not None:
+            extra["flexural_rigidity"] = flexural_rigidity(kinematics["elastic_thickness"])
     bottom = Side(bottom.kind, tangential_velocity=bottom.tangential_velocity, normal=base if base == "winkler"
                   else "traction", normal_traction="lithostatic", **extra)
     return BoundaryConditions(left=_with_the_air_above(bc.left), right=_with_the_air_above(bc.right), bottom=bottom,
@@ -241,7 +248,8 @@ register("section_kinematics", "backstop", Kinematics(backstop, 1.0),
 #: The bases of the plate kinematics (family ``section_base``).
 SECTION_BASES = register_names("section_base", {
     "open": "open base at the initial lithostatic pressure and open top: isostatic compensation",
-    "winkler": "Winkler base (winkler_stiffness, Pa/m) and open top: compensation of crust-only models",
+    "winkler": "Winkler base (winkler_stiffness, Pa/m; elastic_thickness, m, for a plate on it) and open top: "
+               "compensation of crust-only models, local or flexural",
     "outflow": "closed box: the inflow leaves through the base at a uniform prescribed rate (the box sinks)"})
 
 
@@ -257,7 +265,8 @@ def boundary_conditions(sgrid, kinematics: Mapping, surface: float = 0.0) -> Bou
         (m/yr), what the kind reads (``s_point``, ``push_depth``, m) and
         the ``base`` (family ``section_base``, default ``"open"``; not for
         the sandbox kinds ``cover_push`` and ``backstop``) with its
-        ``winkler_stiffness`` (Pa/m).
+        ``winkler_stiffness`` (Pa/m) and ``elastic_thickness`` (m, the
+        plate on a Winkler base; Landlab's E = 7e10 Pa and nu = 0.25).
     surface : float, optional
         Elevation of the initial rock surface at the sides (m).
     """

@@ -27,7 +27,9 @@ defaults: both read their scene with :func:`parse_family` and build it with
     ``convergence_rate`` (m/yr), ``s_point`` (m, default mid-width) and
     ``push_depth`` (m below the initial surface, default the section's depth),
     ``base`` (family ``section_base``: ``"open"``, default, ``"winkler"``
-    with ``winkler_stiffness`` Pa/m, or ``"outflow"``). Over a closed base
+    with ``winkler_stiffness`` Pa/m and optionally ``elastic_thickness`` m, a
+    plate on the foundation that flexes under the range: foreland basins;
+    or ``"outflow"``). Over a closed base
     the plates carry the initial layering in; over an open or Winkler one
     what enters takes its nearest marker's rock (:func:`layered_inflow`).
     The built-in scene is a crust-only box over a Winkler base; the section
@@ -143,7 +145,7 @@ FAMILY_SCHEMA: dict[str, dict[str, Key]] = {
     "kinematics": {"kind": String("basal_discontinuity", family="section_kinematics"),
                    "convergence_rate": Number(0.02, "m/yr", ge=0), "s_point": Number(None, "m"),
                    "push_depth": Number(None, "m", gt=0), "base": String("open", family="section_base"),
-                   "winkler_stiffness": Number(None, "Pa/m", gt=0)},
+                   "winkler_stiffness": Number(None, "Pa/m", gt=0), "elastic_thickness": Number(None, "m", ge=0)},
     "stokes": {"fssa": Key("any", 0.5), "viscosity_mean": String("geometric", family="marker_mean"),
                "gravity": Number(9.81, "m s-2", ge=0), "nonlinear_tolerance": Key("any", False),
                "max_picard": Integer(25, ge=1), "picard_acceleration": String("none", family="picard_acceleration")},
@@ -317,8 +319,11 @@ def _kinematics(k: Mapping, width: float, depth: float) -> dict:
             raise ValueError("scene [kinematics] base = 'winkler' needs winkler_stiffness (Pa/m, > 0): "
                              "(rho_mantle - rho_crust) g for a crust-only section")
         kinematics["winkler_stiffness"] = k["winkler_stiffness"]
-    elif k["winkler_stiffness"] is not None:
-        raise ValueError(f"scene [kinematics] winkler_stiffness applies to base = 'winkler', got base = {k['base']!r}")
+        kinematics["elastic_thickness"] = k["elastic_thickness"]
+    else:
+        for name in ("winkler_stiffness", "elastic_thickness"):
+            if k[name] is not None:
+                raise ValueError(f"scene [kinematics] {name} applies to base = 'winkler', got base = {k['base']!r}")
     if not kinematics["push_depth"] <= depth:
         raise ValueError(f"scene [kinematics] push_depth must lie above the base ([section] depth = {depth:g} m), "
                          f"got {kinematics['push_depth']!r}")

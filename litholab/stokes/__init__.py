@@ -29,7 +29,7 @@ from ..linalg import (
 )
 from ..validation import check_finite, check_positive, check_shape
 from .assembly import Layout, assemble, pressure_scale
-from .boundary import BoundaryConditions, Side, lithostatic_traction, resolve
+from .boundary import BoundaryConditions, Side, flexural_rigidity, lithostatic_traction, resolve
 from .diagnostics import vrms
 
 
@@ -299,5 +299,5 @@ def _solve_info(lin, kcont: float, layout: Layout, matrix, assembly_s: float, to
 
 __all__ = [
     "backends", "BoundaryConditions", "Layout", "Side", "SolverError", "SolverWorkspace", "StokesSolution",
-    "lithostatic_traction", "pardiso_available", "solve_stokes", "vrms",
+    "flexural_rigidity", "lithostatic_traction", "pardiso_available", "solve_stokes", "vrms",
 ]

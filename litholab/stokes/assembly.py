@@ -21,7 +21,11 @@ Equations:
   ``w`` the deflection so far, zero for a plain traction side; the term in
   ``dt`` makes the restoring stress implicit in the coming step), divided by
   ``dy`` to the momentum rows' scale. No continuity row is then given up for
-  the pressure constant: the traction fixes it.
+  the pressure constant: the traction fixes it. A plate of flexural
+  rigidity ``D`` on the bottom's foundation adds ``D d^4 w_new / dx^4`` to the
+  restoring stress (``w_new = w - dt vy``, implicit like the Winkler term),
+  the five-point difference along the bottom's vy nodes, mirrored at the left
+  and right sides.
 
 Tangential velocities beyond a side are ghost values: free slip mirrors the
 inner value (``dv_t/dn = 0``); no slip uses the quadratic extrapolation
@@ -240,6 +244,11 @@ def assemble(grid: StaggeredGrid, eta_basic: np.ndarray, eta_pressure: np.ndarra
         t0 = np.asarray(getattr(bv, f"traction_{side}"), dtype=float) if bv.open else np.zeros(nx)
         held[side] = t0 + k * w
         stiff[side] = k * (float(dt) if dt is not None else 0.0)
+    rigidity = float(bv.flexure_bottom) if bv.open.get("bottom", False) else 0.0
+    flex = rigidity * (float(dt) if dt is not None else 0.0) / float(grid.dx) ** 4
+    if rigidity > 0:
+        held["bottom"] = held["bottom"] + rigidity * fourth_difference(
+            np.asarray(deflection.get("bottom", np.zeros(nx)), dtype=float)) / float(grid.dx) ** 4
     open_bottom, open_top = bool(bv.open.get("bottom", False)), bool(bv.open.get("top", False))
     fix_pressure = not any(bv.open.values())
     rows, cols, vals, rhs = _triplets(
@@ -255,20 +264,38 @@ def assemble(grid: StaggeredGrid, eta_basic: np.ndarray, eta_pressure: np.ndarra
         np.ascontiguousarray(fssa_drho_dy if fssa else empty, dtype=float),
         int(pressure_cell[0]) % ny if fix_pressure else -1, int(pressure_cell[1]) % nx, float(pressure_value),
         drag["top"], drag["bottom"], drag["left"], drag["right"],
-        open_bottom, open_top, held["bottom"], held["top"], stiff["bottom"], stiff["top"])
+        open_bottom, open_top, held["bottom"], held["top"], stiff["bottom"], stiff["top"], flex)
     # the triplets' rows and columns depend on the grid's shape, the wall kinds, the open sides, the
-    # pressure cell and whether the stabilisation is on, nothing else
+    # pressure cell, whether the stabilisation and the base's plate are on, nothing else
     key = ("stokes", nx, ny, *(bool(bv.no_slip[side]) for side in ("top", "bottom", "left", "right")),
            open_bottom, open_top, int(pressure_cell[0]) % ny if fix_pressure else -1, int(pressure_cell[1]) % nx,
-           fssa)
+           fssa, flex > 0)
     return csr_from_triplets(L.size, rows, cols, vals, key), rhs, L
+
+
+def fourth_difference(w: np.ndarray) -> np.ndarray:
+    """``w[j-2] - 4 w[j-1] + 6 w[j] - 4 w[j+1] + w[j+2]`` along a side, mirrored at its ends.
+
+    The ghosts beyond each end mirror the values inside about the box's side
+    (``w[-1] = w[0]``, ``w[-2] = w[1]``): zero slope and zero shear force
+    there. Divided by ``dx^4`` it is ``d^4 w / dx^4``.
+
+    Examples
+    --------
+    >>> fourth_difference(np.array([0.0, 0.0, 1.0, 0.0, 0.0]))
+    array([ 1., -4.,  6., -4.,  1.])
+    >>> fourth_difference(np.array([1.0, 0.0, 0.0, 0.0]))  # the ghosts mirror the end: w[-1] = w[0]
+    array([ 2., -3.,  1.,  0.])
+    """
+    p = np.pad(np.asarray(w, dtype=float), 2, mode="symmetric")
+    return p[:-4] - 4.0 * p[1:-3] + 6.0 * p[2:-2] - 4.0 * p[3:-1] + p[4:]
 
 
 @njit(cache=True)
 def _triplets(nx, ny, dx, dy, eta_b, eta_p, force_x, force_y, kcont, ns_top, ns_bottom, ns_left, ns_right,
               vx_wall_top, vx_wall_bottom, vy_wall_left, vy_wall_right, vx_left, vx_right, vy_bottom, vy_top,
               fssa, fssa_dx, fssa_dy, pi, pj, pressure_value, drag_top, drag_bottom, drag_left, drag_right,
-              open_bottom, open_top, held_bottom, held_top, stiff_bottom, stiff_top):
+              open_bottom, open_top, held_bottom, held_top, stiff_bottom, stiff_top, flex_bottom):
     """COO triplets and right-hand side of the Stokes system (the equations of the module docstring).
 
     Tangential neighbours beyond a side are ghosts: free slip mirrors the
@@ -278,11 +305,13 @@ def _triplets(nx, ny, dx, dy, eta_b, eta_p, force_x, force_y, kcont, ns_top, ns_
     (``h`` the spacing across it, ``t`` of the module docstring): it joins
     the diagonal, so the pattern is that of free slip. An open side's row
     holds ``held`` (``t0 + k w``, Pa) and ``stiff`` (``k dt``, Pa s/m) per
-    cell; ``pi < 0`` fixes no pressure cell.
+    cell; ``pi < 0`` fixes no pressure cell. ``flex_bottom`` (``D dt / dx^4``,
+    Pa s/m) couples the open bottom's vy nodes by the plate's five-point
+    difference, the ghosts folded onto the mirrored nodes.
     """
     n_vx, n_vy = ny * (nx + 1), (ny + 1) * nx
     n = n_vx + n_vy + ny * nx
-    cap = ny * (nx - 1) * 13 + (ny - 1) * nx * 17 + 4 * ny * nx + 2 * (ny + nx) + 4 * nx + 1
+    cap = ny * (nx - 1) * 13 + (ny - 1) * nx * 17 + 4 * ny * nx + 2 * (ny + nx) + 9 * nx + 1
     rows = np.empty(cap, dtype=np.int64)
     cols = np.empty(cap, dtype=np.int64)
     vals = np.empty(cap)
@@ -423,6 +452,15 @@ def _triplets(nx, ny, dx, dy, eta_b, eta_p, force_x, force_y, kcont, ns_top, ns_
             m = _put(rows, cols, vals, m, r, r + nx, c)
             m = _put(rows, cols, vals, m, r, r, -c - stiff_bottom[j] / dy)
             m = _put(rows, cols, vals, m, r, n_p0 + j, -kcont / dy)
+            if flex_bottom > 0.0:
+                for o in range(-2, 3):
+                    jj = j + o
+                    if jj < 0:
+                        jj = -jj - 1
+                    elif jj > nx - 1:
+                        jj = 2 * nx - 1 - jj
+                    coef = 6.0 if o == 0 else (-4.0 if (o == 1 or o == -1) else 1.0)
+                    m = _put(rows, cols, vals, m, r, n_vx + jj, -flex_bottom * coef / dy)
             rhs[r] = -held_bottom[j] / dy
         else:
             m = _put(rows, cols, vals, m, r, r, 1.0)

@@ -24,6 +24,14 @@ The normal condition (``normal``, family ``normal_boundary``) is
   stress, ``t = normal_traction + winkler_stiffness w`` with the stiffness
   ``delta_rho g`` (Pa/m) of the fluid the side floats on: the Winkler
   foundation of crust-only S-point models (Willett 1999's isostatic base).
+  With ``flexural_rigidity`` ``D`` (bottom only) the foundation carries a
+  thin elastic plate, ``t = normal_traction + winkler_stiffness w + D
+  d^4 w / dx^4``: the mantle lithosphere under the crust of Beaumont et al.
+  (1992) and Willett et al. (1993), which spreads a range's load over its
+  flexural wavelength ``2 pi (4 D / k)^(1/4)`` and so makes foreland basins
+  (Turcotte & Schubert 2014, sec. 3.12). The plate's ends at the left and
+  right sides mirror it (zero slope and zero shear force: the plate goes on
+  beyond the box as its mirror image, like the free-slip walls).
 
 Open sides are the bottom and the top (the normal velocity of the vy nodes).
 On an open side the free-slip tangential condition is zero shear stress,
@@ -103,6 +111,11 @@ class Side:
         metre of outward displacement (Pa/m, > 0): ``(rho_m - rho) g`` when
         material of density ``rho`` leaves through the side into a substratum
         of ``rho_m`` -- ``(3300 - 2800) * 9.81`` for a crust-only box on mantle.
+    flexural_rigidity : float, optional
+        ``normal="winkler"`` on the bottom only: the flexural rigidity ``D``
+        of an elastic plate on the foundation (N m, >= 0; default none, a
+        local foundation). :func:`flexural_rigidity` converts an elastic
+        thickness; ``D = 2.1e22`` N m is ``T_e = 15`` km.
 
     Examples
     --------
@@ -136,6 +149,7 @@ class Side:
     normal_traction: float | np.ndarray | str | None = None
     reference_x: float | None = None
     winkler_stiffness: float | None = None
+    flexural_rigidity: float | None = None
 
     def __post_init__(self):
         check_name("velocity_boundary", self.kind, "kind")
@@ -175,7 +189,7 @@ class Side:
         """The normal condition's parameters (class notes)."""
         check_name("normal_boundary", self.normal, "normal")
         if not self.is_open:
-            for name in ("normal_traction", "reference_x", "winkler_stiffness"):
+            for name in ("normal_traction", "reference_x", "winkler_stiffness", "flexural_rigidity"):
                 if getattr(self, name) is not None:
                     raise ValueError(f"{name} applies to an open side (normal='traction' or 'winkler'), got "
                                      f"{name}={getattr(self, name)!r} with normal='velocity'")
@@ -205,6 +219,17 @@ class Side:
         elif k is not None:
             raise ValueError(f"winkler_stiffness applies to normal='winkler', got winkler_stiffness={k!r} with "
                              f"normal={self.normal!r}")
+        d = self.flexural_rigidity
+        if d is None:
+            return
+        if self.normal != "winkler":
+            raise ValueError(f"flexural_rigidity applies to normal='winkler' (a plate on the foundation), got "
+                             f"flexural_rigidity={d!r} with normal={self.normal!r}")
+        if isinstance(d, bool) or not isinstance(d, (int, float, np.integer, np.floating)) or not d >= 0 \
+                or not np.isfinite(d):
+            raise ValueError(f"flexural_rigidity must be >= 0 (N m, the elastic plate's D = E Te^3 / "
+                             f"(12 (1 - nu^2))), got {d!r}")
+        object.__setattr__(self, "flexural_rigidity", float(d))
 
 
 def _as_side(name: str, value) -> Side:
@@ -268,6 +293,9 @@ class BoundaryConditions:
             if getattr(self, name).is_open:
                 raise ValueError(f"{name} cannot be open (normal={getattr(self, name).normal!r}): open sides are the "
                                  "bottom and the top; prescribe the sides' normal velocity")
+        if self.top.flexural_rigidity is not None:
+            raise ValueError(f"top.flexural_rigidity={self.top.flexural_rigidity!r}: the elastic plate lies under "
+                             "the base; give it to the bottom side")
 
     @property
     def open_sides(self) -> tuple[str, ...]:
@@ -325,6 +353,8 @@ class BoundaryValues:
         Compressive normal traction of open bottom/top sides (Pa; 0 elsewhere).
     winkler_bottom, winkler_top : ndarray (nx,)
         Winkler stiffness of the bottom/top sides (Pa/m; 0 where none).
+    flexure_bottom : float
+        Flexural rigidity of the plate on the bottom's foundation (N m; 0: none).
     """
 
     vx_left: np.ndarray
@@ -341,6 +371,7 @@ class BoundaryValues:
     traction_top: np.ndarray | None = None
     winkler_bottom: np.ndarray | None = None
     winkler_top: np.ndarray | None = None
+    flexure_bottom: float = 0.0
 
 
 def _broadcast(name: str, value, n: int) -> np.ndarray:
@@ -376,6 +407,7 @@ def resolve(bc: BoundaryConditions, grid: StaggeredGrid) -> BoundaryValues:
         open={s: getattr(bc, s).is_open for s in SIDES},
         **{f"traction_{s}": _traction(s, getattr(bc, s), nx) for s in ("bottom", "top")},
         **{f"winkler_{s}": np.full(nx, getattr(bc, s).winkler_stiffness or 0.0) for s in ("bottom", "top")},
+        flexure_bottom=bc.bottom.flexural_rigidity or 0.0,
     )
     if bc.open_sides:
         return _checked_pressure_cell(bc, nx, ny, vals)
@@ -455,6 +487,30 @@ def lithostatic_traction(grid: StaggeredGrid, density_vy, gravity: float, side: 
         raise ValueError(f"reference_x must lie in the box [{grid.x0:g}, {grid.x1:g}] m, got {reference_x!r}")
     j = min(int((x - grid.x0) / grid.dx), grid.nx - 1)
     return float(top_traction + gravity * grid.dy * rho[1:-1, j].sum())
+
+
+def flexural_rigidity(elastic_thickness: float, youngs_modulus: float = 7.0e10, poisson_ratio: float = 0.25) -> float:
+    """Flexural rigidity ``D = E Te^3 / (12 (1 - nu^2))`` (N m) of an elastic plate.
+
+    Parameters
+    ----------
+    elastic_thickness : float
+        ``Te`` (m, >= 0).
+    youngs_modulus : float, optional
+        ``E`` (Pa, > 0); default Landlab's ``Flexure`` value.
+    poisson_ratio : float, optional
+        ``nu`` (in [0, 0.5)); default Landlab's ``Flexure`` value.
+
+    Examples
+    --------
+    >>> f"{flexural_rigidity(15e3):.3g}"
+    '2.1e+22'
+    """
+    te = check_positive("elastic_thickness", elastic_thickness, "m", allow_zero=True)
+    e = check_positive("youngs_modulus", youngs_modulus, "Pa")
+    if not 0.0 <= poisson_ratio < 0.5:
+        raise ValueError(f"poisson_ratio must be in [0, 0.5), got {poisson_ratio!r}")
+    return float(e * te**3 / (12.0 * (1.0 - poisson_ratio**2)))
 
 
 #: Tangential boundary-condition kinds (family ``velocity_boundary``).

@@ -15,6 +15,14 @@
   rigid block with vertical sides on the same base rocks from step to step
   (a rigid body in weak air and crust, its cliffs sampled by the surface
   chain as one column): the case avoids both.
+* ``flexural_base``: the plateau of ``airy_block`` over a Winkler base
+  that carries an elastic plate (``T_e`` 15 km, ``D = 2.1e22`` N m): the
+  base's deflection against Landlab's ``Flexure1D`` (the analytic
+  infinite-plate solution summed over point loads) under the current
+  surface's load ``rho_c g h`` with the foundation's ``(rho_m - rho_c) g``,
+  the loads mirrored about the box's sides as the plate's ends are (metric
+  the largest difference over the largest deflection). The crust spreads,
+  so the load is the current one; the record is the plate's response.
 * ``open_base_mass``: the box's volume budget with inflow through the sides
   and an open base (the net flux through all sides per step against the
   total, round-off of the linear solve), and a block model under a closed
@@ -61,13 +69,14 @@ def _materials(p, medium: str):
         "sediment": {"density": p["rho_c"]}})
 
 
-def _block_section(base: str, nx: int, ny: int, top: str = "open"):
+def _block_section(base: str, nx: int, ny: int, top: str = "open", rigidity: float | None = None):
     """The block model on ``base`` (``"traction"`` or ``"winkler"``) under an ``"open"`` or ``"closed"`` top.
 
     Traction: a rigid block ``thickness`` thick with its top at 0 in a mantle box.
     Winkler: a crust-only box (the crust ``winkler_depth`` thick, its base
     on the foundation) with a plateau ``plateau`` high over ``block_width``,
-    its sides ramps ``plateau_ramp`` wide: it sinks by ``rho_c plateau / rho_m``.
+    its sides ramps ``plateau_ramp`` wide: it sinks by ``rho_c plateau / rho_m``;
+    ``rigidity`` (N m) puts an elastic plate on the foundation.
     """
     from litholab.model.section import build_section
     from litholab.stokes import BoundaryConditions, Side
@@ -79,7 +88,7 @@ def _block_section(base: str, nx: int, ny: int, top: str = "open"):
         ramp = np.clip((0.5 * p["block_width"] - np.abs(x - 0.5 * p["width"])) / p["plateau_ramp"], 0.0, 1.0)
         surface, bottom_of_block = p["plateau"] * ramp, None
         bottom = Side(normal="winkler", normal_traction="lithostatic",
-                      winkler_stiffness=(p["rho_m"] - p["rho_c"]) * p["gravity"])
+                      winkler_stiffness=(p["rho_m"] - p["rho_c"]) * p["gravity"], flexural_rigidity=rigidity)
     else:
         medium, depth, air = "mantle", p["depth"], p["air"]
         surface, bottom_of_block = np.zeros_like(x), -p["thickness"]
@@ -172,6 +181,73 @@ def airy_block(quick: bool) -> list[Record]:
     return records
 
 
+# --- flexural base ---------------------------------------------------------------------------------
+
+#: The plate of the flexural case: T_e 15 km with Landlab's E = 7e10 Pa and nu = 0.25.
+FLEXURE = dict(elastic_thickness=15e3, duration_yr=1.0e6)
+
+
+def flexure_reference(x: np.ndarray, surface: np.ndarray, density: float, stiffness: float, rigidity: float,
+                      gravity: float, width: float) -> np.ndarray:
+    """Landlab ``Flexure1D``'s deflection (m) at ``x`` under the load ``density g surface`` (Pa).
+
+    The loads of the cells ``x`` (their spacing ``dx``, line loads ``q dx``)
+    and their images mirrored about ``x = 0`` and ``x = width`` (twice on
+    each side) load an infinite plate of ``rigidity`` (N m) on a foundation
+    of ``stiffness`` (Pa/m): the mirrored plate of a box's base.
+    """
+    from landlab.components.flexure.flexure_1d import Flexure1D
+
+    dx = float(x[1] - x[0])
+    q = density * gravity * np.asarray(surface, dtype=float) * dx
+    xs = np.concatenate([x, -x[::-1], 2 * width - x[::-1], x - 2 * width, x + 2 * width])
+    qs = np.concatenate([q, q[::-1], q[::-1], q, q])
+    out = np.zeros((1, xs.size))
+    Flexure1D.calc_flexure(xs, qs[None, :].copy(), (4.0 * rigidity / stiffness) ** 0.25, rigidity, out=out)
+    return out[0, :x.size]
+
+
+def _flexure_run(nx: int, ny: int) -> dict:
+    """The plateau over the plate on its foundation: the base's deflection against ``Flexure1D``."""
+    from litholab.stokes.boundary import flexural_rigidity
+
+    p = AIRY
+    rigidity = flexural_rigidity(FLEXURE["elastic_thickness"])
+    sec = _block_section("winkler", nx, ny, rigidity=rigidity)
+    stiffness = (p["rho_m"] - p["rho_c"]) * p["gravity"]
+    steps = int(round(FLEXURE["duration_yr"] / p["dt_yr"]))
+    every = max(1, steps // 5)
+    xc = sec.grid.x_centres
+    approach = {}
+    for k in range(1, steps + 1):
+        sec.model.run(p["dt_yr"] * SECONDS_PER_YEAR)
+        if k % every and k != steps:
+            continue
+        h = np.interp(xc, sec.surface.x, sec.surface.height)
+        ref = flexure_reference(xc - sec.grid.x0, h, p["rho_c"], stiffness, rigidity, p["gravity"], p["width"])
+        w = np.broadcast_to(sec.model.fields["winkler_deflection_bottom"], (sec.grid.nx,))
+        error = float(np.abs(w - ref).max() / np.abs(ref).max())
+        approach[f"{sec.model.time / SECONDS_PER_YEAR / 1e3:g}kyr"] = round(100 * error, 3)
+    local = p["rho_c"] * h / (p["rho_m"] - p["rho_c"])
+    centre = np.abs(xc - 0.5 * p["width"]) < 25e3
+    return dict(error=error, deflection_max_m=float(w.max()), reference_max_m=float(ref.max()),
+                rms_over_max=float(np.sqrt(np.mean((w - ref) ** 2)) / ref.max()),
+                centre_deflection_m=float(w[centre].mean()), centre_local_airy_m=float(local[centre].mean()),
+                flexural_parameter_km=(4.0 * rigidity / stiffness) ** 0.25 / 1e3, rigidity_N_m=rigidity,
+                approach_error_percent=approach, steps=steps, dt_yr=p["dt_yr"], markers=len(sec.model.markers))
+
+
+def flexural_base(quick: bool) -> list[Record]:
+    """A plateau over an elastic plate on a Winkler base: the base's deflection against Landlab's Flexure1D."""
+    records = []
+    for nx, ny in ((80, 24),) if quick else ((80, 24), (160, 48)):
+        info, wall = timed(_flexure_run, nx, ny)
+        records.append(_record("flexural_base", f"plateau/Te={FLEXURE['elastic_thickness'] / 1e3:g}km", (nx, ny),
+                               "max_deflection_error_over_max", info["error"], 0.0, info["error"], wall,
+                               **{k: v for k, v in info.items() if k != "error"}))
+    return records
+
+
 # --- volume budget -------------------------------------------------------------------------------------
 
 MASS = dict(width=200e3, depth=60e3, air=20e3, rate_m_yr=0.02, crust=30e3, dt_yr=20e3, steps=20)
@@ -241,4 +317,4 @@ def open_base_mass(quick: bool) -> list[Record]:
     return records
 
 
-CASES = {"airy_block": airy_block, "open_base_mass": open_base_mass}
+CASES = {"airy_block": airy_block, "flexural_base": flexural_base, "open_base_mass": open_base_mass}

@@ -115,6 +115,26 @@ def test_the_plates_carry_the_initial_layering_in_over_a_closed_base_only(tiny_s
     assert not any(f.stratigraphy for f in getattr(upwind.section.model.population, "inflow", ()))
 
 
+def test_elastic_thickness_puts_a_plate_on_the_winkler_base(tiny_section_scene):
+    """[kinematics] elastic_thickness (m) gives the Winkler base a plate of D = E Te^3 / (12 (1 - nu^2)) with
+    Landlab's E and nu; the option belongs to the Winkler base and is refused on the others."""
+    from litholab.stokes import flexural_rigidity
+
+    scene = tiny_section_scene()
+    scene["kinematics"]["elastic_thickness"] = 15.0e3
+    run = kind.build(kind.parse(scene))
+    bc = kind.plate_boundaries(kind.parse(scene).kinematics)(run.section.section_grid)
+    assert bc.bottom.normal == "winkler"
+    assert bc.bottom.flexural_rigidity == pytest.approx(flexural_rigidity(15.0e3)) == pytest.approx(2.1e22)
+    scene["kinematics"]["base"] = "open"
+    scene["kinematics"].pop("winkler_stiffness")
+    with pytest.raises(ValueError, match="elastic_thickness applies to base = 'winkler'"):
+        kind.parse(scene)
+    scene["kinematics"].update(base="winkler", winkler_stiffness=3924.0, elastic_thickness=-1.0)
+    with pytest.raises(ValueError, match="elastic_thickness"):
+        kind.parse(scene)
+
+
 # --------------------------------------------------------------------------- Dataset builders
 def hand_made_section():
     """A Model-like object and a map on a hand-made StaggeredGrid: two rock layers under air."""

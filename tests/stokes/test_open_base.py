@@ -61,6 +61,35 @@ def test_a_winkler_base_holds_a_uniform_load_at_its_isostatic_deflection():
     assert np.abs(s.vy).max() < 1e-12 * 1e-2 / SECONDS_PER_YEAR
 
 
+@pytest.mark.parametrize("mode", [1, 3])
+def test_a_plate_on_the_winkler_base_holds_a_cosine_load_at_its_flexural_deflection(mode):
+    """A cosine load over a plate on the foundation: at w = q / (k + D kappa^4) the column is at rest.
+
+    ``cos(pi m x / L)`` on the cell centres is an eigenvector of the mirrored
+    five-point difference, with the discrete ``kappa^4 = (2 - 2 cos(kappa
+    dx))^2 / dx^4`` (-> ``(pi m / L)^4``); a step from w = 0 moves the base
+    by that deflection when the viscous resistance is small against k dt.
+    """
+    from litholab.stokes.boundary import flexural_rigidity
+
+    g, rho, eta_b, eta_p = _box()
+    t0 = lithostatic_traction(g, rho, G)
+    k, d = 3300.0 * G, flexural_rigidity(20e3)
+    kappa = np.pi * mode / g.width
+    kappa4 = (2.0 - 2.0 * np.cos(kappa * g.dx)) ** 2 / g.dx**4
+    assert kappa4 == pytest.approx(kappa**4, rel=0.05 * mode**2)
+    q = 2.0e7 * np.cos(kappa * (g.x_centres - g.x0))
+    w = q / (k + d * kappa4)
+    bc = BoundaryConditions(bottom=Side(normal="winkler", normal_traction=t0 - q, winkler_stiffness=k,
+                                        flexural_rigidity=d), top=Side(normal="traction"))
+    s = solve_stokes(g, eta_b, eta_p, density_vy=rho, gravity=G, bc=bc, solver="superlu", dt=1e13,
+                     winkler_deflection={"bottom": w})
+    assert np.abs(s.vy).max() < 1e-9 * 1e-2 / SECONDS_PER_YEAR
+    # the plate takes a share d kappa^4 / (k + d kappa^4) of the load: 8 % for mode 1, 87 % for mode 3
+    s = solve_stokes(g, eta_b, eta_p, density_vy=rho, gravity=G, bc=bc, solver="superlu", dt=1e16)
+    assert -s.vy[0] * 1e16 == pytest.approx(w, rel=1e-3, abs=1e-3 * np.abs(w).max())
+
+
 def test_open_box_volume_budget_closes_to_round_off():
     g, rho, eta_b, eta_p = _box()
     v = 1e-9
@@ -88,6 +117,14 @@ def test_bad_open_sides_are_refused():
         Side(normal="traction", normal_velocity=1e-9)
     with pytest.raises(ValueError, match="cannot be open"):
         BoundaryConditions(left=Side(normal="traction"))
+    with pytest.raises(ValueError, match="flexural_rigidity must be >= 0"):
+        Side(normal="winkler", winkler_stiffness=1.0, flexural_rigidity=-1e22)
+    with pytest.raises(ValueError, match="flexural_rigidity applies to normal='winkler'"):
+        Side(normal="traction", flexural_rigidity=1e22)
+    with pytest.raises(ValueError, match="flexural_rigidity applies to an open side"):
+        Side(flexural_rigidity=1e22)
+    with pytest.raises(ValueError, match="give it to the bottom side"):
+        BoundaryConditions(top=Side(normal="winkler", winkler_stiffness=1.0, flexural_rigidity=1e22))
     with pytest.raises(ValueError, match="density_vy must be > 0"):
         lithostatic_traction(g, -rho, G)
     with pytest.raises(ValueError, match="gravity must be > 0"):
@@ -121,3 +158,13 @@ def test_plateau_over_a_winkler_base_floats_at_the_airy_elevation_of_its_crust()
     info = _winkler_run(80, 24)
     assert info["elevation"] == pytest.approx(info["expected"], rel=0.02)
     assert info["base_deflection_m"] > 0 and 0.3 * AIRY["plateau"] < info["crust_above_base_m"] < AIRY["plateau"]
+
+
+def test_plateau_over_a_plate_deflects_its_base_as_landlabs_flexure1d():
+    """The ``flexural_base`` case at its quick size: the base's deflection within 0.5 % of Landlab's Flexure1D
+    under the current load, and the plate spreads the load (the centre sinks less than its local root)."""
+    from litholab.verify.section_base import _flexure_run
+
+    info = _flexure_run(80, 24)
+    assert info["error"] < 5e-3
+    assert info["centre_deflection_m"] < 0.97 * info["centre_local_airy_m"]
