@@ -44,16 +44,8 @@ class Stratigraphy:
 
     Parameters
     ----------
-    surface : float or "current"
-        Elevation of the top of the layering (m): every marker in the side's
-        cells, old or new, takes the layer of its elevation at every pass. Or
-        ``"current"``: the layering hangs from the rock surface at the side
-        as it is at each pass (population control's ``surface``), and only
-        the markers injected there take it, the markers that stay keeping
-        their rock: a side column that rises and sinks with an open or
-        Winkler base brings in its plate's layering without relabelling
-        what is already inside, and a marker injected under a basin at the
-        side is rock of the plate, never a copy of the basin's sediment.
+    surface : float
+        Elevation of the top of the layering (m).
     materials : sequence of int
         Material ids of the layers, top to bottom.
     bottoms : sequence of float, optional
@@ -72,18 +64,14 @@ class Stratigraphy:
     [0, 1, 2]
     """
 
-    surface: float | str
+    surface: float
     materials: tuple
     bottoms: tuple = ()
     above: int | None = None
     keep: tuple = ()
 
     def __post_init__(self):
-        if isinstance(self.surface, str):
-            if self.surface != "current":
-                raise ValueError(f"stratigraphy surface must be an elevation (m) or 'current', got {self.surface!r}")
-        else:
-            object.__setattr__(self, "surface", float(check_finite("stratigraphy surface", self.surface, "m")))
+        object.__setattr__(self, "surface", float(check_finite("stratigraphy surface", self.surface, "m")))
         object.__setattr__(self, "materials", tuple(int(m) for m in self.materials))
         bottoms = np.asarray(self.bottoms, dtype=float)
         if len(self.materials) < 1 or bottoms.shape != (len(self.materials) - 1,) or np.any(np.diff(bottoms) <= 0):
@@ -92,20 +80,9 @@ class Stratigraphy:
         object.__setattr__(self, "bottoms", tuple(float(b) for b in bottoms))
         object.__setattr__(self, "keep", tuple(int(m) for m in self.keep))
 
-    @property
-    def follows_surface(self) -> bool:
-        """True for a layering that hangs from the current rock surface (``surface="current"``)."""
-        return isinstance(self.surface, str)
-
-    def materials_at(self, y, material, surface: float | None = None) -> np.ndarray:
-        """The material of the layering at elevations ``y`` (m) for markers now of ``material``.
-
-        ``surface`` (m): the rock surface at the side, for ``surface="current"``.
-        """
-        top = self.surface if surface is None else float(surface)
-        if isinstance(top, str):
-            raise ValueError("a stratigraphy hung from the current surface needs the rock surface's elevation (m)")
-        depth = top - np.asarray(y, dtype=float)
+    def materials_at(self, y, material) -> np.ndarray:
+        """The material of the layering at elevations ``y`` (m) for markers now of ``material``."""
+        depth = self.surface - np.asarray(y, dtype=float)
         out = np.asarray(self.materials, dtype=np.int32)[np.searchsorted(self.bottoms, depth, side="right")]
         if self.above is not None:
             out[depth <= 0.0] = self.above
@@ -308,27 +285,13 @@ class PopulationControl:
                                           "inflow": 0}, sort=self.sort)
         if new_cells.size:
             self._inject(grid, swarm, keep, x, y, new_cells, fields, change, surface)
-        self._layer_inflow(grid, swarm, keep, change, surface)
+        self._layer_inflow(grid, swarm, keep, change)
         return change
 
-    def _layer_inflow(self, grid, swarm, keep, change, surface=None) -> None:
-        """Markers along a stratigraphy inflow, old (that stay) and new, take the layering's material.
-
-        A layering hung from the current surface layers the new markers only,
-        from the rock surface's elevation at the side (``surface``).
-        """
+    def _layer_inflow(self, grid, swarm, keep, change) -> None:
+        """Markers along a stratigraphy inflow, old (that stay) and new, take the layering's material."""
         for f in self.inflow:
             if f.stratigraphy is None:
-                continue
-            if f.stratigraphy.follows_surface:
-                if surface is None:
-                    raise ValueError(f"the {f.side} inflow's stratigraphy hangs from the current surface: population "
-                                     "control needs the rock surface (surface=(x, height, air))")
-                if change.x.size:
-                    chain_x, chain_h, _ = surface
-                    top = float(np.interp(grid.x0 if f.side == "left" else grid.x1, chain_x, chain_h))
-                    new = f.along(grid, change.x, change.y)
-                    change.material[new] = f.stratigraphy.materials_at(change.y[new], change.material[new], top)
                 continue
             old = f.along(grid, swarm.x, swarm.y)
             if keep is not None:

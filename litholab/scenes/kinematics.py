@@ -303,9 +303,7 @@ def stratigraphy_inflow(bc: BoundaryConditions, sgrid, layers, materials, air: i
     Every rock marker in the cells along a side where the velocity points
     inward takes the layer of its depth below that side's initial surface
     (``surfaces``, m, left and right); the air is kept
-    (:class:`~litholab.markers.Stratigraphy`). With ``surfaces`` ``"current"``
-    the layering hangs from the side's rock surface at each pass and only
-    the injected markers take it, the air above that surface.
+    (:class:`~litholab.markers.Stratigraphy`).
 
     Parameters
     ----------
@@ -328,9 +326,7 @@ def stratigraphy_inflow(bc: BoundaryConditions, sgrid, layers, materials, air: i
     out = []
     for side, rows, surface in (("left", left > 0.0, surfaces[0]), ("right", right > 0.0, surfaces[1])):
         if rows.any():
-            layering = Stratigraphy(surface, ids, bottoms, above=air) if surface == "current" \
-                else Stratigraphy(surface, ids, bottoms, keep=(air,))
-            out.append(Inflow(side, stratigraphy=layering, rows=rows))
+            out.append(Inflow(side, stratigraphy=Stratigraphy(surface, ids, bottoms, keep=(air,)), rows=rows))
     return out
 
 

@@ -488,18 +488,16 @@ def layered_inflow(spec) -> Callable:
     (:func:`litholab.scenes.kinematics.stratigraphy_inflow`). Over an open or
     Winkler base the side columns rise and sink with the base, and layers
     pinned to a fixed elevation would relabel the rock there by as much at
-    every pass. There the layering hangs from the side's current rock
-    surface and only the markers injected at the side take it: the plate
-    brings its own rock in, never copies of a basin's sediment that lies at
-    the side (a nearest-marker injection there copies the sediment down the
-    side column as the plate moves in).
+    every pass. There what enters takes
+    its nearest marker's rock: the layering the plate carries to the side.
     """
     layers, air = spec.section["layers"], spec.section["air"]
 
     def inflow(sgrid, materials):
         bc = plate_boundaries(spec.kinematics)(sgrid)
-        surfaces = ("current", "current") if "bottom" in bc.open_sides else (0.0, 0.0)
-        return stratigraphy_inflow(bc, sgrid, layers, materials, materials.id(air), surfaces)
+        if "bottom" in bc.open_sides:
+            return ()
+        return stratigraphy_inflow(bc, sgrid, layers, materials, materials.id(air))
 
     return inflow
 
@@ -516,8 +514,8 @@ def build(scene: Mapping | SectionScene, *, material_transport: str = "markers",
     inflow : sequence or callable, optional
         Population-control inflow of the section; a callable of the section
         grid and the materials may make it. Default: with markers,
-        :func:`layered_inflow` (the initial layering at the sides, hung from
-        the current surface over an open base); ``()`` lets what enters take
+        :func:`layered_inflow` (the initial layering over a closed base, the
+        nearest marker's rock over an open one); ``()`` lets what enters take
         its nearest marker's rock.
 
     Returns

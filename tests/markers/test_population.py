@@ -141,48 +141,6 @@ def test_a_stratigraphy_inflow_layers_every_marker_along_its_side_old_and_new():
     assert np.all(swarm.material[~left & (swarm.y < 3.0)] == 1)        # away from the side nothing changes
 
 
-def test_a_layering_hung_from_the_current_surface_layers_new_markers_and_never_copies_a_basin():
-    """A side column with 1 m of sediment under the rock surface at y = 3 (its basin) and empty cells below
-    and above: every injected marker takes the plate's layering by its depth below the surface there
-    (basement, then mantle below 1.5 m), the air above it; the markers that stay keep their rock, the
-    sediment included; by nearest marker alone the emptied cell under the basin would copy sediment."""
-    AIR, BASEMENT, MANTLE, SEDIMENT = 0, 1, 2, 3
-    grid = StaggeredGrid(4, 4, width=4.0, height=4.0)
-    swarm = MarkerSwarm.regular(grid, 16, seed=3)
-    swarm.material[:] = BASEMENT
-    swarm.material[(swarm.y > 2.0) & (swarm.y < 3.0)] = SEDIMENT      # the basin's fill at every column
-    swarm.material[swarm.y > 3.0] = AIR
-    swarm.remove((swarm.x < 1.0) & (swarm.y > 1.0) & (swarm.y < 2.0))  # emptied under the basin at the side
-    swarm.remove((swarm.x < 1.0) & (swarm.y > 3.0))                    # and in the air above it
-    before = swarm.material.copy()
-    surface = (np.array([0.0, 4.0]), np.array([3.0, 3.0]), AIR)
-    layering = Stratigraphy("current", materials=(BASEMENT, MANTLE), bottoms=(1.5,), above=AIR)
-    control = PopulationControl(min_per_cell=4, per_cell=16, inflow=[Inflow("left", stratigraphy=layering)])
-    change = control.plan(grid, swarm, surface=surface)
-    assert change.x.size == 32 and not change.relabel                 # the markers that stay keep their rock
-    below = change.y < 3.0
-    np.testing.assert_array_equal(change.material[below], np.where(3.0 - change.y[below] > 1.5, MANTLE, BASEMENT))
-    assert np.all(change.material[~below] == AIR) and not np.any(change.material == SEDIMENT)
-    change.apply_to(grid, swarm)
-    assert np.count_nonzero(swarm.material == SEDIMENT) == np.count_nonzero(before == SEDIMENT)
-    nearest = PopulationControl(min_per_cell=4, per_cell=16).plan(grid, swarm_with_gap(grid), surface=surface)
-    assert np.any(nearest.material == SEDIMENT)
-    with pytest.raises(ValueError, match="needs the rock surface"):
-        control.plan(grid, swarm_with_gap(grid))
-    with pytest.raises(ValueError, match="an elevation \\(m\\) or 'current'"):
-        Stratigraphy("surface", materials=(1,))
-
-
-def swarm_with_gap(grid):
-    """Basement under 1 m of sediment below y = 3 and air above, a cell emptied under the sediment at the left."""
-    swarm = MarkerSwarm.regular(grid, 16, seed=3)
-    swarm.material[:] = 1
-    swarm.material[(swarm.y > 2.0) & (swarm.y < 3.0)] = 3
-    swarm.material[swarm.y > 3.0] = 0
-    swarm.remove((swarm.x < 1.0) & (swarm.y > 1.0) & (swarm.y < 2.0))
-    return swarm
-
-
 def test_an_inflow_needs_a_material_or_a_stratigraphy_and_rows_one_per_cell():
     with pytest.raises(ValueError, match="needs a material or a stratigraphy"):
         Inflow("left")

@@ -96,15 +96,10 @@ def test_boundary_conditions_balance_and_converge_at_the_s_point():
 def test_the_plates_carry_the_initial_layering_in_over_a_closed_base_only(tiny_section_scene):
     """Over a closed base what enters through each side takes the layer of its depth there (basement above
     4 km, mantle below), the air is kept; over the default Winkler base, whose side columns move vertically,
-    nothing is recoloured by a fixed elevation: the layering hangs from the side's current surface and only
-    injected markers take it; the Eulerian transport has no markers to recolour."""
+    nothing is recoloured by a fixed elevation; the Eulerian transport has no markers to recolour."""
     scene = tiny_section_scene()
     assert kind.parse(scene).kinematics["base"] == "winkler"
-    winkler = kind.build(kind.parse(scene)).section.model
-    assert [f.side for f in winkler.population.inflow] == ["left", "right"]
-    for f in winkler.population.inflow:
-        assert f.stratigraphy.surface == "current" and f.stratigraphy.follows_surface
-        assert f.stratigraphy.above == winkler.materials.id("sticky_air") and f.stratigraphy.keep == ()
+    assert kind.build(kind.parse(scene)).section.model.population.inflow == ()
     scene["kinematics"]["base"] = "outflow"
     scene["kinematics"].pop("winkler_stiffness")
     spec = kind.parse(scene)
