@@ -107,10 +107,19 @@ class Inflow:
     stratigraphy : Stratigraphy, optional
         Instead of ``material``: every marker in the cells along the side, old
         or injected, takes the layer of its elevation at every pass.
+    from_interior : bool, optional
+        Instead of both (left and right sides): a marker injected in the
+        cells along the side copies the nearest marker of its own cell row
+        (material and ``"nearest"`` properties), so that a plate brings in
+        the layering it carries to the side, wherever that side column has
+        risen or sunk with an open base. Never a marker of the row above or
+        below: a nearest-marker injection there copies a basin's sediment
+        down the side column as the plate moves in. Own side of the rock
+        surface still rules (population control's ``surface``).
     rows : array_like of bool, optional
-        With ``stratigraphy``: the cells along the side where material enters
-        (one flag per cell row on left/right, per cell column on bottom/top);
-        default all.
+        With ``stratigraphy`` or ``from_interior``: the cells along the side
+        where material enters (one flag per cell row on left/right, per cell
+        column on bottom/top); default all.
     """
 
     side: str
@@ -118,12 +127,21 @@ class Inflow:
     values: Mapping[str, float] = field(default_factory=dict)
     stratigraphy: Stratigraphy | None = None
     rows: object = None
+    from_interior: bool = False
 
     def __post_init__(self):
         check_choice("inflow side", self.side, SIDES)
-        if (self.material is None) == (self.stratigraphy is None):
-            raise ValueError(f"inflow on the {self.side} side needs a material or a stratigraphy (one of them), "
-                             f"got material={self.material!r}, stratigraphy={self.stratigraphy!r}")
+        given = (self.material is not None) + (self.stratigraphy is not None) + bool(self.from_interior)
+        if given != 1:
+            raise ValueError(f"inflow on the {self.side} side needs a material, a stratigraphy or from_interior "
+                             f"(one of them), got material={self.material!r}, stratigraphy={self.stratigraphy!r}, "
+                             f"from_interior={self.from_interior!r}")
+        if self.from_interior and self.side not in ("left", "right"):
+            raise ValueError(f"from_interior applies to the left and right sides (a plate's layering by cell row), "
+                             f"got side={self.side!r}")
+        if self.from_interior and self.values:
+            raise ValueError(f"from_interior copies the interior's markers; values apply to a material inflow, "
+                             f"got values={dict(self.values)!r}")
         if self.material is not None and (int(self.material) != self.material or self.material < 0):
             raise ValueError(f"inflow material must be an id >= 0, got {self.material!r}")
         if self.stratigraphy is not None and not isinstance(self.stratigraphy, Stratigraphy):
@@ -330,6 +348,7 @@ class PopulationControl:
                 raise ValueError("population control cannot inject by nearest marker into an empty swarm; "
                                  "give the cells an Inflow side or start with markers")
             near = nearest_marker(grid, x_kept, y_kept, x, y)
+            self._from_interior(grid, x_kept, y_kept, x, y, new_cells, side, near)
             if keep is not None:
                 near = np.flatnonzero(keep)[near]
             if surface is not None:
@@ -355,6 +374,33 @@ class PopulationControl:
                 props[name][sel] = value
         change.x, change.y, change.material, change.properties = x, y, material, props
         change.counts["inflow"] = int(np.count_nonzero(side >= 0))
+
+
+    def _from_interior(self, grid, x_kept, y_kept, x, y, new_cells, side, near) -> None:
+        """``near`` (indices into the kept markers) of new markers in ``from_interior`` cells: their own row's nearest.
+
+        The donors are the kept markers of the same cell row within the
+        first three cell columns from the side (the layering next to it).
+        """
+        for f in self.inflow:
+            if not f.from_interior:
+                continue
+            mine = f.cells(grid).ravel()[new_cells] & (side < 0)
+            if f.rows is not None:
+                mine &= np.repeat(f.rows, grid.nx)[new_cells]
+            if not mine.any():
+                continue
+            rows_new = new_cells // grid.nx
+            reach = 3 * grid.dx
+            near_side = x_kept < grid.x0 + reach if f.side == "left" else x_kept > grid.x1 - reach
+            row_kept = np.clip(((y_kept - grid.y0) / grid.dy).astype(np.int64), 0, grid.ny - 1)
+            for r in np.unique(rows_new[mine]):
+                query = np.flatnonzero(mine & (rows_new == r))
+                pool = np.flatnonzero(near_side & (row_kept == r))
+                if pool.size == 0:
+                    continue            # an empty row next to the side: the nearest marker anywhere
+                d2 = (x_kept[pool][None, :] - x[query][:, None]) ** 2 + (y_kept[pool][None, :] - y[query][:, None]) ** 2
+                near[query] = pool[np.argmin(d2, axis=1)]
 
 
 def _nearest_on_own_side(grid, swarm, keep, x, y, near, surface) -> np.ndarray:

@@ -297,6 +297,20 @@ def inward_velocities(bc: BoundaryConditions, sgrid) -> tuple[np.ndarray, np.nda
     return left, -right
 
 
+def interior_inflow(bc: BoundaryConditions, sgrid) -> list:
+    """Population-control inflows through the left and right sides that copy the layering next to them.
+
+    A marker injected in a side cell where the velocity points inward
+    copies the nearest marker of its own cell row
+    (:class:`~litholab.markers.Inflow` ``from_interior``): the plate brings
+    in what it carries to the side, wherever an open base has moved the side
+    column, and never copies a basin's sediment down that column.
+    """
+    left, right = inward_velocities(bc, sgrid)
+    return [Inflow(side, from_interior=True, rows=rows) for side, rows in (("left", left > 0.0), ("right", right > 0.0))
+            if rows.any()]
+
+
 def stratigraphy_inflow(bc: BoundaryConditions, sgrid, layers, materials, air: int, surfaces=(0.0, 0.0)):
     """Population-control inflows through the left and right sides that carry the initial layering in.
 

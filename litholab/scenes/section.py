@@ -103,7 +103,13 @@ from litholab.io import MarkerWriter, SnapshotWriter, scene_attrs
 from litholab.persist import capture, restore
 from litholab.scenes.eroders import map_eroders
 from litholab.scenes.kinds import run_name
-from litholab.scenes.kinematics import WALL_KINDS, plate_boundaries, plate_speed, stratigraphy_inflow
+from litholab.scenes.kinematics import (
+    WALL_KINDS,
+    interior_inflow,
+    plate_boundaries,
+    plate_speed,
+    stratigraphy_inflow,
+)
 from litholab.scenes.marine import SEA_SCHEMA, check_sea
 from litholab.scenes.schema import (
     FLOW_SCHEMA,
@@ -480,7 +486,7 @@ class SectionRun:
 
 
 def layered_inflow(spec) -> Callable:
-    """Population-control inflow of a family scene's plates: what enters through a side is the initial layering.
+    """Population-control inflow of a family scene's plates: what enters through a side is the plate's layering.
 
     Over a closed base the rock in the side cells takes the layer of its
     elevation below the side's initial surface, so that the plates carry the
@@ -488,15 +494,17 @@ def layered_inflow(spec) -> Callable:
     (:func:`litholab.scenes.kinematics.stratigraphy_inflow`). Over an open or
     Winkler base the side columns rise and sink with the base, and layers
     pinned to a fixed elevation would relabel the rock there by as much at
-    every pass. There what enters takes
-    its nearest marker's rock: the layering the plate carries to the side.
+    every pass. There a marker injected at a side copies the nearest marker
+    of its own cell row (:func:`litholab.scenes.kinematics.interior_inflow`):
+    the layering the plate carries to the side, never a basin's sediment
+    copied down the side column.
     """
     layers, air = spec.section["layers"], spec.section["air"]
 
     def inflow(sgrid, materials):
         bc = plate_boundaries(spec.kinematics)(sgrid)
         if "bottom" in bc.open_sides:
-            return ()
+            return interior_inflow(bc, sgrid)
         return stratigraphy_inflow(bc, sgrid, layers, materials, materials.id(air))
 
     return inflow
@@ -515,8 +523,8 @@ def build(scene: Mapping | SectionScene, *, material_transport: str = "markers",
         Population-control inflow of the section; a callable of the section
         grid and the materials may make it. Default: with markers,
         :func:`layered_inflow` (the initial layering over a closed base, the
-        nearest marker's rock over an open one); ``()`` lets what enters take
-        its nearest marker's rock.
+        nearest marker of the same cell row over an open one); ``()`` lets
+        what enters take its nearest marker's rock.
 
     Returns
     -------

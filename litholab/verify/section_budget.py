@@ -22,7 +22,11 @@ Markers convert when the surface passes them: the erosion of the range
 (kilometres) spans many markers, the cover on the flanks (tens of metres,
 less than one marker spacing) a few, so the last two scatter with the
 marker layout (see ``benchmarks/README.md``). Markers are seeded: the
-numbers repeat from run to run.
+numbers repeat from run to run. Each marker layout is one sample of that
+scatter (the erosion's closure moves by about 2 % from one seed to the
+next at 16 or 36 markers per cell), so the case runs three seeds and adds
+per comparison the mean relative difference and its standard error over
+them (method ``.../mean_over_seeds``).
 """
 
 from __future__ import annotations
@@ -37,17 +41,17 @@ GROUP = "section"
 _record = partial(Record.of, GROUP)
 
 #: The run (yr): step, the early check, the end (quick and full).
-BUDGET = dict(dt_yr=50e3, early_yr=0.25e6, quick_yr=2.0e6, full_yr=6.0e6, v_s=1.0)
+BUDGET = dict(dt_yr=50e3, early_yr=0.25e6, quick_yr=2.0e6, full_yr=6.0e6, v_s=1.0, seeds=(0, 1, 2))
 
 
-def _scene(per_cell: int, duration: float) -> dict:
+def _scene(per_cell: int, duration: float, seed: int = 0) -> dict:
     from litholab.scenes import load_scene
 
     scene = load_scene("section")
     for name in ("thermal", "thermochron"):
         scene.pop(name, None)
     scene["fluvial"].update(eroder="SpaceLargeScaleEroder", v_s=BUDGET["v_s"])
-    scene["section"]["markers_per_cell"] = per_cell
+    scene["section"].update(markers_per_cell=per_cell, seed=seed)
     scene["time"].update(dt=BUDGET["dt_yr"], duration=duration, output_interval=duration)
     return scene
 
@@ -67,10 +71,10 @@ def _state(run) -> dict:
                 rock_to_sediment=b["rock_to_sediment"])
 
 
-def _budget_run(per_cell: int, duration: float) -> dict:
+def _budget_run(per_cell: int, duration: float, seed: int = 0) -> dict:
     from litholab.scenes.section import build
 
-    run = build(_scene(per_cell, duration))
+    run = build(_scene(per_cell, duration, seed))
     out = {}
     steps = int(round(duration / BUDGET["dt_yr"]))
     early = int(round(BUDGET["early_yr"] / BUDGET["dt_yr"]))
@@ -91,14 +95,26 @@ def coupled_budget(quick: bool) -> list[Record]:
     duration = BUDGET["quick_yr"] if quick else BUDGET["full_yr"]
     records = []
     for per_cell in (16, 36):
-        states, wall = timed(_budget_run, per_cell, duration)
-        for t, state in states.items():
-            for name, landlab, markers in PAIRS:
-                ref, value = state[landlab], state[markers]
-                rel = abs(value - ref) / ref if ref > 0 else None
-                records.append(_record("coupled_budget", f"SpaceLargeScaleEroder/{name}", (per_cell,),
-                                       f"{markers}_m2", value, ref, rel, wall, time_yr=t, landlab_key=landlab,
-                                       relative_error=rel, **{k: v for k, v in state.items()}))
+        relative, walls = {}, []
+        for seed in BUDGET["seeds"]:
+            states, wall = timed(_budget_run, per_cell, duration, seed)
+            walls.append(wall)
+            for t, state in states.items():
+                for name, landlab, markers in PAIRS:
+                    ref, value = state[landlab], state[markers]
+                    rel = abs(value - ref) / ref if ref > 0 else None
+                    if ref > 0:
+                        relative.setdefault((name, t), []).append((value - ref) / ref)
+                    records.append(_record("coupled_budget", f"SpaceLargeScaleEroder/{name}", (per_cell,),
+                                           f"{markers}_m2", value, ref, rel, wall, time_yr=t, seed=seed,
+                                           landlab_key=landlab, relative_error=rel, **dict(state)))
+        for (name, t), values in relative.items():
+            v = np.asarray(values)
+            se = float(v.std(ddof=1) / np.sqrt(v.size)) if v.size > 1 else None
+            records.append(_record("coupled_budget", f"SpaceLargeScaleEroder/{name}/mean_over_seeds", (per_cell,),
+                                   "mean_signed_relative_difference", float(v.mean()), 0.0, abs(float(v.mean())),
+                                   sum(walls), time_yr=t, seeds=list(BUDGET["seeds"]), standard_error=se,
+                                   per_seed=[round(float(x), 5) for x in v]))
     return records
 
 

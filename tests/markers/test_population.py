@@ -141,8 +141,39 @@ def test_a_stratigraphy_inflow_layers_every_marker_along_its_side_old_and_new():
     assert np.all(swarm.material[~left & (swarm.y < 3.0)] == 1)        # away from the side nothing changes
 
 
+def _basin_at_the_side(grid):
+    """Basement, 1 m of sediment under y = 3 (a basin reaching the left side), air above; the left cell
+    under the sediment emptied (the plate moved its markers inward), its row's neighbours full."""
+    swarm = MarkerSwarm.regular(grid, 16, seed=3)
+    swarm.material[:] = 1
+    swarm.material[(swarm.y > 2.0) & (swarm.y < 3.0)] = 3
+    swarm.material[swarm.y > 3.0] = 0
+    swarm.remove((swarm.x < 1.0) & (swarm.y > 1.0) & (swarm.y < 2.0))
+    return swarm
+
+
+def test_an_inflow_from_the_interior_copies_its_own_row_never_the_basin_above():
+    """A marker injected in a side cell copies the nearest marker of its cell row (the plate's layering next
+    to the side: basement here), never the sediment of the basin above it, which the nearest marker anywhere
+    copies down the side column; the air above the surface stays air."""
+    AIR, BASEMENT, SEDIMENT = 0, 1, 3
+    grid = StaggeredGrid(4, 4, width=4.0, height=4.0)
+    surface = (np.array([0.0, 4.0]), np.array([3.0, 3.0]), AIR)
+    nearest = PopulationControl(min_per_cell=4, per_cell=16).plan(grid, _basin_at_the_side(grid), surface=surface)
+    assert np.any(nearest.material == SEDIMENT)
+    control = PopulationControl(min_per_cell=4, per_cell=16, inflow=[Inflow("left", from_interior=True)])
+    change = control.plan(grid, _basin_at_the_side(grid), surface=surface)
+    assert change.x.size > 0 and np.all((change.x < 1.0) & (change.y > 1.0) & (change.y < 2.0))
+    assert np.all(change.material == BASEMENT)
+    assert change.counts["inflow"] == 0 and not change.relabel        # copies: no inflow material, no relabel
+    with pytest.raises(ValueError, match="from_interior applies to the left and right sides"):
+        Inflow("bottom", from_interior=True)
+    with pytest.raises(ValueError, match="needs a material, a stratigraphy or from_interior"):
+        Inflow("left", material=1, from_interior=True)
+
+
 def test_an_inflow_needs_a_material_or_a_stratigraphy_and_rows_one_per_cell():
-    with pytest.raises(ValueError, match="needs a material or a stratigraphy"):
+    with pytest.raises(ValueError, match="needs a material, a stratigraphy or from_interior"):
         Inflow("left")
     grid = StaggeredGrid(4, 4, width=4.0, height=4.0)
     inflow = Inflow("right", stratigraphy=Stratigraphy(2.0, materials=(1,)), rows=[True, False])

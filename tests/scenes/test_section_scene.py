@@ -96,10 +96,14 @@ def test_boundary_conditions_balance_and_converge_at_the_s_point():
 def test_the_plates_carry_the_initial_layering_in_over_a_closed_base_only(tiny_section_scene):
     """Over a closed base what enters through each side takes the layer of its depth there (basement above
     4 km, mantle below), the air is kept; over the default Winkler base, whose side columns move vertically,
-    nothing is recoloured by a fixed elevation; the Eulerian transport has no markers to recolour."""
+    nothing is recoloured by a fixed elevation: a marker injected at a side copies its own cell row's
+    nearest (from_interior); the Eulerian transport has no markers to recolour."""
     scene = tiny_section_scene()
     assert kind.parse(scene).kinematics["base"] == "winkler"
-    assert kind.build(kind.parse(scene)).section.model.population.inflow == ()
+    winkler = kind.build(kind.parse(scene)).section.model.population.inflow
+    assert [(f.side, f.from_interior, f.stratigraphy, f.material) for f in winkler] == [
+        ("left", True, None, None), ("right", True, None, None)]
+    assert all(f.rows.any() for f in winkler)
     scene["kinematics"]["base"] = "outflow"
     scene["kinematics"].pop("winkler_stiffness")
     spec = kind.parse(scene)
