@@ -17,8 +17,9 @@ from collections.abc import Mapping
 import numpy as np
 
 from litholab import SECONDS_PER_YEAR
-from litholab.registry import choose, names, register
-from litholab.thermochron.tracking import MarkerHistory, age_fields, check_systems, path_ages
+from litholab.registry import choose, get, names, register
+from litholab.thermochron.alpha_ejection import check_chemistry
+from litholab.thermochron.tracking import MarkerHistory, age_fields, check_systems, grain_ft, path_ages
 from litholab.validation import check_positive
 
 from .fields import node_field
@@ -31,9 +32,15 @@ _DUE = 1.0 - 1e-9
 
 
 def age_info() -> dict:
-    """Optional ``_info`` entries of the age fields of every registered thermochronometer."""
+    """Optional ``_info`` entries of the age fields of every registered thermochronometer.
+
+    The (U-Th)/He systems' predicted raw ages are among them (written when
+    ``age_options`` give a grain's ``alpha_ejection`` chemistry).
+    """
+    systems = names("thermochronometer")
+    every = {name: {"alpha_ejection": {"u_ppm": 1.0, "th_ppm": 1.0}} for name in systems}
     return {field: node_field(long_name[0].upper() + long_name[1:], units, optional=True)
-            for field, (_, units, long_name) in age_fields(names("thermochronometer")).items()}
+            for field, (_, units, long_name) in age_fields(systems, every).items()}
 
 
 def check_age_options(options, systems) -> dict:
@@ -47,6 +54,15 @@ def check_age_options(options, systems) -> dict:
     Traceback (most recent call last):
     ...
     ValueError: age_options names systems ['zhe'] that thermochronometers does not name (['ahe'])
+
+    A (U-Th)/He system's ``alpha_ejection`` (U, Th, Sm in ppm) adds its
+    grain's predicted raw age (Ft times the age); it is checked here, before
+    any work:
+
+    >>> check_age_options({"ahe": {"alpha_ejection": {"u_ppm": -1.0, "th_ppm": 30.0}}}, ("ahe",))
+    Traceback (most recent call last):
+    ...
+    ValueError: age_options['ahe']['alpha_ejection'] u_ppm must be a finite concentration >= 0 ppm, got -1.0
     """
     if options is None:
         return {}
@@ -56,7 +72,18 @@ def check_age_options(options, systems) -> dict:
     if extra:
         raise ValueError(f"age_options names systems {extra} that thermochronometers does not name "
                          f"({list(systems)})")
-    return {name: dict(v) for name, v in options.items()}
+    out = {name: dict(v) for name, v in options.items()}
+    for name, opts in out.items():
+        if "alpha_ejection" in opts:
+            where = f"age_options[{name!r}]['alpha_ejection']"
+            if getattr(get("thermochronometer", name), "mineral", None) is None:
+                raise ValueError(f"{where} applies to the (U-Th)/He systems (ahe, zhe), got {name!r}")
+            opts["alpha_ejection"] = check_chemistry(opts["alpha_ejection"], where)
+            radius = opts.get("radius")
+            if radius is not None and not (isinstance(radius, (int, float)) and radius > 0):
+                raise ValueError(f"age_options[{name!r}]['radius'] must be > 0 m, got {radius!r}")
+            grain_ft(name, opts["alpha_ejection"], radius)
+    return out
 
 
 class SurfaceAges:
@@ -101,7 +128,7 @@ class SurfaceAges:
         self.interval = float(check_positive("age_interval", interval, "yr")) / 1.0e6
         self.at_record = choose("age_update", update, "age_update")
         self.options = check_age_options(options, self.systems)
-        self.fields = age_fields(self.systems)
+        self.fields = age_fields(self.systems, self.options)
         self.history = None
         self.time = None
 
@@ -206,6 +233,11 @@ class AgeRecords:
     def thermochronometers(self) -> tuple[str, ...]:
         """The systems whose ages the component computes."""
         return self._ages.systems
+
+    @property
+    def age_fields(self) -> dict[str, tuple[str, str, str]]:
+        """``{field: (system, units, long_name)}`` of the age fields the component writes."""
+        return self._ages.fields
 
     @property
     def age_history(self):

@@ -15,8 +15,11 @@ only those are built:
   ``thermochronometer`` registry family, e.g. ``["ahe", "zhe"]``),
   ``interval`` (yr between temperature records, default 1e5) and ``spinup``
   (yr of assumed steady exhumation through the initial geotherm before the
-  run, default 0); the age fields (``apatite_he__age``, ..., Myr) go to the
-  NetCDF file with the other maps and to ``<name>_ages.png``;
+  run, default 0) and ``grains`` (``{ahe = {radius_um, u_ppm, th_ppm,
+  sm_ppm}, ...}``: a (U-Th)/He grain's radius and chemistry, which add its
+  predicted raw age, Ft times the age, ``apatite_he__raw_age``); the age fields
+  (``apatite_he__age``, ..., Myr) go to the NetCDF file with the other maps
+  and to ``<name>_ages.png``;
 * ``[output]`` which node fields go to the NetCDF file on (time, y, x), whether
   the column temperature goes there on (time, y, x, depth), and PNG maps.
 
@@ -58,7 +61,7 @@ from litholab.scenes.eroders import map_eroders
 from litholab.scenes.kinds import run_name
 from litholab.scenes.schema import Boolean, Integer, Key, Names, Number, String
 from litholab.scenes.summary import map_summary
-from litholab.thermochron.tracking import age_fields, check_systems
+from litholab.thermochron.tracking import check_systems
 
 _SECTIONS = ("description", "name", "model", "grid", "time", "uplift", "flow", "fluvial", "hillslope",
              "lithosphere", "materials", "thermochron", "output")
@@ -81,7 +84,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
         "rock_transport": String("interface", family="transport"), "markers_per_cell": Integer(40, ge=1),
         "temperature_depth": Number(1000.0, "m", ge=0), "thermal_timestep": Number(None, "yr", gt=0)},
     "thermochron": {"systems": Names([]), "interval": Number(1.0e5, "yr", gt=0),
-                    "spinup": Number(0.0, "yr", ge=0)},
+                    "spinup": Number(0.0, "yr", ge=0), "grains": Key("any", None)},
     "output": {"maps": Names(None), "column_temperature": Boolean(True), "png": Boolean(True)},
 }
 _LITHOSPHERE_KEYS = tuple(SCHEMA["lithosphere"])
@@ -146,6 +149,8 @@ def validate(scene: Mapping) -> dict:
     spec["lithosphere"] = lith
     spec["materials"] = checks.check_materials(scene.get("materials"))
     spec["thermochron"]["systems"] = check_systems(spec["thermochron"]["systems"], "scene [thermochron] systems")
+    spec["thermochron"]["grains"] = checks.grain_options(spec["thermochron"]["grains"],
+                                                         spec["thermochron"]["systems"])
     spec["flow"], spec["fluvial"], spec["hillslope"] = checks.landlab_processes(scene)
 
     t = spec["time"]
@@ -219,11 +224,16 @@ def thermochron_options(thermochron: dict) -> dict:
     {'thermochronometers': ('ahe',), 'age_interval': 200000.0, 'age_spinup': 0.0}
     >>> thermochron_options({"systems": (), "interval": 2e5, "spinup": 0.0})
     {}
+
+    ``grains`` (checked ``age_options``, :func:`litholab.scenes.schema.grain_options`) become ``age_options``.
     """
     if not thermochron["systems"]:
         return {}
-    return {"thermochronometers": tuple(thermochron["systems"]), "age_interval": thermochron["interval"],
-            "age_spinup": thermochron["spinup"]}
+    out = {"thermochronometers": tuple(thermochron["systems"]), "age_interval": thermochron["interval"],
+           "age_spinup": thermochron["spinup"]}
+    if thermochron.get("grains"):
+        out["age_options"] = thermochron["grains"]
+    return out
 
 
 def _check_column_substeps(columns: LithosphereColumns, spec: Mapping, rate: np.ndarray) -> None:
@@ -324,7 +334,7 @@ def write_age_maps(grid, columns: LithosphereColumns, out_dir: Path, stem: str, 
 
     ``file(filename) -> path`` chooses where to write (default ``out_dir / filename``), as in :func:`write_maps`.
     """
-    ages = [(name, spec) for name, spec in age_fields(columns.thermochronometers).items() if spec[1] == "Myr"]
+    ages = [(name, spec) for name, spec in columns.age_fields.items() if spec[1] == "Myr"]
     if not ages:
         return None
     plt = pyplot()
@@ -371,7 +381,7 @@ def run(scene: dict, out_dir: Path, *, progress: bool) -> list[Path]:
     fields = list(output["maps"] or ["topographic__elevation", "rock_type__id", "rock__cumulative_exhumation"])
     grid = build_grid(checks.section_table(scene, "grid"))
     steps, columns = build_processes(grid, spec)
-    fields += [name for name in age_fields(columns.thermochronometers) if name not in fields]
+    fields += [name for name in columns.age_fields if name not in fields]
     stem = run_name(scene, "landscape")
     m_sp = spec["fluvial"]["m_sp"] if spec["fluvial"] is not None else None
     attrs = {**scene_attrs(scene), **columns.materials.to_attrs()}

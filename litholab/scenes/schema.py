@@ -679,3 +679,61 @@ __all__ = ["DEPRESSION_FINDERS", "FLOW_DIRECTORS", "MAX_STEPS", "MAX_SUBSTEPS", 
            "check_keys", "check_materials", "check_scene_sections", "check_substeps", "check_table", "check_value",
            "landlab_processes", "layer_stack", "material_schema", "output_every", "section_table", "time_steps",
            "where"]
+
+
+#: Keys of one ``[thermochron] grains`` entry (a (U-Th)/He system's grain).
+GRAIN_KEYS = ("radius_um", "u_ppm", "th_ppm", "sm_ppm")
+
+
+def grain_options(grains, systems, section: str = "thermochron") -> dict[str, dict]:
+    """``age_options`` of a scene's ``[thermochron] grains``: each (U-Th)/He system's radius and chemistry.
+
+    Parameters
+    ----------
+    grains : mapping or None
+        ``{system: {radius_um, u_ppm, th_ppm, sm_ppm}}``: the grain's
+        equivalent-sphere radius (um, > 0; default the system's 60 um) and
+        its U, Th and Sm (ppm, >= 0; Sm default 0). Each named system gets
+        the grain's predicted raw age (Ft times the age) beside its age.
+    systems : sequence of str
+        The scene's ``systems``; every system in ``grains`` must be one.
+    section : str, optional
+        The scene section, for error messages.
+
+    Examples
+    --------
+    >>> grain_options({"ahe": {"radius_um": 50, "u_ppm": 10, "th_ppm": 30}}, ("ahe", "zhe"))
+    {'ahe': {'radius': 5e-05, 'alpha_ejection': {'u_ppm': 10.0, 'th_ppm': 30.0, 'sm_ppm': 0.0}}}
+    >>> grain_options({"aft": {"u_ppm": 10, "th_ppm": 30}}, ("aft",))
+    Traceback (most recent call last):
+    ...
+    ValueError: scene [thermochron] grains names 'aft': a grain's Ft applies to the (U-Th)/He systems (ahe, zhe)
+    """
+    from litholab.registry import get
+    from litholab.thermochron.alpha_ejection import check_chemistry
+    from litholab.thermochron.tracking import grain_ft
+
+    if grains is None:
+        return {}
+    where = f"scene [{section}] grains"
+    if not isinstance(grains, Mapping) or not all(isinstance(v, Mapping) for v in grains.values()):
+        raise ValueError(f"{where} must map (U-Th)/He systems to tables {{radius_um, u_ppm, th_ppm, sm_ppm}}, "
+                         f"got {grains!r}")
+    out = {}
+    for name, grain in grains.items():
+        if name not in systems:
+            raise ValueError(f"{where} names {name!r}, which [{section}] systems does not name ({list(systems)})")
+        if getattr(get("thermochronometer", name), "mineral", None) is None:
+            raise ValueError(f"{where} names {name!r}: a grain's Ft applies to the (U-Th)/He systems (ahe, zhe)")
+        check_keys(f"{section}.grains.{name}", grain, GRAIN_KEYS)
+        options = {}
+        radius = grain.get("radius_um")
+        if radius is not None:
+            if not _is_number(radius) or not radius > 0:
+                raise ValueError(f"{where} {name}.radius_um must be > 0 um, got {radius!r}")
+            options["radius"] = float(radius) / 1e6
+        options["alpha_ejection"] = check_chemistry({k: v for k, v in grain.items() if k != "radius_um"},
+                                                    f"{where} {name}")
+        grain_ft(name, options["alpha_ejection"], options.get("radius"))
+        out[name] = options
+    return out

@@ -49,6 +49,15 @@ defaults: both read their scene with :func:`parse_family` and build it with
 ``[thermochron]``
     ``systems`` (the family ``thermochronometer``) and ``interval`` (yr
     between marker temperature records); needs ``[thermal]``.
+    ``grains`` (``{ahe = {radius_um, u_ppm, th_ppm, sm_ppm}, zhe = ...}``)
+    gives a (U-Th)/He system's grain: its radius (um, default 60) for the
+    diffusion and its chemistry (ppm) for the alpha-ejection Ft (Farley et
+    al. 1996; :mod:`litholab.thermochron.alpha_ejection`). The age fields
+    come from a diffusion solve without ejection, the equivalent of an
+    Ft-corrected age; with a grain the system also writes the raw age a
+    laboratory would measure, Ft times it (``apatite_he__raw_age``, Myr),
+    each field's long name saying which kinetics and which correction
+    produced it.
     ``detrital_outlets`` (``"left"``, ``"right"``: the map's open edges)
     writes per snapshot the erosion-weighted density of each system's
     surface ages in the sediment leaving there
@@ -126,6 +135,7 @@ from litholab.scenes.schema import (
     check_substeps,
     check_table,
     check_value,
+    grain_options,
     landlab_processes,
     layer_stack,
     output_every,
@@ -168,7 +178,7 @@ SCHEMA: dict[str, dict[str, Key]] = {
                 "surface_temperature": Number(0.0, "degC", ge=-273.15),
                 "basal_temperature": Number(None, "degC", ge=-273.15), "geotherm": Key("any", None)},
     "thermochron": {"systems": Names([]), "interval": Number(1.0e5, "yr", gt=0), "detrital_outlets": Names([]),
-                    "detrital_max_age": Number(None, "Myr", gt=0),
+                    "grains": Key("any", None), "detrital_max_age": Number(None, "Myr", gt=0),
                     "detrital_error": Number(0.05, "1", ge=0, lt=1)},
     "sea": SEA_SCHEMA,
     "output": {"maps": Names(None), "section": Names(None), "markers": Boolean(True),
@@ -407,6 +417,9 @@ def parse(scene: Mapping) -> SectionScene:
         if systems:
             section.update(thermochronometers=systems, age_interval=tc["interval"])
         spec.detrital = _detrital(tc, systems, spec.time["duration"])
+        grains = grain_options(tc["grains"], systems)
+        if grains:
+            section["age_options"] = grains
     spec.sea = check_sea(scene, spec.time["dt"], spec.grid["spacing"])
     o = v["output"]
     default_fields = ["material"] + (["temperature"] if section["thermal"] else []) + [
@@ -414,7 +427,8 @@ def parse(scene: Mapping) -> SectionScene:
     maps = list(DEFAULT_MAPS) if o["maps"] is None else o["maps"]
     if not section["thermal"] and o["maps"] is None:
         maps = [m for m in maps if m != "surface__heat_flux"]
-    maps += [m for m in age_fields(section.get("thermochronometers", ())) if m not in maps]
+    maps += [m for m in age_fields(section.get("thermochronometers", ()), section.get("age_options"))
+             if m not in maps]
     if spec.sea is not None and "water__depth" not in maps:      # what is submarine, on every map
         maps.append("water__depth")
     spec.output = {"maps": maps, "section": default_fields if o["section"] is None else o["section"],
@@ -629,7 +643,7 @@ def _plots(nc_path, files, stem: str, spec: SectionScene, section, markers_path=
         row = spec.section["profile_row"] if spec.section["surface"] == "row" else None
         exhumation = "rock__cumulative_exhumation" if "rock__cumulative_exhumation" in ds else None
         plot_profile(ds, files.file(f"{stem}_profile.png"), row=row, exhumation=exhumation)
-        ages = [m for m, (_, units, _) in age_fields(section.thermochronometers).items() if units == "Myr"]
+        ages = [m for m, (_, units, _) in section.age_fields.items() if units == "Myr"]
         if ages:
             plot_ages(ds, files.file(f"{stem}_ages.png"), ages, row=row)
         if any(name.startswith("detrital_") for name in ds.data_vars):

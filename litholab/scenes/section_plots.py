@@ -333,9 +333,14 @@ def plot_ages(ds: xr.Dataset, path: str | Path, ages: Sequence[str], *, row: int
     top.legend(fontsize=8, loc="best")
     top.grid(alpha=0.3)
     top.set_ylabel("m")
+    colours = {}
     for name in ages:
         label = str(ds[name].attrs.get("long_name", name)).split(" age")[0]
-        ax.plot(x_km, _profile(snap, name, row).values, lw=1.4, marker=".", ms=3, label=label)
+        system = name.split("__")[0]                 # a system's raw age dashed in its age's colour
+        colour = colours.setdefault(system, f"C{len(colours)}")
+        raw = name.endswith("__raw_age")
+        ax.plot(x_km, _profile(snap, name, row).values, lw=1.0 if raw else 1.4, ls="--" if raw else "-",
+                marker=None if raw else ".", ms=3, color=colour, label=label)
     t_myr = float(ds["time"].values[index]) / 1e6
     ax.axhline(t_myr, color="0.5", lw=0.8, ls="--", label="run time (not reset)")
     ax.set_ylabel("age (Myr)")

@@ -128,6 +128,50 @@ def ft_grain(mineral: str, radius_um, *, u_ppm: float, th_ppm: float, sm_ppm: fl
     return sum(a * ft_sphere(radius_um, stopping[iso]) for iso, a in production.items()) / total
 
 
+#: Keys of a grain's chemistry (ppm) and their defaults (None: required).
+CHEMISTRY_KEYS = {"u_ppm": None, "th_ppm": None, "sm_ppm": 0.0}
+
+
+def check_chemistry(chemistry, parameter: str = "alpha_ejection") -> dict[str, float]:
+    """A grain's U, Th and Sm (ppm) as ``{"u_ppm", "th_ppm", "sm_ppm"}``, checked before any work.
+
+    Parameters
+    ----------
+    chemistry : mapping
+        ``u_ppm`` and ``th_ppm`` (required), ``sm_ppm`` (default 0), each a
+        finite concentration >= 0, not all 0.
+    parameter : str, optional
+        How the caller's error messages name ``chemistry``.
+
+    Examples
+    --------
+    >>> check_chemistry({"u_ppm": 10, "th_ppm": 30})
+    {'u_ppm': 10.0, 'th_ppm': 30.0, 'sm_ppm': 0.0}
+    >>> check_chemistry({"u_ppm": 10, "thorium": 30})
+    Traceback (most recent call last):
+    ...
+    ValueError: alpha_ejection has unknown key(s) ['thorium']; expected u_ppm, th_ppm and optionally sm_ppm (ppm)
+    """
+    if not isinstance(chemistry, dict) and not hasattr(chemistry, "keys"):
+        raise TypeError(f"{parameter} must map u_ppm, th_ppm (and sm_ppm) to concentrations (ppm), got {chemistry!r}")
+    unknown = sorted(set(chemistry) - set(CHEMISTRY_KEYS))
+    if unknown:
+        raise ValueError(f"{parameter} has unknown key(s) {unknown}; expected u_ppm, th_ppm and optionally sm_ppm "
+                         "(ppm)")
+    out = {}
+    for key, default in CHEMISTRY_KEYS.items():
+        value = chemistry.get(key, default)
+        if value is None:
+            raise ValueError(f"{parameter} needs {key} (ppm, >= 0), got none")
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)) \
+                or not np.isfinite(value) or value < 0:
+            raise ValueError(f"{parameter} {key} must be a finite concentration >= 0 ppm, got {value!r}")
+        out[key] = float(value)
+    if not any(out.values()):
+        raise ValueError(f"{parameter}: U, Th and Sm are all 0 ppm: the grain produces no helium (no Ft, no age)")
+    return out
+
+
 def corrected_age(raw_age, ft) -> np.ndarray:
     """The Ft-corrected age ``raw / Ft`` (Myr; Farley 2002), NaN where Ft is 0.
 

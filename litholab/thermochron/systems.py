@@ -76,6 +76,11 @@ class DiffusionSystem:
         Name of the age field (Myr) in Landlab grids and NetCDF files.
     source : str
         Where the kinetics come from.
+    mineral : str, optional
+        ``"apatite"`` or ``"zircon"`` for a (U-Th)/He system: its alpha
+        stopping distances (:mod:`~litholab.thermochron.alpha_ejection`), so
+        that a grain's predicted raw (uncorrected) age can be given; None
+        for other systems.
     """
 
     name: str
@@ -86,6 +91,12 @@ class DiffusionSystem:
     geometry: str
     field_name: str
     source: str
+    mineral: str | None = None
+
+    @property
+    def raw_field_name(self) -> str | None:
+        """Name of the predicted raw-age field (Myr, Ft times the age) of a (U-Th)/He system; None for others."""
+        return None if self.mineral is None else self.field_name.replace("__age", "__raw_age")
 
     def __post_init__(self):
         check_positive(self.activation_energy, "activation_energy", "J/mol")
@@ -187,9 +198,9 @@ class FissionTrackSystem:
 
 
 AHE = DiffusionSystem("ahe", "apatite (U-Th)/He", 138.0e3, 50.0e-4, 60.0e-6, "sphere", "apatite_he__age",
-                      "Farley (2000), JGR 105, 2903: Ea = 138 kJ/mol, D0 = 50 cm^2/s")
+                      "Farley (2000), JGR 105, 2903: Ea = 138 kJ/mol, D0 = 50 cm^2/s", mineral="apatite")
 ZHE = DiffusionSystem("zhe", "zircon (U-Th)/He", 169.0e3, 0.46e-4, 60.0e-6, "sphere", "zircon_he__age",
-                      "Reiners et al. (2004), GCA 68, 1857: Ea = 169 kJ/mol, D0 = 0.46 cm^2/s")
+                      "Reiners et al. (2004), GCA 68, 1857: Ea = 169 kJ/mol, D0 = 0.46 cm^2/s", mineral="zircon")
 MAR = DiffusionSystem("mar", "muscovite 40Ar/39Ar", 63.0e3 * CALORIE, 2.3e-4, 100.0e-6, "cylinder",
                       "muscovite_ar__age",
                       "Harrison et al. (2009), GCA 73, 1039: Ea = 63 kcal/mol, D0 = 2.3 cm^2/s at 10 kbar, cylinder")

@@ -29,6 +29,7 @@ import numpy as np
 from litholab.registry import check_name, get
 
 from ._paths import check_paths
+from .alpha_ejection import check_chemistry, ft_grain
 
 
 def surface_sample_paths(time, depth, temperature, exhumation_rate):
@@ -148,24 +149,41 @@ def check_systems(systems, parameter: str = "thermochronometers") -> tuple[str, 
     return tuple(dict.fromkeys(items))
 
 
-def age_fields(systems) -> dict[str, tuple[str, str, str]]:
+def age_fields(systems, options=None) -> dict[str, tuple[str, str, str]]:
     """The fields the systems give: ``{field name: (system name, units, long_name)}``.
 
     Every system gives its age field (Myr); a fission-track system also its
-    mean track length (um, its ``length_field_name``).
+    mean track length (um, its ``length_field_name``); a (U-Th)/He system
+    whose ``options`` name an ``alpha_ejection`` chemistry also its
+    predicted raw age (its ``raw_field_name``). The long name of a He age
+    says which kinetics and which correction produced it: the diffusion
+    solve has no ejection, so its age is what an Ft-corrected measurement
+    estimates (Farley 2002's approximation), and the grain's raw age, the
+    one a laboratory measures before the correction, is Ft times it.
 
     Examples
     --------
     >>> list(age_fields(["ahe", "aft"]))
     ['apatite_he__age', 'apatite_ft__age', 'apatite_ft__mean_track_length']
+    >>> list(age_fields(["zhe"], {"zhe": {"alpha_ejection": {"u_ppm": 300, "th_ppm": 150}}}))
+    ['zircon_he__age', 'zircon_he__raw_age']
     """
+    options = dict(options or {})
     out = {}
     for name in check_systems(systems):
         member = get("thermochronometer", name)
-        out[member.field_name] = (name, "Myr", f"{member.label} age of the rock at the surface")
+        he = getattr(member, "mineral", None) is not None
+        note = (f" (alpha ejection not modelled: the Ft-corrected age, Farley 2002's approximation; damage-free "
+                f"kinetics of {member.source})") if he else ""
+        out[member.field_name] = (name, "Myr", f"{member.label} age of the rock at the surface{note}")
         length = getattr(member, "length_field_name", None)
         if length:
             out[length] = (name, "um", f"{member.label} mean track length of the rock at the surface")
+        if he and "alpha_ejection" in options.get(name, {}):
+            out[member.raw_field_name] = (
+                name, "Myr", f"{member.label} raw (uncorrected) age of the rock at the surface: Ft times the age, "
+                f"Ft of the grain (Farley et al. 1996 spheres, Ketcham et al. 2011 stopping distances; damage-free "
+                f"kinetics of {member.source})")
     return out
 
 
@@ -182,7 +200,12 @@ def path_ages(systems, time, temperature, *, options=None) -> dict[str, np.ndarr
         Temperature (K).
     options : mapping, optional
         ``{system name: {option: value}}`` passed to that system's ``ages``
-        (``radius``, ``nodes``, ``rmr0``, ...).
+        (``radius``, ``nodes``, ``rmr0``, ...); for a (U-Th)/He system
+        ``alpha_ejection`` (``{"u_ppm", "th_ppm", "sm_ppm"}``) adds the
+        grain's predicted raw age, ``Ft`` times the age, with the grain's Ft
+        at its ``radius`` (:func:`~litholab.thermochron.alpha_ejection.ft_grain`;
+        the diffusion solve has no ejection, so the age itself stands for
+        the Ft-corrected one).
 
     Returns
     -------
@@ -195,17 +218,40 @@ def path_ages(systems, time, temperature, *, options=None) -> dict[str, np.ndarr
     >>> out = path_ages(["ahe"], t, np.full((2, 11), 283.15))
     >>> out["apatite_he__age"].round(1).tolist()   # 10 degC: nearly all He retained
     [9.9, 9.9]
+    >>> grain = {"ahe": {"alpha_ejection": {"u_ppm": 10.0, "th_ppm": 30.0}}}
+    >>> out = path_ages(["ahe"], t, np.full((1, 11), 283.15), options=grain)
+    >>> round(float(out["apatite_he__raw_age"][0] / out["apatite_he__age"][0]), 4)   # Ft
+    0.7486
     """
     options = dict(options or {})
     out = {}
     for name in check_systems(systems):
         member = get("thermochronometer", name)
         opts = dict(options.get(name, {}))
+        chemistry = opts.pop("alpha_ejection", None)
         if hasattr(member, "ages_and_lengths"):
             out[member.field_name], out[member.length_field_name] = member.ages_and_lengths(time, temperature, **opts)
         else:
             out[member.field_name] = member.ages(time, temperature, **opts)
+        if chemistry is not None:
+            ft = grain_ft(name, chemistry, opts.get("radius"))
+            out[member.raw_field_name] = ft * out[member.field_name]
     return out
+
+
+def grain_ft(system: str, chemistry, radius: float | None = None) -> float:
+    """Ft of the (U-Th)/He ``system``'s grain: its ``chemistry`` (ppm) at ``radius`` (m; default the system's).
+
+    Examples
+    --------
+    >>> round(grain_ft("ahe", {"u_ppm": 10.0, "th_ppm": 30.0}), 4)
+    0.7486
+    """
+    member = get("thermochronometer", system)
+    if getattr(member, "mineral", None) is None:
+        raise ValueError(f"alpha_ejection applies to the (U-Th)/He systems (ahe, zhe), got {system!r}")
+    r = member.radius if radius is None else radius
+    return float(ft_grain(member.mineral, r * 1.0e6, **check_chemistry(chemistry, f"{system} alpha_ejection")))
 
 
 # --------------------------------------------------------------------------- records of a batch of columns

@@ -220,6 +220,44 @@ def test_thermochron_needs_thermal_and_is_optional():
     assert "thermochronometers" not in spec.section and not [m for m in spec.output["maps"] if "__age" in m]
 
 
+def test_grains_add_ft_corrected_he_ages_beside_the_raw_ones(tmp_path, tiny_section_scene):
+    """[thermochron] grains: each named (U-Th)/He system writes its grain's predicted raw age, Ft times the
+    age (Ft of the grain, Farley et al. 1996: the diffusion has no ejection, so the age stands for the
+    corrected one), and both fields' long names say which kinetics and which correction made them; bad
+    grains are refused naming the key before any work."""
+    from litholab.scenes import run_scene
+    from litholab.thermochron.alpha_ejection import ft_grain
+
+    scene = tiny_section_scene(steps=3, png=False)
+    scene["thermochron"]["grains"] = {"ahe": {"radius_um": 50.0, "u_ppm": 10.0, "th_ppm": 30.0, "sm_ppm": 50.0}}
+    spec = kind.parse(scene)
+    assert spec.section["age_options"] == {"ahe": {"radius": 5.0e-5, "alpha_ejection": {
+        "u_ppm": 10.0, "th_ppm": 30.0, "sm_ppm": 50.0}}}
+    assert "apatite_he__raw_age" in spec.output["maps"] and "zircon_he__raw_age" not in spec.output["maps"]
+    run_scene(scene, tmp_path, progress=False)
+    with xr.open_dataset(tmp_path / "section.nc") as ds:
+        age, raw = ds["apatite_he__age"].isel(time=-1), ds["apatite_he__raw_age"].isel(time=-1)
+        ft = float(ft_grain("apatite", 50.0, u_ppm=10.0, th_ppm=30.0, sm_ppm=50.0))
+        assert np.isfinite(age).any() and 0.6 < ft < 0.8
+        np.testing.assert_allclose(raw, ft * age, rtol=1e-12)
+        assert "alpha ejection not modelled: the Ft-corrected age" in ds["apatite_he__age"].attrs["long_name"]
+        assert "Farley (2000)" in ds["apatite_he__age"].attrs["long_name"]
+        assert "raw (uncorrected) age" in ds["apatite_he__raw_age"].attrs["long_name"]
+        assert "Reiners et al. (2004)" in ds["zircon_he__age"].attrs["long_name"]
+    for grains, message in [
+        ({"ahe": {"u_ppm": -1.0, "th_ppm": 30.0}}, r"grains ahe u_ppm must be a finite concentration >= 0 ppm"),
+        ({"ahe": {"u_ppm": 0.0, "th_ppm": 0.0}}, r"U, Th and Sm are all 0 ppm"),
+        ({"ahe": {"radius_um": 0.0, "u_ppm": 10.0, "th_ppm": 30.0}}, r"ahe.radius_um must be > 0 um, got 0.0"),
+        ({"ahe": {"u_ppm": 10.0, "thorium": 30.0}}, r"\[thermochron.grains.ahe\] has unknown key\(s\) \['thorium'\]"),
+        ({"ahe": {"u_ppm": 10.0}}, r"grains ahe needs th_ppm"),
+        ({"mar": {"u_ppm": 10.0, "th_ppm": 30.0}}, r"names 'mar', which \[thermochron\] systems does not name"),
+        ({"ahe": 10.0}, r"grains must map \(U-Th\)/He systems to tables"),
+    ]:
+        scene["thermochron"]["grains"] = grains
+        with pytest.raises(ValueError, match=message):
+            kind.parse(scene)
+
+
 def test_tiny_run_writes_netcdf_markers_and_pngs(tmp_path, tiny_section_scene):
     from litholab.scenes import run_scene
 
