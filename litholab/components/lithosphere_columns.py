@@ -201,7 +201,9 @@ class LithosphereColumns(AgeRecords, Component):
         When the age fields are recomputed (default at every record).
     age_options : mapping, optional
         ``{system: {option: value}}`` passed to the system's ``ages``
-        (``radius`` in m, ``nodes``, ``rmr0``, ...).
+        (``radius`` in m, ``nodes``, ``rmr0``, ...); a (U-Th)/He system's
+        ``alpha_ejection`` (``{"u_ppm", "th_ppm", "sm_ppm"}``) adds its
+        grain's raw age field, Ft times the age (``apatite_he__raw_age``).
 
     References
     ----------

@@ -211,7 +211,9 @@ class LithosphereSection(AgeRecords, Component):
         rock.
     thermochronometers, age_interval, age_update, age_options : optional
         :class:`~litholab.components.ages.SurfaceAges`: systems (none),
-        record interval (yr, 1e5), ``"record"`` or ``"request"``, options.
+        record interval (yr, 1e5), ``"record"`` or ``"request"``, options
+        (``{system: {option: value}}``; a (U-Th)/He system's
+        ``alpha_ejection`` chemistry adds its grain's raw age, Ft times the age).
     sea_level, water_density : float, optional
         A sea level (m; None, the default: no sea) whose water column loads
         the seafloor in the Stokes solve (the density between the rock surface
