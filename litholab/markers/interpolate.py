@@ -462,7 +462,9 @@ def markers_to_grid(grid: StaggeredGrid, family: str, x, y, values, *, mean: str
     if empty and fill is None:
         raise ValueError(
             f"markers_to_grid: {empty} of {den.size} {family} nodes have no marker within reach "
-            f"(local={bool(local)}); add markers (population control) or pass fill=<value> (np.nan to mark them)"
+            f"(local={bool(local)}); add markers: population control (a Model has it unless population=None; "
+            f"PopulationControl(min_per_cell=...)), or, calling markers_to_grid directly, fill=<value> (np.nan to "
+            f"mark them)"
         )
     if not empty:
         out = num / den

@@ -34,7 +34,7 @@ Each phase's wall time is kept in :attr:`StepReport.timings` (s).
 from ..markers import MaterialChange
 from .advection import AccumulatedStrain, MarkerAdvection
 from .composition import UpwindComposition, cell_fraction_from_markers, layer_metrics
-from .core import Model
+from .core import Model, default_population
 from .flow import PrescribedFlow, StokesFlow, rheology_inputs, strain_rate_invariant
 from .heat import Thermal, ThermalGrid
 from .state import PHASES, FlowSolution, HeatChange, ModelState, StepReport, summed_timings
@@ -42,5 +42,5 @@ from .state import PHASES, FlowSolution, HeatChange, ModelState, StepReport, sum
 __all__ = [
     "PHASES", "AccumulatedStrain", "FlowSolution", "HeatChange", "MarkerAdvection", "MaterialChange", "Model",
     "ModelState", "PrescribedFlow", "StepReport", "StokesFlow", "Thermal", "ThermalGrid", "UpwindComposition",
-    "cell_fraction_from_markers", "layer_metrics", "rheology_inputs", "strain_rate_invariant", "summed_timings",
+    "cell_fraction_from_markers", "default_population", "layer_metrics", "rheology_inputs", "strain_rate_invariant", "summed_timings",
 ]

@@ -42,6 +42,29 @@ class _Clock:
         self._last = time.perf_counter()
 
 
+def default_population(grid: StaggeredGrid, markers: MarkerSwarm) -> PopulationControl | None:
+    """The population control a :class:`Model` gets by default, from its initial markers.
+
+    ``per_cell`` is the initial mean number of markers per cell ``n``,
+    ``min_per_cell`` ``max(1, round(0.35 n))`` (6 for 16 markers per cell:
+    van Keken et al. 1997's Rayleigh-Taylor overturn keeps its first vrms peak
+    with it, while without population control its rising diapir empties
+    cells), ``max_per_cell`` ``2 n``, seed 0. None for a model without
+    markers.
+
+    Examples
+    --------
+    >>> g = StaggeredGrid(4, 4, width=1.0, height=1.0)
+    >>> p = default_population(g, MarkerSwarm.regular(g, 16))
+    >>> p.per_cell, p.min_per_cell, p.max_per_cell
+    (16, 6, 32)
+    """
+    n = int(round(len(markers) / (grid.nx * grid.ny)))
+    if n < 1:
+        return None
+    return PopulationControl(min_per_cell=max(1, int(round(0.35 * n))), per_cell=n, seed=0)
+
+
 class Model:
     """A 2D marker-in-cell model composed of the processes the caller names.
 
@@ -61,9 +84,14 @@ class Model:
         None: markers do not move.
     thermal : Thermal, optional
         Heat; None: no temperature is computed.
-    population : PopulationControl, optional
-        Population control after advection; None: only markers that left the
-        domain are removed.
+    population : PopulationControl, "default" or None, optional
+        Population control after advection. ``"default"`` (the default):
+        :func:`default_population` of the initial markers, which keeps every
+        cell at no fewer than about a third of its initial markers per cell
+        (new markers take the nearest marker's rock; cells above twice the
+        initial count are thinned), so that a long run never leaves a node
+        without markers. None: population control off, only markers that left
+        the domain are removed.
     advection : str, optional
         Marker integrator, a member of the ``integrator`` family (``"euler"``,
         ``"rk2"``, ``"rk4"`` or one a user registered).
@@ -116,7 +144,7 @@ class Model:
 
     def __init__(self, grid: StaggeredGrid, markers: MarkerSwarm, materials: MaterialTable, *,
                  stokes: StokesFlow | PrescribedFlow | None = None, thermal: Thermal | None = None,
-                 population: PopulationControl | None = None, advection: str = "rk4",
+                 population: PopulationControl | str | None = "default", advection: str = "rk4",
                  velocity_scheme: str = "bilinear", courant: float | None = 0.5,
                  interfaces: Sequence[InterfaceChain] = (), surface=None, marker_updates: Sequence = (),
                  composition: UpwindComposition | None = None):
@@ -167,6 +195,13 @@ class Model:
         if composition is not None:
             self.state.fields["material_fraction"] = composition.initial_fraction(
                 grid, markers.x, markers.y, markers.material, len(materials))
+        if isinstance(population, str):
+            if population != "default":
+                raise ValueError(f"population must be a PopulationControl, 'default' or None (off), got {population!r}")
+            population = default_population(grid, markers)
+        elif population is not None and not isinstance(population, PopulationControl):
+            raise TypeError(f"population must be a PopulationControl, 'default' or None (off), "
+                            f"got {type(population).__name__}")
         self.stokes, self.thermal, self.population = stokes, thermal, population
         self.courant = courant
         self.interfaces = interfaces

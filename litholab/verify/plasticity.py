@@ -59,7 +59,7 @@ def _pure_shear_model(n: int, softened: bool, p=YIELD_BOX) -> Model:
     mats = MaterialTable([Material("rock", density=2700.0, thermal_conductivity=1.0, heat_capacity=1.0,
                                    viscosity=p["creep_viscosity"], rheology=rheology)])
     stokes = StokesFlow(bc=bc, gravity=0.0, solver="superlu", nonlinear_tolerance=1e-10, max_picard=10)
-    return Model(g, sw, mats, stokes=stokes)
+    return Model(g, sw, mats, stokes=stokes, population=None)
 
 
 def yield_stress(quick: bool) -> list[Record]:

@@ -290,12 +290,13 @@ RT_MARKERS_PER_CELL, RT_MIN_MARKERS_PER_CELL = 16, 6
 def _rt_evolution(ny, max_dt, courant, population=True):
     """Markers (rk4) through the first overturn; the first vrms peak by a parabola through the maximum.
 
-    With ``population`` (default) a :class:`~litholab.markers.PopulationControl` pass after every
-    step refills cells that fall below ``RT_MIN_MARKERS_PER_CELL`` markers (new markers take the
-    nearest marker's material) and thins cells above twice ``RT_MARKERS_PER_CELL``: the flow
-    along the walls and the rising diapir otherwise empty cells and leave nodes without markers.
+    With ``population`` (default) the :class:`~litholab.model.Model`'s default population control
+    (:func:`~litholab.model.default_population`: for 16 markers per cell it refills cells that
+    fall below ``RT_MIN_MARKERS_PER_CELL`` markers, new markers taking the nearest marker's
+    material, and thins cells above twice ``RT_MARKERS_PER_CELL``): the flow along the walls and
+    the rising diapir otherwise empty cells and leave nodes without markers. ``False`` turns it
+    off (``population=None``).
     """
-    from ..markers import PopulationControl
     from ..stokes.diagnostics import vrms
 
     g = StaggeredGrid(int(round(ny * RT_WIDTH)), ny, width=RT_WIDTH, height=1.0)
@@ -303,10 +304,11 @@ def _rt_evolution(ny, max_dt, courant, population=True):
     swarm.material = (swarm.y > 0.2 + 0.02 * np.cos(np.pi * swarm.x / RT_WIDTH)).astype(np.int32)
     flow = StokesFlow(bc=BoundaryConditions("free_slip", "free_slip", "no_slip", "no_slip"), gravity=1.0,
                       viscosity_mean="arithmetic")
-    control = (PopulationControl(min_per_cell=RT_MIN_MARKERS_PER_CELL, per_cell=RT_MARKERS_PER_CELL, seed=0)
-               if population else None)
-    model = Model(g, swarm, flow_materials([0.0, 1.0], [1.0, 1.0]), stokes=flow, courant=courant,
-                  population=control)
+    materials = flow_materials([0.0, 1.0], [1.0, 1.0])
+    if population:
+        model = Model(g, swarm, materials, stokes=flow, courant=courant)    # the default population control
+    else:
+        model = Model(g, swarm, materials, stokes=flow, courant=courant, population=None)
     t, v = [], []
     injected = 0
     # through the first overturn: on until vrms has fallen to half its peak (the diapir has risen)
@@ -325,9 +327,10 @@ def _rt_evolution(ny, max_dt, courant, population=True):
 def rayleigh_taylor_evolution(quick: bool) -> list[Record]:
     """van Keken et al. (1997) isoviscous RT with markers: the first vrms peak and its time.
 
-    Markers with population control run through the first overturn (until vrms has fallen to half
-    its peak); the records' ``t_end``, ``vrms_end`` and ``injected`` say how far and how many
-    markers the population control added.
+    Markers through a default :class:`~litholab.model.Model` (its default population control)
+    run through the first overturn (until vrms has fallen to half its peak); the records'
+    ``t_end``, ``vrms_end`` and ``injected`` say how far and how many markers the population
+    control added.
     """
     records = []
     for ny in (32,) if quick else (32, 64, 100):   # 100: van Keken's 91 x 100 cells
@@ -338,7 +341,7 @@ def rayleigh_taylor_evolution(quick: bool) -> list[Record]:
                                relative_error=abs(peak - RT_VRMS_PEAK) / RT_VRMS_PEAK, t_peak=t_peak,
                                t_peak_reference=RT_T_PEAK, t_peak_relative_error=abs(t_peak - RT_T_PEAK) / RT_T_PEAK,
                                steps=steps, max_dt=max_dt, courant=courant, markers_per_cell=RT_MARKERS_PER_CELL,
-                               min_markers_per_cell=RT_MIN_MARKERS_PER_CELL, population_control=True,
+                               min_markers_per_cell=RT_MIN_MARKERS_PER_CELL, population_control="default",
                                density_mean="arithmetic", **end))
     return fill_orders(records)
 
@@ -377,7 +380,7 @@ def _relaxation_markers(nx, ny, dt_yr, steps, mean):
     mats = flow_materials([RELAX_AIR.density, CRAMERI["density"], CRAMERI["density"]],
                           [RELAX_AIR.viscosity, CRAMERI["eta_lid"], CRAMERI["eta_mantle"]])
     flow = StokesFlow(bc=RELAX_BC, gravity=CRAMERI["gravity"], viscosity_mean=mean, fssa=0.5)
-    model = Model(g, swarm, mats, stokes=flow, courant=None, interfaces=[surface])
+    model = Model(g, swarm, mats, stokes=flow, courant=None, interfaces=[surface], population=None)
 
     def amplitude():
         return 0.5 * (surface.height_at(0.0) - surface.height_at(0.5 * g.width))
@@ -453,7 +456,7 @@ def _drunken_sailor_run(n, dt_yr, fssa, t_end_yr):
     flow = StokesFlow(bc=BoundaryConditions("free_slip", "free_slip", "no_slip", "free_slip"), gravity=9.81,
                       fssa=fssa)
     model = Model(g, swarm, flow_materials([SAILOR_AIR.density, 3300.0, 3200.0], [SAILOR_AIR.viscosity, 1e21, 1e20]),
-                  stokes=flow, courant=None, interfaces=[surface])
+                  stokes=flow, courant=None, interfaces=[surface], population=None)
     vmax, topo, stopped = [], [], None
     dt = dt_yr * SECONDS_PER_YEAR
     while model.time < t_end_yr * SECONDS_PER_YEAR * (1 - 1e-9):

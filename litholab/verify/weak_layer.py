@@ -96,7 +96,7 @@ def _run(n: int, method: str, p=WEAK_LAYER) -> dict:
     vx, vy = vortex_flow(grid, p["speed"])
     composition = UpwindComposition(courant=0.5) if method == "upwind" else None
     model = Model(grid, sw, mats, stokes=PrescribedFlow(vx, vy), advection="rk4", courant=0.5,
-                  composition=composition)
+                  composition=composition, population=None)   # the markers' own smear, none injected
 
     def fraction():
         if composition is None:

@@ -33,8 +33,8 @@ def test_rayleigh_taylor_first_vrms_peak(records):
     for r in recs:
         assert abs(r["value"] - 3.0916e-3) <= 0.03 * 3.0916e-3
         assert abs(r["extra"]["t_peak"] - 208.99) <= 0.05 * 208.99
-        # with population control the run goes on through the overturn, to half the peak vrms
-        assert r["extra"]["population_control"] and r["extra"]["injected"] > 0
+        # a default Model's population control takes the run through the overturn, to half the peak vrms
+        assert r["extra"]["population_control"] == "default" and r["extra"]["injected"] > 0
         assert r["extra"]["vrms_end"] <= 0.5 * r["value"] and r["extra"]["t_end"] > 1.4 * 208.99
 
 
