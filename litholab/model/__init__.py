@@ -42,5 +42,6 @@ from .state import PHASES, FlowSolution, HeatChange, ModelState, StepReport, sum
 __all__ = [
     "PHASES", "AccumulatedStrain", "FlowSolution", "HeatChange", "MarkerAdvection", "MaterialChange", "Model",
     "ModelState", "PrescribedFlow", "StepReport", "StokesFlow", "Thermal", "ThermalGrid", "UpwindComposition",
-    "cell_fraction_from_markers", "default_population", "layer_metrics", "rheology_inputs", "strain_rate_invariant", "summed_timings",
+    "cell_fraction_from_markers", "default_population", "layer_metrics", "rheology_inputs", "strain_rate_invariant",
+    "summed_timings",
 ]
