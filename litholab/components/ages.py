@@ -92,7 +92,7 @@ class SurfaceAges:
     Parameters
     ----------
     systems : sequence of str
-        Members of the family ``thermochronometer`` (repeats dropped); empty: none.
+        Members of the family ``thermochronometer``, each once; empty: none.
     interval : float
         Minimum time between temperature records (yr, > 0).
     update : str, optional

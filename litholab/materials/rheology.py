@@ -936,6 +936,31 @@ class Composite(RheologyLaw):
         return (eta_p < eta).astype(float)
 
 
+def check_bare_law(name: str, parameter: str = "rheology") -> None:
+    """Refuse a rheology law given by its name alone unless it is ``"constant"``.
+
+    Every other law's defaults make it degenerate (an Arrhenius law of zero
+    activation energy, a Frank-Kamenetskii law of gamma 0, a power law of
+    n = 1 are constant or linear viscosities): its parameters must be named.
+
+    Examples
+    --------
+    >>> check_bare_law("constant")
+    >>> check_bare_law("arrhenius")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: rheology = 'arrhenius' names a law without its parameters; its defaults make it ...
+    """
+    check_name("rheology", name, parameter)
+    if name == "constant":
+        return
+    cls = get("rheology", name)
+    params = [f.name for f in dataclasses.fields(cls) if f.name not in ("eta_min", "eta_max", "eta0")]
+    raise ValueError(f"{parameter} = {name!r} names a law without its parameters; its defaults make it a "
+                     f"degenerate viscosity: give a table {{law = {name!r}, ...}} with its parameters "
+                     f"({', '.join(params)})")
+
+
 def make_law(spec, viscosity: float = 1.0e21) -> RheologyLaw:
     """Build a law from a material's ``rheology`` entry.
 
@@ -965,6 +990,7 @@ def make_law(spec, viscosity: float = 1.0e21) -> RheologyLaw:
     if spec is None:
         spec = {"law": "constant"}
     elif isinstance(spec, str):
+        check_bare_law(spec)
         spec = {"law": spec}
     if not isinstance(spec, Mapping):
         raise ValueError(f"rheology must be a law name, a table {{law = ..., ...}} or a RheologyLaw, got {spec!r}")

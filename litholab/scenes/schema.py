@@ -239,6 +239,10 @@ def check_value(section: str, key: str, value, spec: Key):
             raise TypeError(f"{name} must be a list of names, got {value!r}")
         for v in value:
             _choice(name, v, spec)
+        repeated = sorted({v for v in value if list(value).count(v) > 1})
+        if repeated:
+            raise ValueError(f"{name} names {', '.join(map(repr, repeated))} more than once, got {list(value)!r}; "
+                             "name each once")
         return list(value)
     if kind in ("numbers", "number_or_numbers"):
         if kind == "number_or_numbers" and not isinstance(value, (list, tuple)):
@@ -503,7 +507,9 @@ def _check_rheology(section: str, spec, where: str | None = None) -> None:
     from litholab.registry import check_name, get
 
     if isinstance(spec, str):
-        check_name("rheology", spec, f"scene [{section}] rheology")
+        from litholab.materials.rheology import check_bare_law
+
+        check_bare_law(spec, f"scene [{section}] rheology")
         return
     if not isinstance(spec, Mapping):
         raise TypeError(f"scene [{section}] rheology must be a law name or a table {{law = ..., ...}}, "

@@ -368,9 +368,15 @@ def parse_family(scene: Mapping, schema: Mapping, *, default_layers, push_depth=
                          f"got {profile_row!r}")
     layers = layer_stack("section", "layers", tables["section"].get("layers"), default=default_layers,
                          base=s["depth"], base_key="depth")
+    for i, (material, _) in enumerate(layers):
+        if material == s["air"]:
+            raise ValueError(f"scene [section] layers[{i}] is {material!r}, the sticky air ([section] air): the "
+                             "layers are rock below the surface; the air lies above it (air_thickness)")
+    columns = grid["columns"] - 1 if s["columns"] is None else s["columns"]
+    check_section_size(s["rows"], columns, s["markers_per_cell"])
     section = {
         "depth": s["depth"], "air_thickness": s["air_thickness"], "number_of_rows": s["rows"],
-        "number_of_columns": grid["columns"] - 1 if s["columns"] is None else s["columns"], "layers": layers,
+        "number_of_columns": columns, "layers": layers,
         "sediment": s["sediment"], "air": s["air"], "profile_row": profile_row, "surface": s["surface"],
         "markers_per_cell": s["markers_per_cell"], "advection": s["advection"], "courant": s["courant"],
         "seed": s["seed"], "material_overrides": check_materials(scene.get("materials")),
@@ -385,6 +391,33 @@ def parse_family(scene: Mapping, schema: Mapping, *, default_layers, push_depth=
     flow, fluvial, hillslope = map_processes(scene, times["dt"], grid["spacing"])
     name = run_name(scene, kind)
     return SectionScene(grid, section, kinematics, times, flow, fluvial, hillslope, {}, name, dict(scene)), v
+
+
+#: Bytes a section needs per cell (the Stokes matrix, its factorisation, the grid fields) and per marker
+#: (positions, ids, material, temperature, work arrays): a lower bound of the 10.2 kB a cell at 16
+#: markers per cell that the built-in scene's peak memory grows by from 160 x 28 to 160 x 112 cells.
+BYTES_PER_CELL, BYTES_PER_MARKER = 4096, 256
+
+
+def check_section_size(rows: int, columns: int, markers_per_cell: int) -> None:
+    """Refuse a section whose memory estimate exceeds this machine's memory, before anything is built.
+
+    The estimate is ``cells * BYTES_PER_CELL + markers * BYTES_PER_MARKER``
+    (a lower bound: the direct solver's fill-in grows faster than the cells).
+    """
+    import os
+
+    cells = int(rows) * int(columns)
+    need = cells * BYTES_PER_CELL + cells * int(markers_per_cell) * BYTES_PER_MARKER
+    try:
+        have = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    except (ValueError, OSError, AttributeError):
+        return
+    if need > have:
+        raise ValueError(f"scene [section] rows = {rows} x columns = {columns} ({cells:,} cells, "
+                         f"{cells * int(markers_per_cell):,} markers at markers_per_cell = {markers_per_cell}) needs "
+                         f"at least {need / 2**30:.1f} GiB; this machine has {have / 2**30:.1f} GiB: use fewer rows "
+                         "or columns")
 
 
 def parse(scene: Mapping) -> SectionScene:
@@ -416,6 +449,10 @@ def parse(scene: Mapping) -> SectionScene:
                              "(ages come from the markers' temperature)")
         if systems:
             section.update(thermochronometers=systems, age_interval=tc["interval"])
+            if tc["interval"] > spec.time["duration"]:
+                raise ValueError(f"scene [thermochron] interval = {tc['interval']:g} yr is longer than the run "
+                                 f"([time] duration = {spec.time['duration']:g} yr): one temperature record, no "
+                                 "path, every age NaN; give an interval of at most the duration")
         spec.detrital = _detrital(tc, systems, spec.time["duration"])
         grains = grain_options(tc["grains"], systems)
         if grains:

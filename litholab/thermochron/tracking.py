@@ -107,7 +107,7 @@ def _interpolate_depth(profile, dz: float, depth):
 
 # --------------------------------------------------------------------------- systems by name
 def check_systems(systems, parameter: str = "thermochronometers") -> tuple[str, ...]:
-    """The registered thermochronometer names in ``systems``, in order, without repeats.
+    """The registered thermochronometer names in ``systems``, in order; a name given twice is refused.
 
     Parameters
     ----------
@@ -121,14 +121,18 @@ def check_systems(systems, parameter: str = "thermochronometers") -> tuple[str, 
     ------
     ValueError
         For a name that is not registered (the registry's message, naming
-        ``parameter``).
+        ``parameter``), or one named twice.
     TypeError
         If ``systems`` is not a string or a sequence of strings.
 
     Examples
     --------
-    >>> check_systems(["ahe", "zhe", "ahe"])
+    >>> check_systems(["ahe", "zhe"])
     ('ahe', 'zhe')
+    >>> check_systems(["ahe", "zhe", "ahe"])
+    Traceback (most recent call last):
+    ...
+    ValueError: thermochronometers names 'ahe' more than once, got ['ahe', 'zhe', 'ahe']; name each once
     >>> check_systems(["ahe", "he"])
     Traceback (most recent call last):
     ...
@@ -146,7 +150,11 @@ def check_systems(systems, parameter: str = "thermochronometers") -> tuple[str, 
         if not isinstance(name, str):
             raise TypeError(f"{parameter} must be a sequence of system names (str), got {name!r} in {systems!r}")
         check_name("thermochronometer", name, parameter)
-    return tuple(dict.fromkeys(items))
+    repeated = sorted({name for name in items if items.count(name) > 1})
+    if repeated:
+        raise ValueError(f"{parameter} names {', '.join(map(repr, repeated))} more than once, got {items!r}; "
+                         "name each once")
+    return tuple(items)
 
 
 def age_fields(systems, options=None) -> dict[str, tuple[str, str, str]]:

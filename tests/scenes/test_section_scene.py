@@ -40,12 +40,33 @@ from litholab.scenes.section_plots import plot_profile, plot_section
     ("thermochron", "systems", "ahe", TypeError, r"\[thermochron\] systems must be a list of names"),
     ("thermochron", "interval", 0.0, ValueError, r"\[thermochron\] interval must be a number > 0 yr"),
     ("thermochron", "every", 1, ValueError, r"\[thermochron\] has unknown key\(s\) \['every'\]"),
+    ("thermochron", "systems", ["ahe", "zhe", "ahe"], ValueError,
+     r"\[thermochron\] systems names 'ahe' more than once, got \['ahe', 'zhe', 'ahe'\]"),
+    ("thermochron", "interval", 1.0e8, ValueError,
+     r"\[thermochron\] interval = 1e\+08 yr is longer than the run \(\[time\] duration = 6e\+06 yr\)"),
+    ("section", "layers", [["sticky_air", 20.0e3], ["lower_crust"]], ValueError,
+     r"\[section\] layers\[0\] is 'sticky_air', the sticky air"),
+    ("section", "rows", 10**7, ValueError, r"\[section\] rows = 10000000 x columns = 160 .* needs at least .* GiB; "
+     r"this machine has"),
+    ("output", "maps", ["drainage_area", "drainage_area"], ValueError, r"maps names 'drainage_area' more than once"),
 ])
 def test_scene_errors_name_the_key(section, key, value, error, match):
     scene = copy.deepcopy(load_scene("section"))
     scene.setdefault(section, {})[key] = value
     with pytest.raises(error, match=match):
         kind.parse(scene)
+
+
+def test_a_law_by_name_alone_is_refused_unless_constant():
+    """rheology = "arrhenius" would take activation_energy = 0 (a constant viscosity): refused, naming the
+    material and the table to write; "constant" by name is the one law whose defaults mean what it says."""
+    scene = copy.deepcopy(load_scene("section"))
+    scene["materials"]["basement"]["rheology"] = "arrhenius"
+    with pytest.raises(ValueError, match=r"\[materials.basement\] rheology = 'arrhenius' names a law without its "
+                                         r"parameters.*activation_energy"):
+        kind.parse(scene)
+    scene["materials"]["basement"]["rheology"] = "constant"
+    kind.parse(scene)
 
 
 def test_unknown_section_and_bad_layers():
@@ -376,7 +397,7 @@ def test_space_keeps_its_cover_on_the_bedrock_the_section_uplifts(tiny_section_s
 
 @pytest.mark.parametrize("thermochron, message", [
     ({"detrital_outlets": ["top"]}, r"detrital_outlets must name the map's open edges 'left' and/or 'right'"),
-    ({"detrital_outlets": ["left", "left"]}, r"each once, got \['left', 'left'\]"),
+    ({"detrital_outlets": ["left", "left"]}, r"names 'left' more than once, got \['left', 'left'\]"),
     ({"detrital_outlets": ["left"], "systems": []}, r"detrital_outlets need ages"),
     ({"detrital_error": 1.5}, r"detrital_error"),
 ])

@@ -134,7 +134,8 @@ def test_conduction_through_markers_reaches_the_linear_steady_state():
     (lambda g, s, m: Model(g, s, m, advection="rk3"), "advection must be one of"),
     (lambda g, s, m: Thermal(scheme="upwind"), "thermal scheme must be one of"),
     (lambda g, s, m: StokesFlow(viscosity_mean="median"), "viscosity_mean must be one of"),
-    (lambda g, s, m: Model(g, s, load_materials(["basement"], {"basement": {"rheology": "arrhenius"}}),
+    (lambda g, s, m: Model(g, s, load_materials(["basement"], {"basement": {"rheology": {
+        "law": "arrhenius", "activation_energy": 3e5}}}),
                            stokes=StokesFlow()), "needs temperature: add a Thermal process"),
     (lambda g, s, m: Model(g, s, m, stokes=PrescribedFlow(np.zeros((2, 2)), np.zeros((2, 2)))).step(),
      r"vx must have shape \(4, 5\)"),
