@@ -29,6 +29,17 @@ def _show(value) -> str:
     return f"array of shape {arr.shape}"
 
 
+def _has_text(value) -> bool:
+    """True for a string, or an array or list holding one (numpy would convert ``"1e4"`` to a float)."""
+    if isinstance(value, (str, bytes)):
+        return True
+    if isinstance(value, np.ndarray):
+        return value.dtype.kind in "SU" or (value.dtype.kind == "O" and any(_has_text(v) for v in value.ravel()))
+    if isinstance(value, (list, tuple)):
+        return any(_has_text(v) for v in value)
+    return False
+
+
 def check_finite(name: str, value, units: str = "") -> np.ndarray:
     """Return ``value`` as a float array, raising if any entry is NaN or inf.
 
@@ -53,7 +64,14 @@ def check_finite(name: str, value, units: str = "") -> np.ndarray:
     Traceback (most recent call last):
     ...
     ValueError: temperature must be finite (K), got array of shape (3,), 3 non-finite
+    >>> check_finite("dt", "1e4", "yr")
+    Traceback (most recent call last):
+    ...
+    TypeError: dt must be a number (yr), got '1e4' (str)
     """
+    if _has_text(value):                 # np.asarray("1e4", dtype=float) would take a string for a number
+        u = f" ({units})" if units else ""
+        raise TypeError(f"{name} must be a number{u}, got {value!r} ({type(value).__name__})")
     arr = np.asarray(value, dtype=float)
     if not np.all(np.isfinite(arr)):
         u = f" ({units})" if units else ""

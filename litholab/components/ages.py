@@ -43,6 +43,25 @@ def age_info() -> dict:
             for field, (_, units, long_name) in age_fields(systems, every).items()}
 
 
+def system_options(name: str) -> tuple[str, ...]:
+    """The options a thermochronometer's ages take (the keys of ``age_options[name]``).
+
+    Examples
+    --------
+    >>> system_options("ahe")[:3]
+    ('radius', 'nodes', 'theta')
+    """
+    import inspect
+
+    from litholab.thermochron.fission_track import aft_ages
+
+    member = get("thermochronometer", name)
+    function = aft_ages if hasattr(member, "ages_and_lengths") else member.ages
+    params = [p for p, v in inspect.signature(function).parameters.items()
+              if p not in ("self", "time", "temperature") and v.kind is not inspect.Parameter.VAR_KEYWORD]
+    return tuple(params) + (("alpha_ejection",) if getattr(member, "mineral", None) else ())
+
+
 def check_age_options(options, systems) -> dict:
     """``age_options`` as ``{system: dict}``, refusing a non-mapping and systems not named.
 
@@ -54,6 +73,10 @@ def check_age_options(options, systems) -> dict:
     Traceback (most recent call last):
     ...
     ValueError: age_options names systems ['zhe'] that thermochronometers does not name (['ahe'])
+    >>> check_age_options({"ahe": {"radius_um": 60}}, ("ahe",))  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: age_options['ahe'] has unknown option(s) ['radius_um']; ahe takes radius, nodes, ...
 
     A (U-Th)/He system's ``alpha_ejection`` (U, Th, Sm in ppm) adds its
     grain's predicted raw age (Ft times the age); it is checked here, before
@@ -74,15 +97,22 @@ def check_age_options(options, systems) -> dict:
                          f"({list(systems)})")
     out = {name: dict(v) for name, v in options.items()}
     for name, opts in out.items():
+        allowed = system_options(name)
+        unknown = sorted(set(opts) - set(allowed))
+        if unknown:
+            raise ValueError(f"age_options[{name!r}] has unknown option(s) {unknown}; {name} takes "
+                             f"{', '.join(allowed)}")
+        if "radius" in opts:
+            radius = opts["radius"]
+            if isinstance(radius, bool) or not isinstance(radius, (int, float)) or not radius > 0 \
+                    or not np.isfinite(radius):
+                raise ValueError(f"age_options[{name!r}]['radius'] must be a grain radius > 0 m, got {radius!r}")
         if "alpha_ejection" in opts:
             where = f"age_options[{name!r}]['alpha_ejection']"
             if getattr(get("thermochronometer", name), "mineral", None) is None:
                 raise ValueError(f"{where} applies to the (U-Th)/He systems (ahe, zhe), got {name!r}")
             opts["alpha_ejection"] = check_chemistry(opts["alpha_ejection"], where)
-            radius = opts.get("radius")
-            if radius is not None and not (isinstance(radius, (int, float)) and radius > 0):
-                raise ValueError(f"age_options[{name!r}]['radius'] must be > 0 m, got {radius!r}")
-            grain_ft(name, opts["alpha_ejection"], radius)
+            grain_ft(name, opts["alpha_ejection"], opts.get("radius"))
     return out
 
 

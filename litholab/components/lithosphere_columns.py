@@ -26,6 +26,9 @@ from .ages import AgeRecords, SurfaceAges, age_info
 from .fields import GERYA_2019_BIBTEX, SURFACE_FIELDS, node_field
 from .parameters import kelvin, layer_names, material_table
 
+#: The lightest material a column's layer may be (kg/m^3): lighter is air (sticky air is 1), not rock.
+MIN_ROCK_DENSITY = 500.0
+
 
 class LithosphereColumns(AgeRecords, Component):
     """A 1D lithosphere column (rock type and temperature) under every core node.
@@ -315,6 +318,12 @@ class LithosphereColumns(AgeRecords, Component):
         names, interfaces = self._parse_layers(layers, column_depth)
         self._materials = material_table(materials, material_overrides, [*names, sediment],
                                          named_by="layers/sediment")
+        for name in [*names, *([sediment] if sediment else [])]:
+            rho = self._materials[name].density
+            if rho < MIN_ROCK_DENSITY:
+                raise ValueError(f"layers/sediment: {name!r} has a density of {rho:g} kg/m^3, not a rock (at least "
+                                 f"{MIN_ROCK_DENSITY:g} kg/m^3): the columns are rock below the surface (sticky air "
+                                 "belongs to the 2D section's air layer)")
         base, base_value = self._base(basal_temperature, basal_heat_flux)
         if initial_temperature is not None:
             initial_temperature = kelvin("initial_temperature", initial_temperature)

@@ -161,6 +161,14 @@ def test_request_mode_updates_only_when_asked_and_uses_the_current_state():
     (dict(thermochronometers=["ahe"], age_spinup=-1.0), ValueError, r"age_spinup must be >= 0"),
     (dict(thermochronometers=["ahe"], age_update="always"), ValueError, r"age_update must be one of"),
     (dict(thermochronometers=["ahe"], age_options={"zhe": {}}), ValueError, r"age_options names systems \['zhe'\]"),
+    (dict(thermochronometers=["ahe"], age_options={"ahe": {"radius_um": 60.0}}), ValueError,
+     r"age_options\['ahe'\] has unknown option\(s\) \['radius_um'\]; ahe takes radius, nodes"),
+    (dict(thermochronometers=["ahe"], age_options={"ahe": {"radius": -1e-6}}), ValueError,
+     r"age_options\['ahe'\]\['radius'\] must be a grain radius > 0 m, got -1e-06"),
+    (dict(thermochronometers=["aft"], age_options={"aft": {"rmr": 0.8}}), ValueError,
+     r"age_options\['aft'\] has unknown option\(s\) \['rmr'\]; aft takes rmr0, kappa"),
+    (dict(thermochronometers=["mar"], age_options={"mar": {"alpha_ejection": {"u_ppm": 1, "th_ppm": 1}}}),
+     ValueError, r"age_options\['mar'\] has unknown option\(s\) \['alpha_ejection'\]"),
 ])
 def test_bad_thermochron_input_is_refused(kwargs, error, match):
     with pytest.raises(error, match=match):

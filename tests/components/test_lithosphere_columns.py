@@ -228,6 +228,8 @@ def test_fastscape_reads_the_surface_erodibility_by_field_name():
     ({"layers": [("weak_cover", 900.0), ("basement", 500.0), ("mantle", None)]}, r"interfaces must be strictly"),
     ({"layers": [("unobtainium", 100.0), ("basement", None)]}, r"layers/sediment: unknown material 'unobtainium'"),
     ({"layers": []}, r"layers must be a non-empty sequence"),
+    ({"layers": [("sticky_air", 500.0), ("basement", None)]},
+     r"layers/sediment: 'sticky_air' has a density of 1 kg/m\^3, not a rock"),
     ({"layers": [("basement", None)], "material_overrides": {"basement": {"thermal_conductivity": -2.0}}},
      r"thermal_conductivity must be > 0"),
     ({"threads": 0}, r"threads must be None or an integer in \[1, \d+\] \(numba's thread pool\), got 0"),
@@ -243,6 +245,13 @@ def test_bad_time_step(dt, match):
     cols = LithosphereColumns(raster(), **SMALL)
     with pytest.raises(ValueError, match=match):
         cols.run_one_step(dt)
+
+
+def test_a_string_time_step_is_refused_not_converted():
+    """numpy reads "1e4" as 10000.0; the validation layer refuses text where a number is meant."""
+    cols = LithosphereColumns(raster(), **SMALL)
+    with pytest.raises(TypeError, match=r"dt must be a number \(yr\), got '1e4' \(str\)"):
+        cols.run_one_step("1e4")
 
 
 def test_non_finite_topography_is_refused():
