@@ -29,6 +29,13 @@ from pathlib import Path
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 
+def _out_folder(value: str) -> str:
+    """``--out``: a folder name; an empty one would write into the current folder (argparse exits 2)."""
+    if not value.strip():
+        raise argparse.ArgumentTypeError(f"--out must name a folder, got {value!r} (use --out . for the current one)")
+    return value
+
+
 def _wrote(paths: Iterable[Path]) -> None:
     for p in paths:
         print(f"wrote {p}")
@@ -175,7 +182,7 @@ def build_parser() -> argparse.ArgumentParser:
     r = sub.add_parser("run", help="run a scene (a built-in name or a TOML file)",
                        description="Run a scene: a built-in name (see `litholab scenes`) or a TOML file.")
     r.add_argument("scene", help="built-in scene name or path to a scene TOML file")
-    r.add_argument("--out", default="out", help="output folder (default: out)")
+    r.add_argument("--out", default="out", type=_out_folder, help="output folder (default: out)")
     r.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     again = r.add_mutually_exclusive_group()
     again.add_argument("--overwrite", action="store_true",
@@ -224,7 +231,8 @@ def build_parser() -> argparse.ArgumentParser:
                        help="address of a running dask scheduler (tcp://host:port); default: a LocalCluster")
     where.add_argument("--workers", type=int, metavar="N",
                        help="worker processes of the LocalCluster (default: members to run, at most the CPUs)")
-    w.add_argument("--out", required=True, metavar="DIR", help="the sweep's folder (shared with the workers)")
+    w.add_argument("--out", required=True, metavar="DIR", type=_out_folder,
+                   help="the sweep's folder (shared with the workers)")
     w.add_argument("--overwrite", action="store_true", help="run every member again, replacing its files")
     w.add_argument("--seed", choices=names("sweep_seed"), default="member",
                    help="; ".join(f"{n}: {d}" for n, d in describe("sweep_seed").items()) + " (default: member)")

@@ -191,6 +191,20 @@ def test_an_output_folder_that_is_a_file_is_one_line(tmp_path, capsys):
     assert f"output folder {str(tmp_path / 'file')!r} exists and is not a folder" in _one_line_error(capsys)
 
 
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_an_empty_output_folder_is_refused_before_any_file_is_written(tmp_path, capsys, monkeypatch, command):
+    """--out "" would write into the current folder: argparse refuses it (status 2, one line) and nothing
+    is written there."""
+    monkeypatch.chdir(tmp_path)
+    args = ["run", _column(tmp_path), "--out", "", "--no-progress"] if command == "run" else \
+        ["sweep", _column(tmp_path), "--out", "  "]
+    with pytest.raises(SystemExit) as exit_:
+        main(args)
+    assert exit_.value.code == 2
+    assert "--out must name a folder, got " in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["c.toml"]
+
+
 def test_a_bad_scene_is_one_line_naming_the_key(tmp_path, capsys):
     toml = tmp_path / "bad.toml"
     toml.write_text(open(_column(tmp_path)).read().replace("nodes = 41", "nodez = 41"))
