@@ -155,3 +155,42 @@ def check_increasing(name: str, value, units: str = "", *, strict: bool = True) 
         shown = [float(v) for v in np.asarray(value, dtype=float).ravel()] if arr.size <= 8 else _show(value)
         raise ValueError(f"{name} must be {kind}{u}, got {shown}")
     return arr
+
+
+#: Plausible ranges of the physical inputs of a dimensional model (SI), with their reasons. A value
+#: outside is refused by the scenes and the Landlab components unless the caller says
+#: ``allow_extreme`` (a numerical experiment that means it); the non-dimensional cores do not check.
+PLAUSIBLE = {
+    "density": (0.1, 2.0e4, "kg/m^3", "sticky air 1, rocks 2000-3500, the densest minerals under 2e4"),
+    "thermal_conductivity": (0.01, 100.0, "W/m/K",
+                             "rocks 0.5-7; a sticky-air stand-in carrying no heat flow may reach 20"),
+    "heat_capacity": (100.0, 1.0e13, "J/kg/K", "rocks 700-1300; a sticky-air stand-in held at the surface "
+                      "temperature may reach 1e12"),
+    "heat_production": (0.0, 1.0e-3, "W/m^3", "granites up to about 1e-5"),
+    "viscosity": (1.0e10, 1.0e30, "Pa s", "water-saturated sediment to the coldest lithosphere, 1e14-1e27"),
+    "rock_uplift_rate": (-0.1, 0.1, "m/yr", "the fastest exhumation measured is about 1e-2 m/yr (Taiwan, "
+                         "Nanga Parbat, the Southern Alps)"),
+}
+
+
+def check_plausible(name: str, value, quantity: str, *, allow_extreme: bool = False) -> None:
+    """Refuse ``value`` outside :data:`PLAUSIBLE`'s range of ``quantity`` unless ``allow_extreme``.
+
+    Examples
+    --------
+    >>> check_plausible("thermal_conductivity", 2.5, "thermal_conductivity")
+    >>> check_plausible("thermal_conductivity", 1e300, "thermal_conductivity")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ValueError: thermal_conductivity = 1e+300 W/m/K is outside the plausible range [0.01, 100] W/m/K (rocks ...
+    >>> check_plausible("thermal_conductivity", 1e300, "thermal_conductivity", allow_extreme=True)
+    """
+    if allow_extreme:
+        return
+    low, high, units, reason = PLAUSIBLE[quantity]
+    arr = np.asarray(value, dtype=float)
+    if arr.size and (arr.min() < low or arr.max() > high):
+        bad = float(arr.max()) if arr.max() > high else float(arr.min())
+        raise ValueError(f"{name} = {bad:g} {units} is outside the plausible range [{low:g}, {high:g}] {units} "
+                         f"({reason}); pass allow_extreme=True (a scene: allow_extreme = true in its table) if it "
+                         "is meant")

@@ -20,7 +20,7 @@ from litholab.materials import MaterialTable
 from litholab.registry import check_name
 from litholab.thermochron.tracking import ColumnHistory
 from litholab.theta import theta
-from litholab.validation import check_finite, check_positive, check_shape
+from litholab.validation import check_finite, check_plausible, check_positive, check_shape
 
 from .ages import AgeRecords, SurfaceAges, age_info
 from .fields import GERYA_2019_BIBTEX, SURFACE_FIELDS, node_field
@@ -207,6 +207,10 @@ class LithosphereColumns(AgeRecords, Component):
         (``radius`` in m, ``nodes``, ``rmr0``, ...); a (U-Th)/He system's
         ``alpha_ejection`` (``{"u_ppm", "th_ppm", "sm_ppm"}``) adds its
         grain's raw age field, Ft times the age (``apatite_he__raw_age``).
+    allow_extreme : bool, optional
+        Accept a rock uplift rate or material overrides outside the plausible
+        ranges of :data:`litholab.validation.PLAUSIBLE` (|U| <= 0.1 m/yr, a
+        conductivity in [0.01, 100] W/m/K, ...); default False: refused.
 
     References
     ----------
@@ -287,7 +291,8 @@ class LithosphereColumns(AgeRecords, Component):
                  rock_uplift_rate=0.0, apply_tectonics: bool = True, temperature_depth: float = 1000.0,
                  thermal_timestep: float | None = None, threads: int | None = 1,
                  thermochronometers: Sequence[str] = (), age_interval: float = 1.0e5, age_spinup: float = 0.0,
-                 age_update: str = "record", age_options: Mapping[str, Mapping] | None = None):
+                 age_update: str = "record", age_options: Mapping[str, Mapping] | None = None,
+                 allow_extreme: bool = False):
         number_of_cells = getattr(grid, "number_of_cells", 0)
         if not number_of_cells:
             raise ValueError(
@@ -314,10 +319,11 @@ class LithosphereColumns(AgeRecords, Component):
         self._nodes = np.asarray(grid.core_nodes)
         self._apply_tectonics = bool(apply_tectonics)
         self._sediment = sediment
+        self._allow_extreme = bool(allow_extreme)
         self._uplift_rate = self._parse_uplift(rock_uplift_rate)
         names, interfaces = self._parse_layers(layers, column_depth)
         self._materials = material_table(materials, material_overrides, [*names, sediment],
-                                         named_by="layers/sediment")
+                                         named_by="layers/sediment", allow_extreme=self._allow_extreme)
         for name in [*names, *([sediment] if sediment else [])]:
             rho = self._materials[name].density
             if rho < MIN_ROCK_DENSITY:
@@ -399,9 +405,11 @@ class LithosphereColumns(AgeRecords, Component):
                 )
             return rate
         arr = check_finite("rock_uplift_rate", rate, "m/yr")
+        if arr.ndim:
+            check_shape("rock_uplift_rate", arr, (self.grid.number_of_nodes,))
+        check_plausible("rock_uplift_rate", arr, "rock_uplift_rate", allow_extreme=self._allow_extreme)
         if arr.ndim == 0:
             return float(arr)
-        check_shape("rock_uplift_rate", arr, (self.grid.number_of_nodes,))
         return arr[self._nodes]  # a copy, at the core nodes
 
     def _parse_layers(self, layers, column_depth):
@@ -523,7 +531,10 @@ class LithosphereColumns(AgeRecords, Component):
         """Rock uplift rate at the core nodes (m/yr), shape (ncolumns,)."""
         rate = self._uplift_rate
         if isinstance(rate, str):
-            return check_finite(f"rock_uplift_rate field {rate!r}", self.grid.at_node[rate][self._nodes], "m/yr")
+            values = check_finite(f"rock_uplift_rate field {rate!r}", self.grid.at_node[rate][self._nodes], "m/yr")
+            check_plausible(f"rock_uplift_rate field {rate!r}", values, "rock_uplift_rate",
+                            allow_extreme=self._allow_extreme)
+            return values
         if isinstance(rate, float):
             return np.full(self._nodes.size, rate)
         return rate

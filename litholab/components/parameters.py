@@ -9,7 +9,7 @@ import numpy as np
 
 from litholab import SECONDS_PER_YEAR, ZERO_CELSIUS
 from litholab.materials import MaterialTable, load_materials
-from litholab.validation import check_finite, check_positive
+from litholab.validation import PLAUSIBLE, check_finite, check_plausible, check_positive
 
 
 def layer_names(layers) -> tuple[list[str], list]:
@@ -60,7 +60,7 @@ def increasing_depths(names: Sequence[str], bottoms: Sequence) -> list[float]:
 
 
 def material_table(materials, overrides: Mapping | None, required: Sequence[str], *,
-                   named_by: str = "layers/sediment/air") -> MaterialTable:
+                   named_by: str = "layers/sediment/air", allow_extreme: bool = False) -> MaterialTable:
     """The rock types of a component: a table as given, or the built-in table's entries.
 
     Parameters
@@ -75,6 +75,8 @@ def material_table(materials, overrides: Mapping | None, required: Sequence[str]
         The names the component uses (layers, sediment, air), which the table must hold.
     named_by : str, optional
         The parameters that name ``required``, for the messages.
+    allow_extreme : bool, optional
+        Accept override values outside :data:`litholab.validation.PLAUSIBLE`.
 
     Raises
     ------
@@ -96,6 +98,11 @@ def material_table(materials, overrides: Mapping | None, required: Sequence[str]
             table = load_materials(wanted, overrides)
         except KeyError as err:
             raise ValueError(f"{named_by if materials is None else 'materials'}: {err.args[0]}") from None
+        for name, props in (overrides or {}).items():        # checked (types, signs) by load_materials
+            for prop, value in props.items():
+                if prop in PLAUSIBLE:
+                    check_plausible(f"material_overrides[{name!r}][{prop!r}]", value, prop,
+                                    allow_extreme=allow_extreme)
     else:
         raise TypeError(f"materials must be a MaterialTable, a sequence of built-in material names or None, "
                         f"got {type(materials).__name__}")

@@ -7,7 +7,8 @@ A column scene has these sections (units in the key names; see
 ``[[layers]]`` ``material`` and, for all but the last, ``bottom_m``;
 ``[materials.<name>]`` property overrides (SI units; further named
 properties in ``[materials.<name>.extra]``; any other key is an error);
-``[exhumation]`` ``rate_mm_per_yr`` (a number, or a list with ``times_myr``);
+``[exhumation]`` ``rate_mm_per_yr`` (a number, or a list with ``times_myr``; within
++-100 mm/yr unless ``allow_extreme = true``);
 ``[thermal]`` ``scheme``, ``advection``, ``top_temperature_c`` (degC),
 ``base``, ``base_value`` (degC with ``base = "temperature"``, W/m^2 with
 ``base = "heat_flux"``), ``heat_production``, ``substep``;
@@ -66,12 +67,14 @@ from litholab.scenes.schema import (
     time_steps,
 )
 from litholab.scenes.summary import column_summary
+from litholab.validation import check_plausible
 
 #: The keys of each section of a column scene, with their types, defaults, units and ranges.
 SCHEMA: dict[str, dict[str, Key]] = {
     "model": {"kind": String("column", choices=("column",))},
     "grid": {"thickness_m": Number(REQUIRED, "m", gt=0), "nodes": Integer(REQUIRED, ge=3)},
-    "exhumation": {"rate_mm_per_yr": Numbers(0.0, "mm/yr", scalar=True), "times_myr": Numbers(None, "Myr")},
+    "exhumation": {"rate_mm_per_yr": Numbers(0.0, "mm/yr", scalar=True), "times_myr": Numbers(None, "Myr"),
+                   "allow_extreme": Boolean(False)},
     "thermal": {"scheme": String("implicit", family="thermal_scheme"),
                 "advection": String("centred", family="column_heat_advection"),
                 "top_temperature_c": Number(0.0, "degC", gt=-ZERO_CELSIUS),
@@ -172,6 +175,8 @@ def validate(scene: Mapping) -> dict:
                              f"[exhumation] times_myr = {times!r} Myr")
         if any(b <= a for a, b in zip(times, times[1:])):
             raise ValueError(f"scene [exhumation] times_myr must be strictly increasing (Myr), got {times!r}")
+    check_plausible("scene [exhumation] rate_mm_per_yr (in m/yr)", np.asarray(rates, dtype=float) / 1000.0,
+                    "rock_uplift_rate", allow_extreme=exh["allow_extreme"])
 
     th = spec["thermal"]
     if th["base"] == "temperature" and not th["base_value"] > -ZERO_CELSIUS:

@@ -39,6 +39,8 @@ import numbers
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 
+from litholab.validation import PLAUSIBLE, check_plausible
+
 #: The most sub-steps a scene's time step may be split into (stability or Courant limits);
 #: a step needing more is refused before the run starts.
 MAX_SUBSTEPS = 1000
@@ -460,6 +462,7 @@ def material_schema() -> dict[str, Key]:
     schema["description"] = String(None)
     schema["rheology"] = Key("any")
     schema["extra"] = Table(None)
+    schema["allow_extreme"] = Boolean(False)
     return schema
 
 
@@ -468,8 +471,11 @@ def check_materials(materials, section: str = "materials") -> dict[str, dict] | 
 
     Every key of each table must be a material property (a misspelled
     property is an error listing the valid ones); numbers must be finite
-    numbers in range; ``rheology`` a law name or a table of a registered law
-    and its numeric parameters; ``extra`` a table of finite numbers.
+    numbers in range and, for the properties of
+    :data:`litholab.validation.PLAUSIBLE`, within their plausible range unless
+    the table says ``allow_extreme = true``; ``rheology`` a law name or a
+    table of a registered law and its numeric parameters; ``extra`` a table
+    of finite numbers.
 
     Examples
     --------
@@ -492,13 +498,16 @@ def check_materials(materials, section: str = "materials") -> dict[str, dict] | 
                              f"{unknown}; valid properties: {', '.join(schema)} (further named numeric properties "
                              f"go in a [{sec}.extra] table)")
         values = check_table(sec, table, schema)
+        for prop in PLAUSIBLE:
+            if prop in table:
+                check_plausible(f"scene [{sec}] {prop}", values[prop], prop, allow_extreme=values["allow_extreme"])
         if "extra" in table:
             for key, value in table["extra"].items():
                 check_value(f"{sec}.extra", key, value, Number())
         if "rheology" in table:
             _check_rheology(f"{sec}", table["rheology"])
         out[name] = {k: dict(table[k]) if k in ("extra", "rheology") and isinstance(table[k], Mapping)
-                     else values[k] for k in table}
+                     else values[k] for k in table if k != "allow_extreme"}
     return out or None
 
 

@@ -109,3 +109,13 @@ def test_tridiagonal_benchmark_solvers_agree():
     records = tridiagonal_bench(True)
     assert {r.unit for r in records} == {"ms", "ratio"}
     assert all(r.extra["max_abs_difference"] < 1e-10 for r in records)
+
+
+def test_an_implausible_exhumation_rate_needs_allow_extreme(small_scene):
+    """rate_mm_per_yr = 1000 (1 m/yr) ran to 54,910 K with warnings only: refused beyond 100 mm/yr."""
+    small_scene["exhumation"] = {"rate_mm_per_yr": 1000.0}
+    with pytest.raises(ValueError, match=r"\[exhumation\] rate_mm_per_yr \(in m/yr\) = 1 m/yr is outside the "
+                                         r"plausible range \[-0.1, 0.1\] m/yr"):
+        build(small_scene)
+    small_scene["exhumation"]["allow_extreme"] = True
+    build(small_scene)

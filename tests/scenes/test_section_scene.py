@@ -57,6 +57,16 @@ def test_scene_errors_name_the_key(section, key, value, error, match):
         kind.parse(scene)
 
 
+def test_implausible_material_values_need_allow_extreme():
+    scene = copy.deepcopy(load_scene("section"))
+    scene["materials"]["basement"]["thermal_conductivity"] = 1e300
+    with pytest.raises(ValueError, match=r"\[materials.basement\] thermal_conductivity = 1e\+300 W/m/K is outside "
+                                         r"the plausible range"):
+        kind.parse(scene)
+    scene["materials"]["basement"]["allow_extreme"] = True
+    assert kind.parse(scene).section["material_overrides"]["basement"]["thermal_conductivity"] == 1e300
+
+
 def test_a_law_by_name_alone_is_refused_unless_constant():
     """rheology = "arrhenius" would take activation_energy = 0 (a constant viscosity): refused, naming the
     material and the table to write; "constant" by name is the one law whose defaults mean what it says."""
