@@ -209,7 +209,7 @@ class LithosphereColumns(AgeRecords, Component):
         grain's raw age field, Ft times the age (``apatite_he__raw_age``).
     allow_extreme : bool, optional
         Accept a rock uplift rate or material overrides outside the plausible
-        ranges of :data:`litholab.validation.PLAUSIBLE` (|U| <= 0.1 m/yr, a
+        ranges of :data:`litholab.validation.PLAUSIBLE` (uplift within +-0.1 m/yr, a
         conductivity in [0.01, 100] W/m/K, ...); default False: refused.
 
     References
