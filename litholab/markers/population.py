@@ -375,7 +375,6 @@ class PopulationControl:
         change.x, change.y, change.material, change.properties = x, y, material, props
         change.counts["inflow"] = int(np.count_nonzero(side >= 0))
 
-
     def _from_interior(self, grid, x_kept, y_kept, x, y, new_cells, side, near) -> None:
         """``near`` (indices into the kept markers) of new markers in ``from_interior`` cells: their own row's nearest.
 

@@ -31,7 +31,8 @@ defaults: both read their scene with :func:`parse_family` and build it with
     plate on the foundation that flexes under the range: foreland basins;
     or ``"outflow"``). Over a closed base
     the plates carry the initial layering in; over an open or Winkler one
-    what enters takes its nearest marker's rock (:func:`layered_inflow`).
+    a marker injected at a side copies the nearest marker of its own cell
+    row (:func:`layered_inflow`).
     The built-in scene is a crust-only box over a Winkler base; the section
     file then holds ``base_deflection``, the root below the box.
 ``[stokes]``
