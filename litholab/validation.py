@@ -194,3 +194,23 @@ def check_plausible(name: str, value, quantity: str, *, allow_extreme: bool = Fa
         raise ValueError(f"{name} = {bad:g} {units} is outside the plausible range [{low:g}, {high:g}] {units} "
                          f"({reason}); pass allow_extreme=True (a scene: allow_extreme = true in its table) if it "
                          "is meant")
+
+
+def check_count(name: str, value, minimum: int = 0, what: str = "") -> int:
+    """``value`` as an int, refusing anything but a whole number >= ``minimum`` (NaN, 2.5, True, "2").
+
+    Examples
+    --------
+    >>> check_count("seed", 3)
+    3
+    >>> check_count("number_of_rows", float("nan"), 2, "cells")
+    Traceback (most recent call last):
+    ...
+    ValueError: number_of_rows must be an integer >= 2 cells, got nan
+    """
+    ok = isinstance(value, (int, np.integer, float, np.floating)) and not isinstance(value, (bool, np.bool_)) \
+        and np.isfinite(value) and float(value) == int(value) and int(value) >= minimum
+    if not ok:
+        unit = f" {what}" if what else ""
+        raise ValueError(f"{name} must be an integer >= {minimum}{unit}, got {value!r}")
+    return int(value)

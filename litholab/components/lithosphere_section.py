@@ -21,7 +21,7 @@ from litholab import SECONDS_PER_YEAR
 from litholab.materials import MaterialTable
 from litholab.model import PHASES, summed_timings
 from litholab.model.section import build_section
-from litholab.validation import check_finite, check_positive
+from litholab.validation import check_count, check_finite, check_positive
 
 from .ages import AgeRecords, MarkerAges, age_info
 from .fields import GERYA_2019_BIBTEX, SECTION_FIELDS, SURFACE_FIELDS
@@ -293,6 +293,8 @@ class LithosphereSection(AgeRecords, Component):
                           thermal=thermal)
         if isinstance(max_substeps, bool) or not isinstance(max_substeps, (int, np.integer)) or max_substeps < 1:
             raise ValueError(f"max_substeps must be an integer >= 1, got {max_substeps!r}")
+        markers_per_cell = check_count("markers_per_cell", markers_per_cell, 4, "markers")
+        seed = check_count("seed", seed, 0)
         super().__init__(grid)
         z = grid.at_node["topographic__elevation"]
         check_finite("topographic__elevation", z, "m")

@@ -9,7 +9,7 @@ import numpy as np
 
 from litholab import SECONDS_PER_YEAR, ZERO_CELSIUS
 from litholab.materials import MaterialTable, load_materials
-from litholab.validation import PLAUSIBLE, check_finite, check_plausible, check_positive
+from litholab.validation import PLAUSIBLE, check_count, check_finite, check_plausible, check_positive
 
 
 def layer_names(layers) -> tuple[list[str], list]:
@@ -142,11 +142,9 @@ def section_geometry(depth, air_thickness, number_of_columns, number_of_rows, h0
         raise ValueError(f"depth must reach below the lowest surface ({np.min(h0):g} m), got {depth!r}")
     if number_of_columns is None:
         number_of_columns = max(2, int(support) - 1)
-    for name, n in (("number_of_columns", number_of_columns), ("number_of_rows", number_of_rows)):
-        if isinstance(n, bool) or int(n) != n or n < 2:
-            raise ValueError(f"{name} must be an integer >= 2 cells, got {n!r}")
-    return {"depth": depth, "air_thickness": air_thickness, "number_of_columns": int(number_of_columns),
-            "number_of_rows": int(number_of_rows)}
+    return {"depth": depth, "air_thickness": air_thickness,
+            "number_of_columns": check_count("number_of_columns", number_of_columns, 2, "cells"),
+            "number_of_rows": check_count("number_of_rows", number_of_rows, 2, "cells")}
 
 
 def kinematic_velocity_si(velocity: Callable | None, rate: float) -> Callable:

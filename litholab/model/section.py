@@ -505,6 +505,11 @@ def _population(inflow, grid: StaggeredGrid, materials: MaterialTable, layers: l
     """Population control with the section's inflow (default the deepest layer through the bottom)."""
     if callable(inflow):
         inflow = inflow(grid, materials)
+    for side in () if inflow is None else inflow:
+        if not (isinstance(side, Inflow) or (isinstance(side, (tuple, list)) and len(side) == 2
+                                             and all(isinstance(v, str) for v in side))):
+            raise TypeError(f"inflow entries must be Inflow objects or (side, material name) pairs such as "
+                            f"('bottom', 'mantle'), got {side!r}")
     sides = [side if isinstance(side, Inflow) else Inflow(side[0], materials.id(side[1]))
              for side in ([("bottom", layers[-1][0])] if inflow is None else inflow)]
     return PopulationControl(min_per_cell=max(1, per_cell // 4), per_cell=per_cell, inflow=sides, seed=seed)

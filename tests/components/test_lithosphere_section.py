@@ -161,3 +161,18 @@ def test_a_step_needing_more_than_max_substeps_is_refused():
         sec.run_one_step(1e6)
     with pytest.raises(ValueError, match="max_substeps must be an integer >= 1"):
         _kinematic(_grid(), max_substeps=0)
+
+
+@pytest.mark.parametrize("kw, error, match", [
+    ({"inflow": [42]}, TypeError, r"inflow entries must be Inflow objects or \(side, material name\) pairs .* got 42"),
+    ({"seed": -1}, ValueError, r"seed must be an integer >= 0, got -1"),
+    ({"seed": 2.5}, ValueError, r"seed must be an integer >= 0, got 2.5"),
+    ({"markers_per_cell": float("nan")}, ValueError, r"markers_per_cell must be an integer >= 4 markers, got nan"),
+    ({"number_of_rows": float("nan")}, ValueError, r"number_of_rows must be an integer >= 2 cells, got nan"),
+    ({"number_of_columns": True}, ValueError, r"number_of_columns must be an integer >= 2 cells, got True"),
+])
+def test_bad_counts_and_inflow_name_the_parameter(kw, error, match):
+    """Numpy's and Python's own messages ('cannot convert float NaN to integer', 'expected non-negative
+    integer', "'int' object is not subscriptable") named nothing the user wrote."""
+    with pytest.raises(error, match=match):
+        _kinematic(_grid(), **kw)
