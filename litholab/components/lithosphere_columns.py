@@ -566,12 +566,18 @@ class LithosphereColumns(AgeRecords, Component):
         ValueError
             ``dt`` not positive and finite; ``topographic__elevation`` or the
             uplift rate not finite at a core node; deposition without a
-            ``sediment`` material.
+            ``sediment`` material; a step that moves the rock by more than
+            the column's depth (the whole column replaced in one step).
         """
         dt = float(check_positive("dt", dt, "yr"))
         nodes = self._nodes
         z = self._fields["topographic__elevation"]
         uplift = self.uplift_rate() * dt
+        reach = float(np.max(np.abs(uplift), initial=0.0))
+        if reach >= self._column.thickness:
+            raise ValueError(f"dt = {dt:g} yr moves the rock by {reach:g} m in one step (rock uplift up to "
+                             f"{reach / dt:g} m/yr), more than the columns' depth (column_depth = "
+                             f"{self._column.thickness:g} m): take shorter steps")
         surface = z[nodes] + uplift if self._apply_tectonics else z[nodes].copy()
         check_finite("topographic__elevation", surface, "m")
         exhumation = uplift - (surface - self._last_elevation)

@@ -262,6 +262,16 @@ def test_implausible_inputs_are_refused_unless_allow_extreme():
     LithosphereColumns(raster(), **SMALL, allow_extreme=True, **hot)
 
 
+def test_a_step_that_replaces_the_whole_column_is_refused_before_any_work():
+    """run_one_step(1e12) at 1 mm/yr ran and moved the rock 1e9 m through a 30 km column."""
+    cols = LithosphereColumns(raster(), **{**SMALL, "rock_uplift_rate": 1e-3})
+    before = cols.column.temperature.copy()
+    with pytest.raises(ValueError, match=r"dt = 1e\+12 yr moves the rock by 1e\+09 m in one step .* more than the "
+                                         r"columns' depth \(column_depth = "):
+        cols.run_one_step(1e12)
+    np.testing.assert_array_equal(cols.column.temperature, before)
+
+
 def test_a_string_time_step_is_refused_not_converted():
     """numpy reads "1e4" as 10000.0; the validation layer refuses text where a number is meant."""
     cols = LithosphereColumns(raster(), **SMALL)
