@@ -168,7 +168,7 @@ PLAUSIBLE = {
                       "temperature may reach 1e12"),
     "heat_production": (0.0, 1.0e-3, "W/m^3", "granites up to about 1e-5"),
     "viscosity": (1.0e10, 1.0e30, "Pa s", "water-saturated sediment to the coldest lithosphere, 1e14-1e27"),
-    "rock_uplift_rate": (-0.1, 0.1, "m/yr", "the fastest exhumation measured is about 1e-2 m/yr (Taiwan, "
+    "rock_uplift_rate": (-0.1, 0.1, "m/yr", "the fastest exhumation rates known are about 1e-2 m/yr (Taiwan, "
                          "Nanga Parbat, the Southern Alps)"),
 }
 

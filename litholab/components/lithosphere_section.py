@@ -291,8 +291,7 @@ class LithosphereSection(AgeRecords, Component):
         profile = MapProfile(grid, profile_row=profile_row, surface=surface, x_extent=x_extent, edges=edges)
         ages = MarkerAges(thermochronometers, interval=age_interval, update=age_update, options=age_options,
                           thermal=thermal)
-        if isinstance(max_substeps, bool) or not isinstance(max_substeps, (int, np.integer)) or max_substeps < 1:
-            raise ValueError(f"max_substeps must be an integer >= 1, got {max_substeps!r}")
+        max_substeps = check_count("max_substeps", max_substeps, 1)
         markers_per_cell = check_count("markers_per_cell", markers_per_cell, 4, "markers")
         seed = check_count("seed", seed, 0)
         super().__init__(grid)

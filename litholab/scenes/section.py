@@ -395,13 +395,13 @@ def parse_family(scene: Mapping, schema: Mapping, *, default_layers, push_depth=
 
 
 #: Bytes a section needs per cell (the Stokes matrix, its factorisation, the grid fields) and per marker
-#: (positions, ids, material, temperature, work arrays): a lower bound of the 10.2 kB a cell at 16
-#: markers per cell that the built-in scene's peak memory grows by from 160 x 28 to 160 x 112 cells.
+#: (positions, ids, material, temperature, work arrays): lower bounds, so that a refusal is certain
+#: (the peak memory's growth per cell is in benchmarks/README.md).
 BYTES_PER_CELL, BYTES_PER_MARKER = 4096, 256
 
 
 def check_section_size(rows: int, columns: int, markers_per_cell: int) -> None:
-    """Refuse a section whose memory estimate exceeds this machine's memory, before anything is built.
+    """Refuse a section whose memory estimate exceeds the host's physical memory, before anything is built.
 
     The estimate is ``cells * BYTES_PER_CELL + markers * BYTES_PER_MARKER``
     (a lower bound: the direct solver's fill-in grows faster than the cells).
@@ -417,8 +417,8 @@ def check_section_size(rows: int, columns: int, markers_per_cell: int) -> None:
     if need > have:
         raise ValueError(f"scene [section] rows = {rows} x columns = {columns} ({cells:,} cells, "
                          f"{cells * int(markers_per_cell):,} markers at markers_per_cell = {markers_per_cell}) needs "
-                         f"at least {need / 2**30:.1f} GiB; this machine has {have / 2**30:.1f} GiB: use fewer rows "
-                         "or columns")
+                         f"at least {need / 2**30:.1f} GiB; the host has {have / 2**30:.1f} GiB of memory: use "
+                         "fewer rows or columns")
 
 
 def parse(scene: Mapping) -> SectionScene:

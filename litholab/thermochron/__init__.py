@@ -12,7 +12,7 @@ grain radius in m, kinetics in SI (J/mol, m^2/s).
 * :mod:`.dodson`: Dodson's (1973) closure temperature;
 * :mod:`.alpha_ejection`: alpha ejection, the retained fraction Ft of a sphere
   and of a grain's U-Th-Sm (Farley et al. 1996; Ketcham et al. 2011), the
-  Ft-corrected age of a measured raw age and, for a model age (no ejection in
+  Ft-corrected age of a laboratory's raw age and, for a model age (no ejection in
   the solve, the corrected age's equivalent), a grain's predicted raw age;
 * :mod:`.tracking`: temperature-time paths of samples carried up a 1D column.
 

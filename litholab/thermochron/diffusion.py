@@ -34,17 +34,17 @@ time.)
 
 Paths are subdivided internally, linear in time between their points, so that
 no step changes temperature by more than ``max_temperature_step``, 1 K by
-default: ``D`` changes by ``exp(Ea dT / (R T^2))`` over a step, 15 % per kelvin
-for AHe near its closure temperature (10 % ZHe, 7 % muscovite Ar), and at 1 K
-a linear cooling path given by its two end points is within 0.01 % of the
-finely sampled path (benchmarks/README.md, issue 23). In time, a (sub-)step at
+default: ``D`` changes by ``exp(Ea dT / (R T^2))`` over a step, so the step
+bounds the change of D near the closure temperature, and a linear cooling path
+given by its two end points then gives the finely sampled path's age (the
+``coarse_path`` verification; figures in benchmarks/README.md). In time, a (sub-)step at
 most twice the previous one (from a grain-scale Fourier number of 1e-3 at the
 start of the path) and of Fourier number at most 0.2 until the profile has
 relaxed (Fourier numbers summing to ``fourier_limit``) after a transient: a
 long step after the start or after a change of temperature, where
 Crank-Nicolson is accurate only for Fourier numbers up to about 1 (an
-isothermal hold given by its two ends is then within about 0.1 % of the finely
-sampled hold). Steps already finer, or quasi-steady, are taken as given.
+isothermal hold given by its two ends then gives the finely sampled hold's
+age). Steps already finer, or quasi-steady, are taken as given.
 
 Conventions: **temperature in kelvin**, time in Myr, radius in m, ``D0`` in
 m^2/s, ``Ea`` in J/mol; ages in Myr before the last time of the path.

@@ -44,11 +44,11 @@ and pyFTracks average the lengths of adjacent populations, after Willett 1992),
 the left sum of Thermochron.jl's ``modelage`` by name (first order in the
 interval). Paths are subdivided internally, linear in time between their
 points: into pieces of at most ``max_temperature_step`` (2 K, chosen from the
-convergence study of benchmarks/README.md, issue 23: linear cooling at 1 to
-100 K/Myr within 0.06 % of its limit at 2 K with the trapezoid, where the left
-sum is 0.9-1.2 % off), of at most ``max_time_growth`` (0.1) times their time
-before the present, since lengths depend on the logarithm of the annealing time
-(an isothermal path given by its two ends is then within 0.15 % of its limit),
+convergence study in benchmarks/README.md, issue 23, where the trapezoid
+converges and the left sum does not), of at most ``max_time_growth`` (0.1)
+times their time before the present, since lengths depend on the logarithm of
+the annealing time (so that an isothermal path given by its two ends converges
+too),
 and of at most twice the next younger piece (a long hot interval before a
 cooling one ramps up instead of taking half the cooled population's density
 over its whole length). The youngest piece, 1e-4 of the path, takes its

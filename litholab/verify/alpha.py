@@ -6,7 +6,7 @@ Farley et al. (1996)'s closed form for a sphere with uniform parents,
 independent Monte Carlo of the same geometry (uniform start points,
 isotropic directions, one stopping distance;
 :func:`~litholab.thermochron.alpha_ejection.ft_monte_carlo`, seeded, its
-standard error 0.03-0.2 % at 5e5 alphas) for the four parents of apatite and
+standard error recorded with each record) for the four parents of apatite and
 zircon (Ketcham et al. 2011's stopping distances) in grains of 30, 60 and
 100 um (tolerance 0.5 %, the issue's).
 """

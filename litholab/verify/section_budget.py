@@ -23,8 +23,7 @@ Markers convert when the surface passes them: the erosion of the range
 less than one marker spacing) a few, so the last two scatter with the
 marker layout (see ``benchmarks/README.md``). Markers are seeded: the
 numbers repeat from run to run. Each marker layout is one sample of that
-scatter (the erosion's closure moves by about 2 % from one seed to the
-next at 16 or 36 markers per cell), so the case runs three seeds and adds
+scatter (benchmarks/README.md gives it per seed), so the case runs three seeds and adds
 per comparison the mean relative difference and its standard error over
 them (method ``.../mean_over_seeds``).
 """

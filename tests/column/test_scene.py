@@ -112,7 +112,7 @@ def test_tridiagonal_benchmark_solvers_agree():
 
 
 def test_an_implausible_exhumation_rate_needs_allow_extreme(small_scene):
-    """rate_mm_per_yr = 1000 (1 m/yr) ran to 54,910 K with warnings only: refused beyond 100 mm/yr."""
+    """rate_mm_per_yr = 1000 (1 m/yr) ran with warnings only: refused beyond 100 mm/yr."""
     small_scene["exhumation"] = {"rate_mm_per_yr": 1000.0}
     with pytest.raises(ValueError, match=r"\[exhumation\] rate_mm_per_yr \(in m/yr\) = 1 m/yr is outside the "
                                          r"plausible range \[-0.1, 0.1\] m/yr"):

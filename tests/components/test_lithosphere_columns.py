@@ -248,15 +248,15 @@ def test_bad_time_step(dt, match):
 
 
 def test_implausible_inputs_are_refused_unless_allow_extreme():
-    """A conductivity of 1e300 W/m/K or rock uplift of 1 m/s (3.2e7 m/yr: the temperatures reached 54,910 K)
-    ran with warnings only; outside litholab.validation.PLAUSIBLE they are refused, naming the range and
-    its reason, unless allow_extreme=True."""
+    """A conductivity of 1e300 W/m/K or rock uplift of 1 m/s (3.2e7 m/yr) ran with warnings only; outside
+    litholab.validation.PLAUSIBLE they are refused, naming the range and its reason, unless
+    allow_extreme=True."""
     hot = {"material_overrides": {"basement": {"thermal_conductivity": 1e300}}}
     with pytest.raises(ValueError, match=r"material_overrides\['basement'\]\['thermal_conductivity'\] = 1e\+300 "
                                          r"W/m/K is outside the plausible range \[0.01, 100\] W/m/K"):
         LithosphereColumns(raster(), **SMALL, **hot)
     with pytest.raises(ValueError, match=r"rock_uplift_rate = 3.15e\+07 m/yr is outside the plausible range "
-                                         r"\[-0.1, 0.1\] m/yr \(the fastest exhumation measured"):
+                                         r"\[-0.1, 0.1\] m/yr \(the fastest exhumation rates known"):
         LithosphereColumns(raster(), **SMALL, rock_uplift_rate=3.15e7)
     LithosphereColumns(raster(), **SMALL, rock_uplift_rate=3.15e7, allow_extreme=True)
     LithosphereColumns(raster(), **SMALL, allow_extreme=True, **hot)

@@ -183,7 +183,7 @@ def test_full_belt_upwind_smears_the_detachment_more_than_markers(tmp_path):
     assert u > 1.2 * m, (m, u)
     assert np.max(np.abs(err.sel(transport="markers").values)) <= 0.02
     # upwind conserves; the reference counts the evaporite leaving under the backstop with each step's
-    # starting fraction in the boundary cells while the model sub-steps (0.03 % after 30 km)
+    # starting fraction in the boundary cells while the model sub-steps
     assert np.max(np.abs(err.sel(transport="upwind").values)) <= 1e-3
 
 

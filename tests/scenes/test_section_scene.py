@@ -47,7 +47,7 @@ from litholab.scenes.section_plots import plot_profile, plot_section
     ("section", "layers", [["sticky_air", 20.0e3], ["lower_crust"]], ValueError,
      r"\[section\] layers\[0\] is 'sticky_air', the sticky air"),
     ("section", "rows", 10**7, ValueError, r"\[section\] rows = 10000000 x columns = 160 .* needs at least .* GiB; "
-     r"this machine has"),
+     r"the host has .* GiB of memory"),
     ("output", "maps", ["drainage_area", "drainage_area"], ValueError, r"maps names 'drainage_area' more than once"),
 ])
 def test_scene_errors_name_the_key(section, key, value, error, match):

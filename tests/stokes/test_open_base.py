@@ -85,7 +85,7 @@ def test_a_plate_on_the_winkler_base_holds_a_cosine_load_at_its_flexural_deflect
     s = solve_stokes(g, eta_b, eta_p, density_vy=rho, gravity=G, bc=bc, solver="superlu", dt=1e13,
                      winkler_deflection={"bottom": w})
     assert np.abs(s.vy).max() < 1e-9 * 1e-2 / SECONDS_PER_YEAR
-    # the plate takes a share d kappa^4 / (k + d kappa^4) of the load: 8 % for mode 1, 87 % for mode 3
+    # the plate takes the share d kappa^4 / (k + d kappa^4) of the load, small for mode 1, most for mode 3
     s = solve_stokes(g, eta_b, eta_p, density_vy=rho, gravity=G, bc=bc, solver="superlu", dt=1e16)
     assert -s.vy[0] * 1e16 == pytest.approx(w, rel=1e-3, abs=1e-3 * np.abs(w).max())
 

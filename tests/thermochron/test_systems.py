@@ -61,7 +61,7 @@ def test_cold_grain_gives_the_accumulation_age(name):
     d = member.diffusivity * np.exp(-member.activation_energy / (GAS_CONSTANT * C))
     scale = member.radius**2 / d / MYR
     age = ages(name, t, np.full(t.size, C + 0.0))[0]
-    if 50.0 / scale > 1e-10:   # the series resolves the loss (AHe: 0.7 % at 0 degC over 50 Myr)
+    if 50.0 / scale > 1e-10:   # the series resolves the loss (a Fourier number above round-off)
         assert age == pytest.approx(isothermal_bulk_age(50.0 / scale, member.geometry, terms=200000) * scale,
                                     rel=1e-3)
     assert age == pytest.approx(50.0, rel=1e-2)

@@ -19,9 +19,9 @@ def _pick(records, name, per_cell, time_yr, seed=0):
 def test_the_erosion_of_a_running_orogen_is_the_markers_rock_to_air(records):
     """Over three marker seeds the markers' rock -> air after 2 Myr matches Landlab's erosion without a bias
     beyond the seeds' scatter (the mean within two standard errors of zero) at 16 and 36 markers per cell;
-    issue 22's 1 % per run is not met: one seed's closure moves by about 2 %. After 0.25 Myr the range has
-    lost less than a marker spacing (~490 m) in most columns, so fewer markers converted than rock eroded
-    in every seed (issue 22 asks 5 %; open: 3-25 % short, 14 % on average at both 16 and 36 per cell)."""
+    issue 22's 1 % per run is not met (the per-seed scatter is in benchmarks/README.md). After 0.25 Myr the
+    range has lost less than a marker spacing in most columns, so fewer markers converted than rock eroded
+    in every seed (issue 22 asks 5 %; open)."""
     end = section_budget.BUDGET["quick_yr"]
     early = section_budget.BUDGET["early_yr"]
     for per_cell in (16, 36):
