@@ -22,6 +22,9 @@ The modules, one concern each:
 * :mod:`~litholab.linalg.scaling`: row and column equilibration (LAPACK's
   ``xGEEQU``) and the changed-row count of a kept factorisation;
 * :mod:`~litholab.linalg.krylov`: :func:`fgmres`;
+* :mod:`~litholab.linalg.preconditioner`: :class:`KeptPreconditioner`, a back
+  end's factors of the latest of a sequence of matrices (the Newton-Krylov
+  iterations of :mod:`litholab.model.newton`);
 * the back ends, each registering itself: :mod:`~litholab.linalg.superlu`
   (``"superlu"``, SciPy's SuperLU), :mod:`~litholab.linalg.pardiso`
   (``"pardiso"``, Intel MKL PARDISO, optional ``litholab[fast]``) and
@@ -48,6 +51,7 @@ from .choice import AUTO_PARDISO_MIN_UNKNOWNS, backends, candidates
 from .errors import SolverError
 from .krylov import RESTART, fgmres
 from .pardiso import PARDISO_IPARM, PardisoFactor, pardiso_available, shared_pardiso
+from .preconditioner import KeptPreconditioner
 from .scaling import equilibrate
 from .solve import resolve_backend, solve_linear
 from .structure import SaddlePoint
@@ -62,7 +66,8 @@ from .workspace import (
 __all__ = [
     "AUTO_PARDISO_MIN_UNKNOWNS", "EXACT_MAX_ITERATIONS", "ITERATIVE_MAX_ITERATIONS", "PARDISO_IPARM", "RESTART",
     "REUSE_CHANGE_TOLERANCE", "REUSE_EXTRA_ITERATIONS", "REUSE_MAX_ITERATIONS", "BlockAMGPreconditioner",
-    "LinearSolveInfo", "PardisoFactor", "SaddlePoint", "SolverError", "SolverWorkspace", "SuperLUFactor",
+    "KeptPreconditioner", "LinearSolveInfo", "PardisoFactor", "SaddlePoint", "SolverError", "SolverWorkspace",
+    "SuperLUFactor",
     "amg_available", "backends", "candidates", "equilibrate", "fgmres", "pardiso_available", "resolve_backend",
     "shared_pardiso", "solve_linear",
 ]

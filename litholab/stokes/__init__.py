@@ -267,6 +267,92 @@ def solve_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=Non
     True
     """
     t0 = time.perf_counter()
+    resolve_backend(solver)
+    system = assemble_stokes(grid, eta_basic, eta_pressure, density_vy=density_vy, gravity=gravity,
+                             body_force_x=body_force_x, body_force_y=body_force_y, bc=bc, fssa=fssa, dt=dt,
+                             wall_drag=wall_drag, winkler_deflection=winkler_deflection)
+    t1 = time.perf_counter()
+    x, lin = solve_linear(system.matrix, system.rhs, solver=solver, rtol=rtol,
+                          structure=saddle_point(grid, system.layout))
+    vx, vy, p = system.unknowns(x)
+    return StokesSolution(vx, vy, p, lin.relative_residual,
+                          _solve_info(lin, system.kcont, system.layout, system.matrix, t1 - t0,
+                                      time.perf_counter() - t0))
+
+
+@dataclass
+class StokesSystem:
+    """The assembled Stokes system of one viscosity field, from :func:`assemble_stokes`.
+
+    Attributes
+    ----------
+    matrix : scipy.sparse.csr_matrix
+        The system (momentum rows in N/m^3 per unit of the unknowns, continuity rows scaled by ``kcont``).
+    rhs : ndarray
+        Its right-hand side (N/m^3).
+    layout : Layout
+        Numbering of the unknowns: vx and vy (m/s), then the scaled pressure ``P / kcont``.
+    kcont : float
+        Pressure scale (Pa s/m).
+    bc : BoundaryConditions
+        The conditions it was assembled with.
+    values : BoundaryValues
+        Their values on this grid.
+    """
+
+    matrix: object
+    rhs: np.ndarray
+    layout: Layout
+    kcont: float
+    bc: BoundaryConditions
+    values: object
+
+    def unknowns(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(vx, vy, P)`` of a vector of unknowns: m/s with the prescribed normal velocities set exactly, Pa."""
+        vx, vy, p = _unknowns(self.layout, np.asarray(x, dtype=float).copy(), self.values, self.bc, self.kcont)
+        return vx, vy, p
+
+    def vector(self, vx: np.ndarray, vy: np.ndarray, pressure: np.ndarray) -> np.ndarray:
+        """The vector of unknowns of ``(vx, vy, P)`` (m/s, m/s, Pa): the inverse of :meth:`unknowns`.
+
+        In a closed box the pressure is shifted so that the row fixing its
+        constant (``pressure_cell`` at ``pressure_value``) holds, as in the solved vector.
+        """
+        p = np.array(pressure, dtype=float)
+        if not self.bc.open_sides:
+            iy, ix = self.bc.pressure_cell
+            p += self.bc.pressure_value - p[iy, ix]
+        return np.concatenate([np.ravel(vx), np.ravel(vy), np.ravel(p) / self.kcont])
+
+    def residual(self, x: np.ndarray) -> np.ndarray:
+        """``matrix @ x - rhs`` (N/m^3): zero for the solution of this system."""
+        return self.matrix @ x - self.rhs
+
+
+def assemble_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=None, gravity: float = 9.81,
+                    body_force_x=None, body_force_y=None, bc: BoundaryConditions | None = None,
+                    fssa: float | None = None, dt: float | None = None, wall_drag: dict | None = None,
+                    winkler_deflection: dict | None = None, kcont: float | None = None) -> StokesSystem:
+    """Check the inputs of a Stokes solve and assemble its system (parameters as :func:`solve_stokes`).
+
+    Parameters
+    ----------
+    kcont : float, optional
+        Pressure scale (Pa s/m); default Gerya's ``2 eta_min / (dx + dy)``
+        of this viscosity. A nonlinear solver keeps the first one, so that
+        the unknowns of its iterates share one scale.
+
+    Returns
+    -------
+    StokesSystem
+
+    Examples
+    --------
+    >>> g = StaggeredGrid(4, 3, width=2.0, height=1.0)
+    >>> s = assemble_stokes(g, np.ones((4, 5)), np.ones((3, 4)), density_vy=np.ones((4, 4)), gravity=1.0)
+    >>> s.matrix.shape, round(s.kcont, 12)  # 2 eta_min / (dx + dy), dx = 1/2, dy = 1/3
+    ((43, 43), 2.4)
+    """
     _check_grid(grid)
     nx, ny = grid.nx, grid.ny
     eta_b = _field("eta_basic", eta_basic, (ny + 1, nx + 1), "Pa s", positive=True)
@@ -274,19 +360,15 @@ def solve_stokes(grid: StaggeredGrid, eta_basic, eta_pressure, *, density_vy=Non
     g = float(check_positive("gravity", gravity, "m/s^2", allow_zero=True))
     fx, fy, rho = _forces(grid, g, body_force_x, body_force_y, density_vy)
     bc = _checked_conditions(bc)
-    resolve_backend(solver)
     bv = resolve(bc, grid)
     drag, (drho_dx, drho_dy) = _wall_drag(wall_drag, bc, nx, ny), _stabilisation(grid, fssa, dt, rho, g)
     deflection = _winkler(winkler_deflection, bc, nx, dt)
-    kcont = pressure_scale(grid, float(min(eta_b.min(), eta_p.min())))
+    if kcont is None:
+        kcont = pressure_scale(grid, float(min(eta_b.min(), eta_p.min())))
     matrix, rhs, layout = assemble(grid, eta_b, eta_p, fx, fy, bv, kcont=kcont, pressure_cell=bc.pressure_cell,
                                    pressure_value=bc.pressure_value, fssa_drho_dx=drho_dx, fssa_drho_dy=drho_dy,
                                    wall_drag=drag, winkler_deflection=deflection, dt=dt)
-    t1 = time.perf_counter()
-    x, lin = solve_linear(matrix, rhs, solver=solver, rtol=rtol, structure=saddle_point(grid, layout))
-    vx, vy, p = _unknowns(layout, x, bv, bc, kcont)
-    return StokesSolution(vx.copy(), vy.copy(), p, lin.relative_residual,
-                          _solve_info(lin, kcont, layout, matrix, t1 - t0, time.perf_counter() - t0))
+    return StokesSystem(matrix, rhs, layout, float(kcont), bc, bv)
 
 
 def _solve_info(lin, kcont: float, layout: Layout, matrix, assembly_s: float, total_s: float) -> dict:
@@ -299,5 +381,6 @@ def _solve_info(lin, kcont: float, layout: Layout, matrix, assembly_s: float, to
 
 __all__ = [
     "backends", "BoundaryConditions", "Layout", "Side", "SolverError", "SolverWorkspace", "StokesSolution",
-    "flexural_rigidity", "lithostatic_traction", "pardiso_available", "solve_stokes", "vrms",
+    "StokesSystem", "assemble_stokes", "flexural_rigidity", "lithostatic_traction", "pardiso_available",
+    "saddle_point", "solve_stokes", "vrms",
 ]
