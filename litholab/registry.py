@@ -119,6 +119,10 @@ FAMILIES: dict[str, Family] = {
         "acceleration of the Picard iterations of a nonlinear Stokes problem",
         "None (plain Picard) or a class built from (depth, fit) with update(iterate, solve) -> next iterate",
         "litholab.model.anderson"),
+    "nonlinear_solver": Family(
+        "the iterations of a Stokes problem whose viscosity depends on the flow",
+        "None (Picard) or a function of litholab.model.newton's newton_krylov signature",
+        "litholab.model.flow"),
     "material_transport": Family(
         "what carries the rock type of the 2D model",
         "None (the markers) or a class of the Eulerian transport (litholab.model.UpwindComposition)",

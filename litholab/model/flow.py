@@ -17,14 +17,15 @@ from types import SimpleNamespace
 import numpy as np
 
 from ..grid.operators import pressure_to_basic, strain_rates
-from ..linalg import SolverWorkspace
+from ..linalg import KeptPreconditioner, SolverWorkspace
 from ..markers import grid_to_markers, markers_to_grid
 from ..registry import check_name, choose, names, register
-from ..stokes import BoundaryConditions, lithostatic_traction, solve_stokes
+from ..stokes import BoundaryConditions, assemble_stokes, lithostatic_traction, saddle_point, solve_stokes
 from ..stokes.friction import friction_drag, lithostatic_pressure, relaxed_drag
 from ..thermal.coupling import boussinesq_force, thermal_density
 from ..validation import check_finite, check_positive, check_shape
 from .anderson import AndersonMixer
+from .newton import newton_krylov
 from .state import FlowSolution, ModelState
 from .surface_load import surface_load_density
 
@@ -124,6 +125,20 @@ class StokesFlow:
         converged solution is the same fixed point.
     anderson_depth : int, optional
         Previous iterates mixed by ``"anderson"`` (>= 1).
+    nonlinear_solver : str, optional
+        A member of the family ``nonlinear_solver``: ``"picard"`` (default)
+        the Picard iterations above; ``"newton"``: Newton-Krylov iterations
+        after a Picard start (:mod:`litholab.model.newton`: a matrix-free
+        Jacobian of the assembled residual, a kept factorisation of a Picard
+        matrix as its preconditioner, Eisenstat-Walker forcing, a line
+        search). Both
+        stop on the same criterion (``nonlinear_tolerance``) within
+        ``max_picard`` linear systems.
+    newton_switch : float, optional
+        ``"newton"``: the first Newton step once the residual ``||F||`` is at
+        most this fraction of the first solve's (and after at most five
+        Picard solves in any case), in (0, 1]; the first solve is the Picard
+        solve with the previous step's flow (a resting state before the first step).
     picard_strict : bool, optional
         Raise a :class:`RuntimeError` when the iterations do not converge
         within ``max_picard``; by default the step goes on with the last
@@ -161,11 +176,18 @@ class StokesFlow:
     a Winkler side's outward deflection is ``state.fields["winkler_deflection_<side>"]``
     (m), which the model integrates from the solution's ``rates``.
 
-    With Picard iterations the solution's ``info`` holds
-    ``picard_iterations`` (Stokes solves), ``picard_residuals`` (the relative
-    velocity change from each iterate to its solve, from the second solve on;
-    without acceleration the iterate is the previous solve),
-    ``picard_converged`` and, when not converged, ``picard_warning``.
+    With nonlinear iterations the solution's ``info`` holds
+    ``picard_iterations`` (linear systems solved, the first included),
+    ``picard_residuals`` (the relative velocity change of each update, from
+    the second solve on; for Picard without acceleration from the previous
+    solve), ``picard_converged`` and, when not converged,
+    ``picard_warning``; ``nonlinear_solver`` names the method. With
+    ``"newton"`` (whose first update is the Picard solve from the previous
+    step's flow) also ``nonlinear_residuals`` (``||F||`` of each iterate from
+    the first solve on, over the first solve's), ``newton_steps`` (``"picard"``
+    or ``"newton"`` per update), ``krylov_iterations`` (per linear system),
+    ``factorisations``, ``residual_evaluations`` and ``line_search_backtracks``;
+    its ``stokes_relative_residual`` is the nonlinear residual over the force's norm.
     """
 
     bc: BoundaryConditions | None = None
@@ -183,7 +205,10 @@ class StokesFlow:
     anderson_depth: int = 5
     picard_strict: bool = False
     surface_load: str = "markers"
+    nonlinear_solver: str = "picard"
+    newton_switch: float = 0.1
     _workspace: object = field(default=None, init=False, repr=False, compare=False)
+    _preconditioner: object = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         check_name("marker_mean", self.viscosity_mean, "viscosity_mean")
@@ -203,6 +228,10 @@ class StokesFlow:
             raise ValueError(f"max_picard must be an integer >= 1, got {self.max_picard!r}")
         check_name("picard_acceleration", self.picard_acceleration, "picard_acceleration")
         AndersonMixer(self.anderson_depth)  # checks the depth
+        check_name("nonlinear_solver", self.nonlinear_solver, "nonlinear_solver")
+        if not 0.0 < float(check_finite("newton_switch", self.newton_switch)) <= 1.0:
+            raise ValueError(f"newton_switch must be in (0, 1] (a fraction of the first residual), "
+                             f"got {self.newton_switch!r}")
         self._check_open_sides()
         if self.fssa is not None:
             if not 0.0 < float(check_finite("fssa", self.fssa)) <= 1.0:
@@ -261,9 +290,61 @@ class StokesFlow:
             Marker temperature (K) when a heat process exists.
         """
         t0 = time.perf_counter()
-        grid, swarm, mats = state.grid, state.markers, state.materials
+        grid, mats = state.grid, state.materials
         needs = mats.needs()
         eta_b, eta_p = self._grid_viscosity(state, rheology_inputs(state, needs, temperature))
+        bc, kwargs = self._system_inputs(state, dt, temperature)
+        transfer_s = time.perf_counter() - t0
+        solver = self.solver
+        if isinstance(solver, str) and self.reuse_solver:
+            if self._workspace is None:
+                self._workspace = SolverWorkspace(solver)
+            solver = self._workspace
+        elif isinstance(solver, str) and self._iterates(needs):
+            solver = SolverWorkspace(solver)  # shared by this step's iterations only
+        if self._friction:
+            kwargs["wall_drag"] = self._first_drag(state, kwargs)
+        picard = {}
+        iterations = choose("nonlinear_solver", self.nonlinear_solver) if self._iterates(needs) else None
+        if iterations is not None:
+            sol, eta_b, eta_p, picard = self._newton(state, needs, temperature, bc, kwargs, eta_b, eta_p, iterations)
+        else:
+            sol = solve_stokes(grid, eta_b, eta_p, bc=bc, solver=solver, **kwargs)
+        if self._iterates(needs) and iterations is None:
+            residuals = []
+            accelerator = choose("picard_acceleration", self.picard_acceleration)
+            mixer = (None if accelerator is None
+                     else accelerator(self.anderson_depth, slice(0, sol.vx.size + sol.vy.size)))
+            x = sol
+            while len(residuals) + 1 < self.max_picard:
+                t1 = time.perf_counter()
+                iterate = {"vx": x.vx, "vy": x.vy, "pressure": x.pressure}
+                if self._friction:
+                    kwargs["wall_drag"] = relaxed_drag(
+                        kwargs["wall_drag"], friction_drag(grid, self.bc, x.vx, x.vy, x.pressure, eta_p))
+                eta_b, eta_p = self._grid_viscosity(state, rheology_inputs(state, needs, temperature, iterate))
+                transfer_s += time.perf_counter() - t1
+                new = solve_stokes(grid, eta_b, eta_p, bc=bc, solver=solver, **kwargs)
+                residuals.append(_relative_change(new, x))
+                sol = new
+                if residuals[-1] <= self.nonlinear_tolerance:
+                    break
+                x = new if mixer is None else _mixed(mixer, x, new)
+            converged = bool(residuals) and residuals[-1] <= self.nonlinear_tolerance
+            picard = {"nonlinear_solver": "picard", "picard_iterations": len(residuals) + 1,
+                      "picard_residuals": residuals, "picard_converged": converged}
+            self._warn_unconverged(picard)
+        return FlowSolution(
+            sol.vx, sol.vy,
+            fields={"pressure": sol.pressure, "viscosity_basic": eta_b, "viscosity_pressure": eta_p},
+            info={"stokes_relative_residual": sol.relative_residual, "stokes_backend": sol.info["backend"],
+                  **{f"stokes_{k}": sol.info[k] for k in ("setup", "iterations", "dropped") if k in sol.info},
+                  **picard},
+            transfer_s=transfer_s, rates=_deflection_rates(kwargs.get("winkler_deflection", {}), sol.vy))
+
+    def _system_inputs(self, state: ModelState, dt, temperature) -> tuple[BoundaryConditions, dict]:
+        """The boundary conditions (open sides resolved) and the force and side arguments of a Stokes system."""
+        grid, swarm = state.grid, state.markers
         if self.rayleigh is not None:
             if temperature is None or "temperature" not in state.fields:
                 raise ValueError("StokesFlow(rayleigh=...) (Boussinesq mode) needs a Thermal process")
@@ -290,55 +371,121 @@ class StokesFlow:
                     raise ValueError("StokesFlow(fssa=...) needs the coming time step: give Model.step a dt "
                                      "(at least on the first step)")
                 kwargs.update(fssa=self.fssa, dt=dt)
-        transfer_s = time.perf_counter() - t0
-        solver = self.solver
-        if isinstance(solver, str) and self.reuse_solver:
-            if self._workspace is None:
-                self._workspace = SolverWorkspace(solver)
-            solver = self._workspace
-        elif isinstance(solver, str) and self._iterates(needs):
-            solver = SolverWorkspace(solver)  # shared by this step's iterations only
+        return bc, kwargs
+
+    def residual_map(self, state: ModelState, dt: float | None = None,
+                     temperature: np.ndarray | None = None) -> SimpleNamespace:
+        """The discrete nonlinear residual of this flow in ``state``: what Newton's method drives to zero.
+
+        Parameters
+        ----------
+        state, dt, temperature
+            As :meth:`solve`; the viscosity of the reference system comes from
+            ``state.fields`` (the last flow solution, a resting state before the first).
+
+        Returns
+        -------
+        SimpleNamespace
+            ``evaluate(x) -> (F, A)``: the residual ``F = A(eta(x)) x - b(x)``
+            (N/m^3) of the unknowns ``x`` and the Picard matrix ``A`` of their
+            viscosity (and wall drag); ``system``, the
+            :class:`~litholab.stokes.StokesSystem` of the state's viscosity,
+            whose ``vector`` and ``unknowns`` convert between ``x`` and
+            ``(vx, vy, P)`` and whose pressure scale every evaluation keeps;
+            ``viscosity``, a dict whose ``"eta"`` is ``(eta_basic, eta_pressure)``
+            of the last evaluation (Pa s).
+
+        The residual of a solution is zero to round-off, whatever the laws;
+        ``tests/model/test_newton.py`` checks its forward-difference Jacobian
+        against power-law creep's exact scaling.
+        """
+        needs = state.materials.needs()
+        eta_b, eta_p = self._grid_viscosity(state, rheology_inputs(state, needs, temperature))
+        bc, kwargs = self._system_inputs(state, dt, temperature)
         if self._friction:
             kwargs["wall_drag"] = self._first_drag(state, kwargs)
-        sol = solve_stokes(grid, eta_b, eta_p, bc=bc, solver=solver, **kwargs)
-        picard = {}
-        if self._iterates(needs):
-            residuals = []
-            accelerator = choose("picard_acceleration", self.picard_acceleration)
-            mixer = (None if accelerator is None
-                     else accelerator(self.anderson_depth, slice(0, sol.vx.size + sol.vy.size)))
-            x = sol
-            while len(residuals) + 1 < self.max_picard:
-                t1 = time.perf_counter()
-                iterate = {"vx": x.vx, "vy": x.vy, "pressure": x.pressure}
-                if self._friction:
-                    kwargs["wall_drag"] = relaxed_drag(
-                        kwargs["wall_drag"], friction_drag(grid, self.bc, x.vx, x.vy, x.pressure, eta_p))
-                eta_b, eta_p = self._grid_viscosity(state, rheology_inputs(state, needs, temperature, iterate))
-                transfer_s += time.perf_counter() - t1
-                new = solve_stokes(grid, eta_b, eta_p, bc=bc, solver=solver, **kwargs)
-                residuals.append(_relative_change(new, x))
-                sol = new
-                if residuals[-1] <= self.nonlinear_tolerance:
-                    break
-                x = new if mixer is None else _mixed(mixer, x, new)
-            converged = bool(residuals) and residuals[-1] <= self.nonlinear_tolerance
-            picard = {"picard_iterations": len(residuals) + 1, "picard_residuals": residuals,
-                      "picard_converged": converged}
-            if not converged:
-                last = f"{residuals[-1]:.3g}" if residuals else "none (a single solve)"
-                message = (f"Picard iterations did not converge in max_picard={self.max_picard} Stokes solves: "
-                           f"relative velocity change {last} > nonlinear_tolerance={self.nonlinear_tolerance:g}")
-                if self.picard_strict:
-                    raise RuntimeError(message)
-                picard["picard_warning"] = message
-        return FlowSolution(
-            sol.vx, sol.vy,
-            fields={"pressure": sol.pressure, "viscosity_basic": eta_b, "viscosity_pressure": eta_p},
-            info={"stokes_relative_residual": sol.relative_residual, "stokes_backend": sol.info["backend"],
-                  **{f"stokes_{k}": sol.info[k] for k in ("setup", "iterations", "dropped") if k in sol.info},
-                  **picard},
-            transfer_s=transfer_s, rates=_deflection_rates(deflection, sol.vy))
+        return self._residual_map(state, needs, temperature, bc, kwargs, eta_b, eta_p)
+
+    def _residual_map(self, state: ModelState, needs, temperature, bc, kwargs: dict, eta_b, eta_p):
+        """:meth:`residual_map` from the arguments of the step's first system."""
+        grid = state.grid
+        first = assemble_stokes(grid, eta_b, eta_p, bc=bc, **kwargs)
+        viscosity = {"eta": (eta_b, eta_p)}
+
+        def evaluate(x):
+            """The momentum residual of the unknowns ``x`` with the viscosity (and wall drag) they imply."""
+            vx, vy, p = first.unknowns(x)
+            eb, ep = self._grid_viscosity(state, rheology_inputs(state, needs, temperature,
+                                                                 {"vx": vx, "vy": vy, "pressure": p}))
+            kw = dict(kwargs)
+            if self._friction:
+                kw["wall_drag"] = friction_drag(grid, self.bc, vx, vy, p, ep)
+            system = assemble_stokes(grid, eb, ep, bc=bc, kcont=first.kcont, **kw)
+            viscosity.update(x=x, eta=(eb, ep))  # the last evaluation's: the final iterate's
+            return system.residual(x), system.matrix
+
+        return SimpleNamespace(evaluate=evaluate, system=first, viscosity=viscosity)
+
+    def _warn_unconverged(self, info: dict) -> None:
+        """Raise (``picard_strict``) or note in ``info`` that the iterations did not converge."""
+        if info["picard_converged"]:
+            return
+        residuals = info["picard_residuals"]
+        last = f"{residuals[-1]:.3g}" if residuals else "none (a single solve)"
+        message = (f"{info['nonlinear_solver'].capitalize()} iterations did not converge in "
+                   f"max_picard={self.max_picard} Stokes solves: relative velocity change {last} > "
+                   f"nonlinear_tolerance={self.nonlinear_tolerance:g}")
+        if self.picard_strict:
+            raise RuntimeError(message)
+        info["picard_warning"] = message
+
+    def _newton(self, state: ModelState, needs, temperature, bc, kwargs: dict, eta_b, eta_p, iterations):
+        """Newton-Krylov ``iterations`` (:func:`~litholab.model.newton.newton_krylov`) from the previous step's flow.
+
+        The first iterate is the last solution in ``state.fields`` (a resting
+        state before the first step), so that the first update is the Picard
+        solve with its viscosity. Returns the solution, its viscosity on the
+        basic and pressure nodes and the info entries.
+        """
+        grid = state.grid
+        residual = self._residual_map(state, needs, temperature, bc, kwargs, eta_b, eta_p)
+        first, evaluate, viscosity = residual.system, residual.evaluate, residual.viscosity
+        if self._preconditioner is None or not self.reuse_solver:
+            solver = self.solver.solver if isinstance(self.solver, SolverWorkspace) else self.solver
+            self._preconditioner = KeptPreconditioner(solver, saddle_point(grid, first.layout))
+        f = state.fields
+        shapes = {"vx": grid.shape("vx"), "vy": grid.shape("vy"), "pressure": grid.shape("pressure")}
+        warm = all(k in f and np.shape(f[k]) == shape for k, shape in shapes.items())
+        if warm:  # the first update is the Picard solve with the previous flow's viscosity
+            x0 = first.vector(f["vx"], f["vy"], f["pressure"])
+        else:  # the resting state's viscosity, as Picard's first solve (a zero vector would carry the sides' flow)
+            rest = solve_stokes(grid, eta_b, eta_p, bc=bc, solver=self._preconditioner.solver, **kwargs)
+            x0 = first.vector(rest.vx, rest.vy, rest.pressure)
+        nv = first.layout.n_vx + first.layout.n_vy
+        report = iterations(evaluate, x0, velocity=slice(0, nv), tolerance=self.nonlinear_tolerance,
+                               max_solves=self.max_picard - (not warm), preconditioner=self._preconditioner,
+                               switch=self.newton_switch, x0_solved=not warm)
+        report.linear_solves += not warm
+        vx, vy, p = first.unknowns(report.x)
+        if viscosity.get("x") is not report.x:
+            evaluate(report.x)
+        eta_b, eta_p = viscosity["eta"]
+        if not self.reuse_solver:
+            self._preconditioner.free()
+        solved = report.residuals[1 if warm else 0:]  # from the first solve on
+        info = {"nonlinear_solver": self.nonlinear_solver, "picard_iterations": report.linear_solves,
+                "picard_residuals": report.changes[1 if warm else 0:], "picard_converged": report.converged,
+                "nonlinear_residuals": [r / solved[0] if solved and solved[0] > 0 else 0.0 for r in solved],
+                "newton_steps": report.steps, "krylov_iterations": report.krylov_iterations,
+                "factorisations": report.factorisations, "residual_evaluations": report.evaluations,
+                "line_search_backtracks": report.backtracks}
+        self._warn_unconverged(info)
+        rhs = float(np.linalg.norm(first.rhs))
+        sol = SimpleNamespace(vx=vx, vy=vy, pressure=p, relative_residual=report.residuals[-1] / rhs if rhs else 0.0,
+                              info={
+            "backend": self._preconditioner.backend, "setup": f"newton: {report.factorisations} factorisations",
+            "iterations": int(sum(report.krylov_iterations))})
+        return sol, eta_b, eta_p, info
 
     @property
     def _friction(self) -> bool:
@@ -419,6 +566,11 @@ class PrescribedFlow:
         return FlowSolution(self.vx, self.vy)
 
 
+register("nonlinear_solver", "picard", None,
+         description="Picard iterations: each Stokes solve with the viscosity of the last iterate")
+register("nonlinear_solver", "newton", newton_krylov,
+         description="Newton-Krylov after a Picard start: matrix-free Jacobian, Picard preconditioner, "
+                     "Eisenstat-Walker forcing, line search (Fraters et al. 2019)")
 register("flow", "stokes", StokesFlow,
          description="Stokes flow from the markers' density and each material's rheology law")
 register("flow", "kinematic", PrescribedFlow, description="a prescribed, steady velocity field (m/s)")

@@ -38,7 +38,8 @@ defaults: both read their scene with :func:`parse_family` and build it with
 ``[stokes]``
     ``fssa`` (theta, or ``false``), ``viscosity_mean``, ``gravity`` (m/s^2),
     ``nonlinear_tolerance`` (Picard, or ``false`` for one solve per step),
-    ``max_picard``, ``picard_acceleration`` (``"none"`` or ``"anderson"``).
+    ``max_picard``, ``picard_acceleration`` (``"none"`` or ``"anderson"``),
+    ``nonlinear_solver`` (``"picard"`` or ``"newton"``, family ``nonlinear_solver``).
 ``[thermal]``
     ``scheme``, ``surface_temperature`` and ``basal_temperature`` (degC; by
     default 1300 with the linear geotherm, the geotherm's own with a steady
@@ -165,7 +166,8 @@ FAMILY_SCHEMA: dict[str, dict[str, Key]] = {
                    "winkler_stiffness": Number(None, "Pa/m", gt=0), "elastic_thickness": Number(None, "m", ge=0)},
     "stokes": {"fssa": Key("any", 0.5), "viscosity_mean": String("geometric", family="marker_mean"),
                "gravity": Number(9.81, "m s-2", ge=0), "nonlinear_tolerance": Key("any", False),
-               "max_picard": Integer(25, ge=1), "picard_acceleration": String("none", family="picard_acceleration")},
+               "max_picard": Integer(25, ge=1), "picard_acceleration": String("none", family="picard_acceleration"),
+               "nonlinear_solver": String("picard", family="nonlinear_solver")},
     "time": {"dt": Number(50.0e3, "yr", gt=0), "duration": Number(4.0e6, "yr", gt=0),
              "output_interval": Number(None, "yr", gt=0)},
 }
@@ -306,7 +308,7 @@ def _stokes_options(st: Mapping) -> dict:
     tol = None if tol is False else check_value("stokes", "nonlinear_tolerance", tol, Number(gt=0, lt=1))
     return {"fssa": fssa, "viscosity_mean": st["viscosity_mean"], "gravity": st["gravity"],
             "nonlinear_tolerance": tol, "max_picard": st["max_picard"],
-            "picard_acceleration": st["picard_acceleration"]}
+            "picard_acceleration": st["picard_acceleration"], "nonlinear_solver": st["nonlinear_solver"]}
 
 
 def _detrital(tc: Mapping, systems, duration_yr: float) -> dict | None:

@@ -25,12 +25,15 @@
   also caps it at 1e24 Pa s), shortened by a uniform inflow through both
   sides. Three cases (eta1, U0) = (1e23, 2.5), (1e24, 5), (5e24, 12.5 mm/yr),
   as in ASPECT's ``run.sh`` and G-ADOPT's reproduction.
-  The open top is a sticky-air layer. Each record states the Picard
-  iterations, the last relative velocity change (StokesFlow's
+  The open top is a sticky-air layer. Each case is solved by plain
+  Picard, Anderson-accelerated Picard and Newton-Krylov
+  (:mod:`litholab.model.newton`); each record states the linear systems
+  solved, the last relative velocity change (StokesFlow's
   ``picard_residuals``), the relative nonlinear momentum residual
   ``||F(u_k)|| / ||F(u_1)||`` (with the viscosity of ``u_k``; ``u_1`` is the
-  first solve, with eta1 in the upper layer, as in the published runs) and
-  the published Picard behaviour.
+  first solve, with eta1 in the upper layer, as in the published runs), for
+  Newton its steps, Krylov iterations and residual history, and the
+  published Picard behaviour.
 """
 
 from __future__ import annotations
@@ -371,8 +374,8 @@ def momentum_residual(state: ModelState, stokes: StokesFlow, vx, vy, pressure) -
 
 
 def spiegelman_2016(quick: bool) -> list[Record]:
-    """Picard iterations (plain and Anderson-accelerated), their last velocity change and the nonlinear
-    residual of the three published cases."""
+    """Picard iterations (plain and Anderson-accelerated) and Newton-Krylov iterations: their last velocity
+    change and the nonlinear residual of the three published cases."""
     p = SPIEGELMAN
     (nx, ny), cap = SPIEGELMAN_RESOLUTION[quick]
     records = []
@@ -380,16 +383,18 @@ def spiegelman_2016(quick: bool) -> list[Record]:
         first_state, first = spiegelman_setup(eta1, u0, nx, ny, 1, p)
         first_sol = first.solve(first_state)
         r1 = momentum_residual(first_state, first, first_sol.vx, first_sol.vy, first_sol.fields["pressure"])
-        for method, acceleration in SPIEGELMAN_METHODS:
+        for method, (solver, acceleration) in SPIEGELMAN_METHODS.items():
             state, stokes = spiegelman_setup(eta1, u0, nx, ny, cap, p)
-            stokes.picard_acceleration = acceleration
+            stokes.nonlinear_solver, stokes.picard_acceleration = solver, acceleration
             sol, wall = timed(stokes.solve, state)
             records.append(_spiegelman_record(state, stokes, sol, wall, method, eta1, u0, (nx, ny), cap, r1, p))
     return records
 
 
-#: Nonlinear solvers of ``spiegelman_2016``: record method name and ``StokesFlow.picard_acceleration``.
-SPIEGELMAN_METHODS = (("picard", "none"), ("anderson", "anderson"))
+#: Nonlinear solvers of ``spiegelman_2016``: record method -> ``StokesFlow``'s ``(nonlinear_solver,
+#: picard_acceleration)``.
+SPIEGELMAN_METHODS = {"picard": ("picard", "none"), "anderson": ("picard", "anderson"),
+                      "newton": ("newton", "none")}
 
 
 def _spiegelman_record(state, stokes, sol, wall, method, eta1, u0, shape, cap, r1, p) -> Record:
@@ -398,6 +403,10 @@ def _spiegelman_record(state, stokes, sol, wall, method, eta1, u0, shape, cap, r
     rk = momentum_residual(state, stokes, sol.vx, sol.vy, sol.fields["pressure"])
     info = sol.info
     res = info["picard_residuals"]
+    newton = {k: info[k] for k in ("newton_steps", "krylov_iterations", "residual_evaluations",
+                                    "line_search_backtracks") if k in info}
+    if "nonlinear_residuals" in info:  # ||F|| of each iterate over the first solve's, as the record's value
+        newton["momentum_residual_history"] = info["nonlinear_residuals"]
     return Record.of(GROUP,
         "spiegelman_2016", f"{method}/eta1={eta1:.0e}", [nx, ny], "momentum_residual_rel", rk / r1, None, None,
         wall, order=float("nan"),
@@ -407,8 +416,12 @@ def _spiegelman_record(state, stokes, sol, wall, method, eta1, u0, shape, cap, r
         residual_note=("value: ||F(u_k)||/||F(u_1)||, momentum rows with the viscosity of u_k, u_1 the first "
                        "solve (eta1 in the upper layer); picard_residuals: StokesFlow's relative velocity "
                        "change from each iterate to its solve, ||v_k - x_(k-1)|| / ||v_k|| (x the previous "
-                       "solve for picard, the Anderson mixture for anderson), converged when <= "
-                       "nonlinear_tolerance"),
+                       "solve for picard, the Anderson mixture for anderson, the Newton or Picard "
+                       "update for newton), converged when <= nonlinear_tolerance (newton: or when two "
+                       "Newton updates in a row leave dv_k^2 / dv_(k-1) <= nonlinear_tolerance); "
+                       "picard_iterations: linear systems solved, each one factorisation (newton: "
+                       "krylov_iterations more residual evaluations per Newton system)"),
+        nonlinear_solver=info["nonlinear_solver"], **newton,
         momentum_residual_first=r1, grid_cells=[state.grid.nx, state.grid.ny], eta1=eta1, inflow_mm_yr=u0,
         published=SPIEGELMAN_PUBLISHED[eta1],
         published_source="Fraters et al. 2019 (GJI 218) Fig. 4, ASPECT 64 x 16 cells, reproducing "

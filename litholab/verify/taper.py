@@ -206,7 +206,8 @@ def _taper_model(phi_b: float, cells: int, shortening: float, p=TAPER) -> tuple[
                             pressure="point", pressure_value=0.0, pressure_cell=(-1, 0))
     stokes = StokesFlow(bc=bc, gravity=p["gravity"], solver=p["solver"], fssa=p["fssa"],
                         nonlinear_tolerance=p["nonlinear_tolerance"], max_picard=p["max_picard"],
-                        viscosity_mean=p["viscosity_mean"], viscosity_stencil=p["viscosity_stencil"])
+                        viscosity_mean=p["viscosity_mean"], viscosity_stencil=p["viscosity_stencil"],
+                        nonlinear_solver=p.get("nonlinear_solver", "picard"))
     # the cells along the right side hold the block that entered within the last steps, or the air above it
     population = PopulationControl(min_per_cell=p["markers_per_cell"] // 2, per_cell=p["markers_per_cell"], seed=1,
                                    inflow=[Inflow("right", stratigraphy=block)])

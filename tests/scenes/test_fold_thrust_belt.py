@@ -53,6 +53,8 @@ def tiny(duration: float = 0.25e6) -> dict:
     ("stokes", "max_picard", 0, ValueError, r"\[stokes\] max_picard must be an integer >= 1"),
     ("stokes", "picard_acceleration", "newton", ValueError,
      r"\[stokes\] picard_acceleration must be one of 'none', 'anderson', got 'newton'"),
+    ("stokes", "nonlinear_solver", "broyden", ValueError,
+     r"\[stokes\] nonlinear_solver must be one of 'picard', 'newton', got 'broyden'"),
     ("kinematics", "kind", "bulldozer", ValueError,
      r"\[kinematics\] kind must be one of 'basal_discontinuity', 'side_inflow', 'plate_collision', 'cover_push'"),
     ("kinematics", "push_depth", 20.0e3, ValueError, r"\[kinematics\] push_depth must lie above the base"),
@@ -89,6 +91,9 @@ def test_builtin_scene_parses_to_the_stated_set_up():
     scene = copy.deepcopy(load_scene("fold_thrust_belt"))
     scene["stokes"]["picard_acceleration"] = "anderson"
     assert kind.parse(scene).section["stokes"]["picard_acceleration"] == "anderson"
+    assert spec.section["stokes"]["nonlinear_solver"] == "picard"
+    scene["stokes"]["nonlinear_solver"] = "newton"
+    assert kind.parse(scene).section["stokes"]["nonlinear_solver"] == "newton"
     assert spec.kinematics["push_depth"] == dict(spec.section["layers"])["sandstone"] == 4.0e3
     assert spec.time["steps"] == 120 and spec.time["every"] == 10
     # 30 km of shortening: 3 Myr at 1 cm/yr

@@ -85,16 +85,17 @@ def test_momentum_residual_vanishes_at_a_linear_solution():
 def test_spiegelman_2016_records_and_the_published_behaviour():
     records = pb.spiegelman_2016(True)
     (nx, ny), cap = pb.SPIEGELMAN_RESOLUTION[True]
-    assert [r.extra["eta1"] for r in records] == [1e23, 1e23, 1e24, 1e24, 5e24, 5e24]
-    assert [r.method.split("/")[0] for r in records] == ["picard", "anderson"] * 3
-    picard, anderson = records[0::2], records[1::2]
+    assert [r.extra["eta1"] for r in records] == [e for e in (1e23, 1e24, 5e24) for _ in range(3)]
+    assert [r.method.split("/")[0] for r in records] == ["picard", "anderson", "newton"] * 3
+    picard, anderson, newton = records[0::3], records[1::3], records[2::3]
     for r in records:
         assert r.resolution == [nx, ny] and r.wall_s > 0 and r.metric == "momentum_residual_rel"
         it, res = r.extra["picard_iterations"], r.extra["picard_residuals"]
         assert 2 <= it <= cap and len(res) == it - 1 and r.extra["picard_residual"] == res[-1]
         assert r.extra["published"] == pb.SPIEGELMAN_PUBLISHED[r.extra["eta1"]]
         assert 0 < r.value < 1e-3  # the nonlinear residual fell by more than three orders either way
-        assert r.extra["picard_converged"] == (res[-1] <= r.extra["nonlinear_tolerance"])
+        if r.extra["nonlinear_solver"] == "picard":
+            assert r.extra["picard_converged"] == (res[-1] <= r.extra["nonlinear_tolerance"])
     weak, stiff = picard[0], picard[1:]
     # published: Picard converges for eta1 = 1e23 (linearly) and stalls for the stiffer cases
     assert weak.extra["picard_converged"] and weak.value < 1e-6
@@ -107,6 +108,14 @@ def test_spiegelman_2016_records_and_the_published_behaviour():
     assert anderson[0].extra["picard_iterations"] < weak.extra["picard_iterations"]
     for plain, mixed in zip(stiff, anderson[1:]):
         assert mixed.value < plain.value
+    # Newton (Fraters et al. 2019): all three converge to a momentum residual of 1e-8 or better, the weak
+    # case in at most a third of Picard's solves, the stiff ones within the cap where Picard stalls
+    for r in newton:
+        assert r.extra["picard_converged"] and r.value <= 1e-8 and r.extra["picard_iterations"] < cap
+        steps, history = r.extra["newton_steps"], r.extra["momentum_residual_history"]
+        assert len(steps) == len(r.extra["picard_residuals"]) and steps[-1] == "newton" and history[0] == 1.0
+        assert len(r.extra["krylov_iterations"]) == len(steps)  # one per linear system after the first solve
+    assert 3 * newton[0].extra["picard_iterations"] <= weak.extra["picard_iterations"]
 
 
 def test_setups_reject_bad_parameters():
