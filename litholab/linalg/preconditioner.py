@@ -101,7 +101,7 @@ class KeptPreconditioner:
 
     def _factorise(self, scaled: sp.csr_matrix, d: np.ndarray, c: np.ndarray) -> None:
         errors = []
-        for backend in candidates(self.solver, scaled.shape[0]):
+        for backend in candidates(self.solver, scaled.shape[0], reuse=True):  # kept: "auto" prefers pardiso
             cls = get("linear_solver", backend)
             try:
                 self._factor = (cls(scaled, structure=self.structure, scaling=(d, c))

@@ -90,6 +90,7 @@ TAPER = dict(
     fssa=0.5,                     # free-surface stabilisation theta
     nonlinear_tolerance=1e-3,     # Picard: relative velocity change
     max_picard=20,
+    nonlinear_solver="picard",    # StokesFlow's iterations (family nonlinear_solver)
     solver="superlu",             # Stokes back end: SuperLU's records are bitwise reproducible (module docstring)
     fit_window=(0.2, 0.8),        # fraction of the wedge length from the toe
     toe_threshold=0.05,           # sand thicknesses above the initial surface
@@ -207,7 +208,7 @@ def _taper_model(phi_b: float, cells: int, shortening: float, p=TAPER) -> tuple[
     stokes = StokesFlow(bc=bc, gravity=p["gravity"], solver=p["solver"], fssa=p["fssa"],
                         nonlinear_tolerance=p["nonlinear_tolerance"], max_picard=p["max_picard"],
                         viscosity_mean=p["viscosity_mean"], viscosity_stencil=p["viscosity_stencil"],
-                        nonlinear_solver=p.get("nonlinear_solver", "picard"))
+                        nonlinear_solver=p["nonlinear_solver"])
     # the cells along the right side hold the block that entered within the last steps, or the air above it
     population = PopulationControl(min_per_cell=p["markers_per_cell"] // 2, per_cell=p["markers_per_cell"], seed=1,
                                    inflow=[Inflow("right", stratigraphy=block)])
