@@ -43,8 +43,6 @@ class KeptPreconditioner:
         Numeric factorisations so far (new and refactorised).
     factorise_s : float
         Wall time spent in them (s).
-    scaled : scipy.sparse.csr_matrix or None
-        The equilibrated latest matrix ``D A C``.
 
     Examples
     --------
@@ -64,10 +62,16 @@ class KeptPreconditioner:
         self._factor = None
         self._pattern = None
         self._d = self._c = None
-        self.scaled = None
 
-    def update(self, matrix: sp.csr_matrix) -> None:
+    def update(self, matrix: sp.csr_matrix, equilibrated=None) -> None:
         """Factorise ``matrix`` (refactorise on the kept analysis when its pattern is the last one's).
+
+        Parameters
+        ----------
+        matrix : scipy.sparse matrix
+            The matrix (sorted CSR indices).
+        equilibrated : tuple, optional
+            ``equilibrate(matrix)`` when the caller has it already.
 
         Raises
         ------
@@ -77,8 +81,7 @@ class KeptPreconditioner:
         a = sp.csr_matrix(matrix)
         if not a.has_sorted_indices:
             a.sort_indices()
-        d, c, scaled = equilibrate(a)
-        self.scaled = scaled
+        d, c, scaled = equilibrate(a) if equilibrated is None else equilibrated
         t = time.perf_counter()
         try:
             if self._factor is not None and self._same_pattern(a) and hasattr(self._factor, "refactor"):
@@ -87,7 +90,7 @@ class KeptPreconditioner:
                     self._d, self._c = d, c
                     return
                 except SolverError:
-                    self.free()
+                    pass  # factorised afresh below
             self.free()
             self._factorise(scaled, d, c)
             self._pattern = (a.indptr.copy(), a.indices.copy())
@@ -120,21 +123,7 @@ class KeptPreconditioner:
 
     def apply(self, r: np.ndarray) -> np.ndarray:
         """``C M D r``: the approximate solution of ``A x = r`` (units of the unknowns)."""
-        return self.apply_scaled(r * self._d) * self._c
-
-    def apply_scaled(self, v: np.ndarray) -> np.ndarray:
-        """``M v`` for the equilibrated system ``D A C`` (dimensionless)."""
-        return self._factor.solve(v)
-
-    @property
-    def row_scale(self) -> np.ndarray:
-        """Row factors ``D`` of the latest matrix's equilibration."""
-        return self._d
-
-    @property
-    def column_scale(self) -> np.ndarray:
-        """Column factors ``C`` of the latest matrix's equilibration."""
-        return self._c
+        return self._factor.solve(r * self._d) * self._c
 
     def free(self) -> None:
         """Release the factors (the next :meth:`update` factorises afresh)."""

@@ -18,6 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..registry import register
+from ..validation import check_count
 
 
 class AndersonMixer:
@@ -47,9 +48,7 @@ class AndersonMixer:
     """
 
     def __init__(self, depth: int, fit: slice = slice(None)):
-        if isinstance(depth, bool) or not isinstance(depth, (int, np.integer)) or depth < 1:
-            raise ValueError(f"depth must be an integer >= 1, got {depth!r}")
-        self.depth, self.fit = int(depth), fit
+        self.depth, self.fit = check_count("depth", depth, 1), fit
         self._outputs: list[np.ndarray] = []
         self._residuals: list[np.ndarray] = []
 

@@ -23,7 +23,7 @@ from ..registry import check_name, choose, names, register
 from ..stokes import BoundaryConditions, assemble_stokes, lithostatic_traction, saddle_point, solve_stokes
 from ..stokes.friction import friction_drag, lithostatic_pressure, relaxed_drag
 from ..thermal.coupling import boussinesq_force, thermal_density
-from ..validation import check_finite, check_positive, check_shape
+from ..validation import check_count, check_finite, check_positive, check_shape
 from .anderson import AndersonMixer
 from .newton import newton_krylov
 from .state import FlowSolution, ModelState
@@ -223,9 +223,7 @@ class StokesFlow:
         if self.bc is not None and self.bc.friction_sides and self.nonlinear_tolerance is None:
             raise ValueError(f"bc's friction side(s) {', '.join(map(repr, self.bc.friction_sides))} slide by a "
                              "nonlinear law: give nonlinear_tolerance (and max_picard) for its Picard iterations")
-        if isinstance(self.max_picard, bool) or not isinstance(self.max_picard, (int, np.integer)) \
-                or self.max_picard < 1:
-            raise ValueError(f"max_picard must be an integer >= 1, got {self.max_picard!r}")
+        self.max_picard = check_count("max_picard", self.max_picard, 1)
         check_name("picard_acceleration", self.picard_acceleration, "picard_acceleration")
         AndersonMixer(self.anderson_depth)  # checks the depth
         check_name("nonlinear_solver", self.nonlinear_solver, "nonlinear_solver")

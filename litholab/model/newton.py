@@ -271,7 +271,8 @@ class _Systems:
 
     def solve(self, A, F: np.ndarray, rtol: float, jacobian_at=None) -> np.ndarray:
         """``dx`` with ``K dx = -F`` to the relative residual ``rtol``; ``K = J`` with ``jacobian_at=(evaluate, x)``."""
-        d, c, scaled = equilibrate(A)
+        equilibrated = equilibrate(A)
+        d, c, scaled = equilibrated
         if jacobian_at is None:
             operator = scaled.__matmul__
         else:
@@ -294,7 +295,7 @@ class _Systems:
             if ok:
                 self.report.krylov_iterations.append(iterations)
                 return u * c
-        self.pc.update(A)
+        self.pc.update(A, equilibrated)
         self.report.factorisations += 1
         u, history, _ = fgmres(operator, precond, rhs, u, rtol=rtol, maxiter=MAX_KRYLOV, predict=True)
         self.report.krylov_iterations.append(iterations + len(history) - 1)
