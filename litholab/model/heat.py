@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..grid.operators import velocity_on_basic
+from ..linalg import SolverWorkspace
 from ..markers import markers_to_grid
 from ..registry import check_name
 from ..thermal.boundary import ThermalBC
@@ -71,8 +72,17 @@ class Thermal:
         (the explicit scheme always keeps its stability limit).
     gravity : float, optional
         Gravity (m/s^2) of the adiabatic term.
-    solver : str, optional
-        Linear-solver back end of the heat solve (``"auto"`` or a ``linear_solver`` member).
+    solver : str or SolverWorkspace, optional
+        Linear-solver back end of the heat solve (``"auto"`` or a ``linear_solver`` member),
+        or a :class:`~litholab.linalg.SolverWorkspace` to share.
+    reuse_solver : bool, optional
+        Keep the heat solve's linear-solver state between the steps of a run
+        (default True): a :class:`~litholab.linalg.SolverWorkspace` owned by
+        this process iterates first with the last factorisation as the
+        preconditioner and the last temperature as the initial guess, then
+        refactorises on the kept symbolic analysis; every solve still reaches
+        the heat solve's residual. The matrix ``rho c / dt - L(k)`` changes
+        between steps only where markers moved the properties.
     surface_heat : str, optional
         A member of the family ``surface_load`` (:mod:`litholab.model.surface_load`):
         ``"markers"`` (default) the basic nodes' ``rho c`` and temperature
@@ -91,8 +101,10 @@ class Thermal:
     adiabatic_heating: bool = False
     max_dt_fraction: float | None = None
     gravity: float = 9.81
-    solver: str = "auto"
+    solver: object = "auto"
     surface_heat: str = "markers"
+    reuse_solver: bool = True
+    _workspace: object = field(default=None, init=False, repr=False, compare=False)
 
     def __post_init__(self):
         check_name("thermal_scheme", self.scheme, "thermal scheme")
@@ -171,9 +183,14 @@ class Thermal:
         grid, swarm, f = state.grid, state.markers, start.fields
         T0 = f["temperature"]
         t0 = time.perf_counter()
+        solver = self.solver
+        if isinstance(solver, str) and self.reuse_solver:
+            if self._workspace is None:
+                self._workspace = SolverWorkspace(solver)
+            solver = self._workspace
         heat = solve_heat(grid, T0, dt, conductivity=f["conductivity"], rho_c=f["rho_c"],
                           heat_production=self.sources(state, start, flow), bc=self.bc, scheme=self.scheme,
-                          solver=self.solver)
+                          solver=solver)
         solve_s = time.perf_counter() - t0
         fixed = self.bc.fixed_nodes(grid)[0]
         dT_m, taken = temperature_change_to_markers(

@@ -218,7 +218,7 @@ def solve_heat(
     bc: ThermalBC | None = None,
     scheme: str = "implicit",
     velocity: tuple | None = None,
-    solver: str = "auto",
+    solver="auto",
 ) -> HeatSolution:
     """Advance temperature on the basic nodes by one time step.
 
@@ -244,10 +244,12 @@ def solve_heat(
     velocity : (array_like, array_like), optional
         ``(vx, vy)`` on the basic nodes (m/s): adds centred advection
         ``-rho c v . grad T`` (for Eulerian temperature transport).
-    solver : str, optional
+    solver : str or SolverWorkspace, optional
         Linear-solver back end (:func:`litholab.linalg.solve_linear`; family
         ``linear_solver``): ``"superlu"`` (SciPy), ``"pardiso"`` (pypardiso) or
-        ``"auto"`` (pardiso when installed, except for small systems).
+        ``"auto"`` (pardiso when installed, except for small systems); or a
+        :class:`~litholab.linalg.SolverWorkspace` that keeps the factorisation
+        between the solves of a run.
 
     Returns
     -------

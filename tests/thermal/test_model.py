@@ -230,3 +230,23 @@ def test_markers_beside_a_fixed_hot_side_take_up_the_heat_the_grid_conducts():
         return np.trapezoid(np.trapezoid(field, dx=g.dx, axis=1), dx=g.dy)
 
     assert heat(model.fields["temperature"]) == pytest.approx(heat(T), rel=0.02)
+
+
+def test_heat_solves_reuse_the_kept_factorisation_and_agree_with_fresh_ones():
+    """Thermal(reuse_solver=True) iterates on the kept factorisation; the temperatures match fresh solves."""
+    from litholab.thermal.conduction import HEAT_RTOL
+
+    runs = {}
+    for reuse in (True, False):
+        model, _ = hot_blob_model(n=24)
+        model.thermal = Thermal(bc=model.thermal.bc, reuse_solver=reuse)
+        for _ in range(4):
+            model.step()
+        runs[reuse] = model
+    kept, fresh = runs[True], runs[False]
+    counts = kept.thermal._workspace.counts
+    assert counts["solves"] == 4 and counts["setups"] == 1 and counts["reused"] + counts["refactorisations"] == 3
+    assert fresh.thermal._workspace is None
+    T_kept, T_fresh = kept.fields["temperature"], fresh.fields["temperature"]
+    # four steps, each solved to HEAT_RTOL (relative residual of the equilibrated system)
+    assert np.max(np.abs(T_kept - T_fresh)) <= 100 * HEAT_RTOL * np.max(np.abs(T_fresh))
