@@ -6,7 +6,8 @@ STAMP  := $(VENV)/.installed
 
 # Landlab's OpenMP kernels slow down badly on a busy 2-core machine.
 export OMP_NUM_THREADS ?= 1
-export NUMBA_CACHE_DIR ?= $(CURDIR)/.numba_cache
+# numba caches its compiled kernels beside the package's sources (__pycache__), where every
+# process that imports litholab finds them: make demo, make test and a user's own scripts.
 
 .PHONY: venv demo test lint docs verify verify-quick bench clean
 
@@ -60,4 +61,5 @@ bench: $(STAMP)
 	$(PY) -m litholab.cli bench --json out/bench.json
 
 clean:
-	rm -rf out .numba_cache .pytest_cache docs/reference/generated
+	rm -rf out .pytest_cache docs/reference/generated
+	find litholab -name '*.nbi' -o -name '*.nbc' | xargs rm -f

@@ -107,7 +107,6 @@ def write_scene(folder: Path, *, nodes: int = 121, markers_per_cell: int = 40, e
 def _env() -> dict:
     env = dict(os.environ)
     env.setdefault("OMP_NUM_THREADS", "1")
-    env.setdefault("NUMBA_CACHE_DIR", str(Path(__file__).resolve().parents[1] / ".numba_cache"))
     return env
 
 

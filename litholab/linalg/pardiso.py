@@ -13,10 +13,14 @@ which equilibrates first and iterates with flexible GMRES after.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import functools
+import glob
 import importlib.util
 import os
+import site
+import sys
 
 import numpy as np
 import scipy.sparse as sp
@@ -98,12 +102,55 @@ def shared_pardiso():
     """
     global _pardiso_solver
     if _pardiso_solver is None:
-        import pypardiso
+        with _mkl_rt_hint():
+            import pypardiso
 
-        solver = pypardiso.PyPardisoSolver(mtype=11)
+        # pypardiso's own module-level solver: only its library handle is used (every factor keeps its own pt)
+        solver = pypardiso.ps
         solver.set_statistical_info_off()
         _pardiso_solver = solver
     return _pardiso_solver
+
+
+def _mkl_rt_candidates() -> list[str]:
+    """MKL's runtime library where the ``mkl`` wheel installs it: the ``lib`` folder of the prefix or user base.
+
+    A direct listing of one folder; pypardiso, when ``ctypes.util.find_library`` finds nothing (as in a
+    virtual environment), searches every folder below the prefix recursively, once for the solver
+    its module creates on import and once per further solver.
+    """
+    found = []
+    for base in (sys.prefix, site.USER_BASE):
+        for lib in ("lib", "Lib", "Library/bin"):
+            found += glob.glob(os.path.join(base, lib, "*mkl_rt*"))
+    return sorted(found, key=len)
+
+
+@contextlib.contextmanager
+def _mkl_rt_hint():
+    """Point pypardiso at MKL through its ``PYPARDISO_MKL_RT`` variable while it is imported, then restore it.
+
+    A user's own ``PYPARDISO_MKL_RT`` is left as it is; without a library in the usual folder
+    pypardiso searches as it always does.
+    """
+    hint = None if "PYPARDISO_MKL_RT" in os.environ else next(
+        (path for path in _mkl_rt_candidates() if _loads(path)), None)
+    if hint is not None:
+        os.environ["PYPARDISO_MKL_RT"] = hint
+    try:
+        yield
+    finally:
+        if hint is not None:
+            os.environ.pop("PYPARDISO_MKL_RT", None)
+
+
+def _loads(path: str) -> bool:
+    """Whether the shared library at ``path`` loads (pypardiso would fail on it, not search on)."""
+    try:
+        ctypes.CDLL(path)
+    except OSError:
+        return False
+    return True
 
 
 @register("linear_solver", "pardiso", description="Intel MKL PARDISO direct factorisation (pypardiso, optional)")

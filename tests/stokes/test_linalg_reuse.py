@@ -255,3 +255,23 @@ def test_a_copied_or_pickled_workspace_holds_no_factor_and_solves_afterwards(sol
     assert twin.counts["setups"] == 2 and ws.counts["setups"] == 1   # counters are the copy's own
     assert again.relative_residual < 1e-10
     np.testing.assert_allclose(again.vy, fresh.vy, atol=1e-8 * np.abs(fresh.vy).max())
+
+
+def test_pardiso_is_found_without_a_search_and_leaves_the_environment_as_it_was(monkeypatch):
+    """MKL's runtime is taken from the prefix's lib folder; PYPARDISO_MKL_RT is set only while pypardiso imports."""
+    import os
+
+    from litholab.linalg import pardiso
+
+    if not pardiso.pardiso_available():
+        pytest.skip("pypardiso (the optional extra litholab[fast]) is not installed here")
+    found = pardiso._mkl_rt_candidates()
+    assert found and all("mkl_rt" in os.path.basename(p) for p in found)
+    monkeypatch.delenv("PYPARDISO_MKL_RT", raising=False)
+    with pardiso._mkl_rt_hint():
+        assert os.environ["PYPARDISO_MKL_RT"] == found[0]
+    assert "PYPARDISO_MKL_RT" not in os.environ
+    assert pardiso.shared_pardiso().libmkl is not None
+    monkeypatch.setenv("PYPARDISO_MKL_RT", "/a/user/choice/libmkl_rt.so")
+    with pardiso._mkl_rt_hint():
+        assert os.environ["PYPARDISO_MKL_RT"] == "/a/user/choice/libmkl_rt.so"
