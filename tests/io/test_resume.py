@@ -209,22 +209,25 @@ def test_a_landscape_run_resumes_bit_for_bit(monkeypatch, tmp_path):
 
 
 def fresh_factorisations(monkeypatch):
-    """Section-family runs whose Stokes solves start from a new factorisation (no kept workspace)."""
+    """Section-family runs whose Stokes and heat solves start from a new factorisation (no kept workspace)."""
     from litholab.scenes import section as kind
 
     build = kind.build
 
     def deterministic(*args, **kwargs):
         built = build(*args, **kwargs)
-        built.section.model.stokes.reuse_solver = False
+        model = built.section.model
+        model.stokes.reuse_solver = False
+        if model.thermal is not None:
+            model.thermal.reuse_solver = False
         return built
     monkeypatch.setattr(kind, "build", deterministic)
 
 
 def test_a_section_run_resumes_bit_for_bit_with_a_fresh_stokes_factorisation_each_step(monkeypatch, tmp_path,
                                                                                      tiny_section_scene):
-    # The Stokes solver's workspace keeps its last factorisation (as a preconditioner and for a
-    # numeric refactorisation); a checkpoint cannot hold it, so a resumed run with the workspace agrees
+    # The Stokes and heat solvers' workspaces keep their last factorisation (as a preconditioner and for
+    # a numeric refactorisation); a checkpoint cannot hold it, so a resumed run with the workspaces agrees
     # to the solver tolerance only (next test). With a new factorisation each solve the resumed run is
     # the uninterrupted one bit for bit.
     fresh_factorisations(monkeypatch)
