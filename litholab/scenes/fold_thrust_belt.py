@@ -311,14 +311,21 @@ class MethodRun:
         return self.section.material_fraction(self.layer)
 
     def step(self, dt: float) -> None:
-        """One coupled step of ``dt`` years; the layer's inflow over it is counted from the boundary columns."""
+        """One coupled step of ``dt`` years; the layer's inflow over it is counted from the boundary columns.
+
+        The flux through a side is the side's velocity times the layer's
+        fraction in its boundary cells, integrated over the step by the
+        trapezoidal rule (the mean of the fractions before and after the
+        step: the model's sub-steps change them within it).
+        """
         t0 = time.perf_counter()
-        f = self.fraction()
+        before = self.fraction()
         dt_s = dt * SECONDS_PER_YEAR
         left, right = self._inward
+        self.run.step(dt)
+        f = 0.5 * (before + self.fraction())
         # net: what enters minus what leaves (a backstop lets the detachment out under it)
         self.inflow_area += float(np.sum(left * f[:, 0]) + np.sum(right * f[:, -1])) * self.sgrid.dy * dt_s
-        self.run.step(dt)
         self._intact_inflow()
         self.stokes_solves += sum(int(r.info.get("picard_iterations", 1)) for r in self.section.last_reports)
         self.wall_s += time.perf_counter() - t0
