@@ -114,26 +114,40 @@ class StokesFlow:
         is at most this tolerance. The first iterate's viscosity comes from
         the previous step's solution (a resting state before the first). None
         (default): one solve per step with the previous step's state.
+        The rule for choosing it: the nonlinear error the iterations leave
+        should be at most a tenth of the velocity's discretisation error at
+        the run's resolution (first order in the cell size where viscosity
+        jumps or yields). With this criterion Picard leaves an error of about
+        the tolerance itself, Newton far less; the verification case
+        ``nonlinear_tolerance`` measures both errors and the largest
+        tolerance within the rule for each method.
     max_picard : int, optional
         Most Stokes solves per step of the Picard iterations (>= 1).
     picard_acceleration : str, optional
-        A member of the family ``picard_acceleration``: ``"none"`` (default):
-        plain Picard, each iterate the last solve. ``"anderson"``:
-        Anderson mixing of the last ``anderson_depth`` iterates
+        With ``nonlinear_solver="picard"``, a member of the family
+        ``picard_acceleration``: ``"none"`` (default): plain Picard, each
+        iterate the last solve. ``"anderson"``: Anderson mixing of the last
+        ``anderson_depth`` iterates
         (:class:`~litholab.model.anderson.AndersonMixer`), whose residual is
         the velocity change; the pressure follows with the same weights. The
         converged solution is the same fixed point.
     anderson_depth : int, optional
         Previous iterates mixed by ``"anderson"`` (>= 1).
     nonlinear_solver : str, optional
-        A member of the family ``nonlinear_solver``: ``"picard"`` (default)
-        the Picard iterations above; ``"newton"``: Newton-Krylov iterations
-        after a Picard start (:mod:`litholab.model.newton`: a matrix-free
-        Jacobian of the assembled residual, a kept factorisation of a Picard
-        matrix as its preconditioner, Eisenstat-Walker forcing, a line
-        search). Both
-        stop on the same criterion (``nonlinear_tolerance``) within
-        ``max_picard`` linear systems.
+        A member of the family ``nonlinear_solver``: ``"newton"`` (default):
+        Newton-Krylov iterations after a Picard start
+        (:mod:`litholab.model.newton`: a matrix-free Jacobian of the
+        assembled residual, a kept factorisation of a Picard matrix as its
+        preconditioner, Eisenstat-Walker forcing, a line search);
+        ``"picard"``: the Picard iterations above. Both stop on the same
+        criterion (``nonlinear_tolerance``) within ``max_picard`` linear
+        systems. Newton is the default because it converges wherever the
+        measured methods were tried, Spiegelman et al.'s stiff shear bands
+        included, at about Picard's cost per step (the ``spiegelman_2016``
+        and ``nonlinear_methods`` verification cases, ``litholab bench
+        section``); Anderson-mixed Picard is cheaper on the visco-plastic
+        orogen but stalls on the stiffest bands and can diverge where plain
+        Picard converges.
     newton_switch : float, optional
         ``"newton"``: the first Newton step once the residual ``||F||`` is at
         most this fraction of the first solve's (and after at most five
@@ -205,7 +219,7 @@ class StokesFlow:
     anderson_depth: int = 5
     picard_strict: bool = False
     surface_load: str = "markers"
-    nonlinear_solver: str = "picard"
+    nonlinear_solver: str = "newton"
     newton_switch: float = 0.1
     _workspace: object = field(default=None, init=False, repr=False, compare=False)
     _preconditioner: object = field(default=None, init=False, repr=False, compare=False)
@@ -528,6 +542,11 @@ def _mixed(mixer: AndersonMixer, x, g) -> SimpleNamespace:
     return SimpleNamespace(vx=flat[:a].reshape(g.vx.shape), vy=flat[a:b].reshape(g.vy.shape),
                            pressure=flat[b:].reshape(g.pressure.shape))
 
+
+#: The nonlinear methods :class:`StokesFlow` offers, by the label the benchmarks and verification
+#: records use: ``(nonlinear_solver, picard_acceleration)``.
+NONLINEAR_METHODS = {"picard": ("picard", "none"), "anderson": ("picard", "anderson"),
+                     "newton": ("newton", "none")}
 
 #: Law inputs that come from the flow itself and make the Stokes problem nonlinear.
 NONLINEAR_INPUTS = frozenset({"strain_rate_ii", "pressure"})

@@ -39,7 +39,7 @@ defaults: both read their scene with :func:`parse_family` and build it with
     ``fssa`` (theta, or ``false``), ``viscosity_mean``, ``gravity`` (m/s^2),
     ``nonlinear_tolerance`` (Picard, or ``false`` for one solve per step),
     ``max_picard``, ``picard_acceleration`` (``"none"`` or ``"anderson"``),
-    ``nonlinear_solver`` (``"picard"`` or ``"newton"``, family ``nonlinear_solver``).
+    ``nonlinear_solver`` (``"newton"``, the default, or ``"picard"``, family ``nonlinear_solver``).
 ``[thermal]``
     ``scheme``, ``surface_temperature`` and ``basal_temperature`` (degC; by
     default 1300 with the linear geotherm, the geotherm's own with a steady
@@ -167,7 +167,7 @@ FAMILY_SCHEMA: dict[str, dict[str, Key]] = {
     "stokes": {"fssa": Key("any", 0.5), "viscosity_mean": String("geometric", family="marker_mean"),
                "gravity": Number(9.81, "m s-2", ge=0), "nonlinear_tolerance": Key("any", False),
                "max_picard": Integer(25, ge=1), "picard_acceleration": String("none", family="picard_acceleration"),
-               "nonlinear_solver": String("picard", family="nonlinear_solver")},
+               "nonlinear_solver": String("newton", family="nonlinear_solver")},
     "time": {"dt": Number(50.0e3, "yr", gt=0), "duration": Number(4.0e6, "yr", gt=0),
              "output_interval": Number(None, "yr", gt=0)},
 }

@@ -13,8 +13,10 @@ The other cases of the group live in their own modules:
 ``shear_band_angle`` and ``spiegelman_2016``
 (:mod:`litholab.verify.plasticity_benchmarks`), ``critical_taper``
 (:mod:`litholab.verify.taper`), ``weak_layer_diffusion``
-(:mod:`litholab.verify.weak_layer`) and ``thrust_sequence``
-(:mod:`litholab.verify.thrust_sequence`).
+(:mod:`litholab.verify.weak_layer`), ``thrust_sequence``
+(:mod:`litholab.verify.thrust_sequence`), ``nonlinear_methods``
+(:mod:`litholab.verify.nonlinear_methods`) and ``nonlinear_tolerance``
+(:mod:`litholab.verify.nonlinear_tolerance`).
 """
 
 from __future__ import annotations
@@ -28,6 +30,8 @@ from ..materials import Material, MaterialTable
 from ..model import Model, StokesFlow
 from ..stokes import BoundaryConditions
 from ..stokes.boundary import Side
+from .nonlinear_methods import nonlinear_methods
+from .nonlinear_tolerance import nonlinear_tolerance
 from .plasticity_benchmarks import shear_band_angle, spiegelman_2016
 from .report import Record, timed
 from .taper import critical_taper
@@ -97,4 +101,6 @@ CASES = {
     "critical_taper": critical_taper,
     "weak_layer_diffusion": weak_layer_diffusion,
     "thrust_sequence": thrust_sequence_case,
+    "nonlinear_methods": nonlinear_methods,
+    "nonlinear_tolerance": nonlinear_tolerance,
 }

@@ -50,6 +50,7 @@ from ..stokes import BoundaryConditions
 from ..stokes.assembly import assemble, pressure_scale
 from ..stokes.boundary import Side, resolve
 from .report import Record, timed
+from .solver_cost import NONLINEAR_METHODS
 
 GROUP = "plasticity"
 
@@ -334,7 +335,8 @@ def spiegelman_setup(eta1: float, inflow_mm_yr: float, nx: int, ny: int, max_pic
     mats = _materials(upper, p["lower_viscosity"], p["density"], p["air_viscosity"], p["air_density"])
     stokes = StokesFlow(bc=_box_bc(w, grid.height, inflow_mm_yr * 1e-3 / YEAR), gravity=p["gravity"],
                         solver="superlu", viscosity_mean=p["viscosity_mean"],
-                        nonlinear_tolerance=p["nonlinear_tolerance"], max_picard=max_picard)
+                        nonlinear_tolerance=p["nonlinear_tolerance"], max_picard=max_picard,
+                        nonlinear_solver="picard")  # the published iterations; the cases set each method
     return ModelState(grid, _swarm(grid, material_of, p["markers_per_cell"]), mats), stokes
 
 
@@ -383,7 +385,7 @@ def spiegelman_2016(quick: bool) -> list[Record]:
         first_state, first = spiegelman_setup(eta1, u0, nx, ny, 1, p)
         first_sol = first.solve(first_state)
         r1 = momentum_residual(first_state, first, first_sol.vx, first_sol.vy, first_sol.fields["pressure"])
-        for method, (solver, acceleration) in SPIEGELMAN_METHODS.items():
+        for method, (solver, acceleration) in NONLINEAR_METHODS.items():
             state, stokes = spiegelman_setup(eta1, u0, nx, ny, cap, p)
             stokes.nonlinear_solver, stokes.picard_acceleration = solver, acceleration
             sol, wall = timed(stokes.solve, state)
@@ -391,10 +393,6 @@ def spiegelman_2016(quick: bool) -> list[Record]:
     return records
 
 
-#: Nonlinear solvers of ``spiegelman_2016``: record method -> ``StokesFlow``'s ``(nonlinear_solver,
-#: picard_acceleration)``.
-SPIEGELMAN_METHODS = {"picard": ("picard", "none"), "anderson": ("picard", "anderson"),
-                      "newton": ("newton", "none")}
 
 
 def _spiegelman_record(state, stokes, sol, wall, method, eta1, u0, shape, cap, r1, p) -> Record:

@@ -32,8 +32,9 @@ Set-up (all in :data:`TAPER`, SI units):
   ``max_viscosity`` capped by Drucker-Prager yield with cohesion
   ``cohesion_fraction * rho g h`` (0: Dahlen's wedge is cohesionless; the
   viscosity floor ``min_viscosity`` bounds the law at the surface, where the
-  pressure vanishes) and no dilation; Picard iterations to
-  ``nonlinear_tolerance`` within ``max_picard`` solves per step.
+  pressure vanishes) and no dilation; the flow's nonlinear iterations
+  (``nonlinear_solver``, StokesFlow's default) to ``nonlinear_tolerance``
+  within ``max_picard`` linear systems per step.
 
 Measurement. The sand surface ``h(x)`` is the column integral of the sand
 markers' fraction of each cell (sub-cell accurate, insensitive to single
@@ -68,6 +69,7 @@ from ..model import Model, StokesFlow
 from ..stokes import BoundaryConditions
 from ..stokes.boundary import Side
 from .report import Record, timed
+from .solver_cost import cost_summary, linear_solve_seconds
 
 GROUP = "plasticity"
 
@@ -90,7 +92,8 @@ TAPER = dict(
     fssa=0.5,                     # free-surface stabilisation theta
     nonlinear_tolerance=1e-3,     # Picard: relative velocity change
     max_picard=20,
-    nonlinear_solver="picard",    # StokesFlow's iterations (family nonlinear_solver)
+    nonlinear_solver="newton",    # StokesFlow's iterations (family nonlinear_solver), its default
+    picard_acceleration="none",   # Picard's (family picard_acceleration), its default
     solver="superlu",             # Stokes back end: SuperLU's records are bitwise reproducible (module docstring)
     fit_window=(0.2, 0.8),        # fraction of the wedge length from the toe
     toe_threshold=0.05,           # sand thicknesses above the initial surface
@@ -208,7 +211,7 @@ def _taper_model(phi_b: float, cells: int, shortening: float, p=TAPER) -> tuple[
     stokes = StokesFlow(bc=bc, gravity=p["gravity"], solver=p["solver"], fssa=p["fssa"],
                         nonlinear_tolerance=p["nonlinear_tolerance"], max_picard=p["max_picard"],
                         viscosity_mean=p["viscosity_mean"], viscosity_stencil=p["viscosity_stencil"],
-                        nonlinear_solver=p["nonlinear_solver"])
+                        nonlinear_solver=p["nonlinear_solver"], picard_acceleration=p["picard_acceleration"])
     # the cells along the right side hold the block that entered within the last steps, or the air above it
     population = PopulationControl(min_per_cell=p["markers_per_cell"] // 2, per_cell=p["markers_per_cell"], seed=1,
                                    inflow=[Inflow("right", stratigraphy=block)])
@@ -300,8 +303,11 @@ def run_taper(phi_b: float, cells: int, shortening: float, samples=(), p=TAPER) 
         (per sample: shortening, slope in degrees, wedge length and highest
         surface in sand thicknesses), ``steps``, ``picard_mean_iterations``,
         ``picard_converged_fraction`` (fraction of steps whose Picard iterations
-        met ``nonlinear_tolerance``), ``wedge_below_block_top``, ``geometry``
-        (m) and the ``model``.
+        met ``nonlinear_tolerance``), ``solves_per_step`` (linear systems of
+        each step), ``flow_s`` (each step's Stokes phase and its viscosity
+        transfers, s), ``linear_solve_s`` and ``linear_solve_equivalents``
+        (:func:`~litholab.verify.solver_cost.linear_solve_seconds`; each step's ``flow_s`` over it),
+        ``wedge_below_block_top``, ``geometry`` (m) and the ``model``.
 
     Time steps move the backstop at most half a cell; the model's Courant
     limit (``courant`` cells for the fastest marker, sticky air in front of the
@@ -316,7 +322,7 @@ def run_taper(phi_b: float, cells: int, shortening: float, samples=(), p=TAPER) 
     model, geo = _taper_model(phi_b, cells, shortening * hs, p)
     max_dt = 0.5 * geo["dx"] / v  # the backstop moves at most half a cell per step
     stops = sorted({float(s) for s in samples if 0 < s < shortening} | {float(shortening)})
-    iterations, converged, history = [], [], []
+    iterations, converged, history, flow_s = [], [], [], []
 
     def measure():
         x, h = surface_profile(model)
@@ -329,14 +335,18 @@ def run_taper(phi_b: float, cells: int, shortening: float, samples=(), p=TAPER) 
             report = model.step(min(max_dt, end - model.time))
             iterations.append(report.info["picard_iterations"])
             converged.append(report.info["picard_converged"])
+            flow_s.append(report.timings["stokes"] + report.timings["transfers"])
         m, h = measure()
         history.append(dict(shortening_per_thickness=stop, slope_deg=m["slope_deg"],
                             wedge_length_per_thickness=m["wedge_length_m"] / hs,
                             max_height_per_thickness=float(h.max() / hs)))
     # the last stop is the full shortening: m and h are its measurement
+    linear_s = linear_solve_seconds(model, max_dt)
     return dict(measurement=m, history=history, steps=len(iterations),
                 picard_mean_iterations=float(np.mean(iterations)),
                 picard_converged_fraction=float(np.mean(converged)),
+                solves_per_step=[int(i) for i in iterations], flow_s=flow_s, linear_solve_s=linear_s,
+                linear_solve_equivalents=[t / linear_s for t in flow_s],
                 wedge_below_block_top=bool(h.max() < geo["block_top"] - geo["dx"]),
                 geometry=geo, model=model)
 
@@ -369,5 +379,7 @@ def critical_taper(quick: bool) -> list[Record]:
                 picard_mean_iterations=out["picard_mean_iterations"],
                 picard_converged_fraction=out["picard_converged_fraction"],
                 nonlinear_tolerance=p["nonlinear_tolerance"], max_picard=p["max_picard"],
+                nonlinear_solver=p["nonlinear_solver"], picard_acceleration=p["picard_acceleration"],
+                **cost_summary(out["solves_per_step"], out["flow_s"], out["linear_solve_s"]),
                 wedge_below_block_top=out["wedge_below_block_top"])))
     return records

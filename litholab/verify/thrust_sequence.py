@@ -44,6 +44,7 @@ from functools import partial
 import numpy as np
 
 from .report import Record
+from .solver_cost import cost_summary, linear_solve_seconds, step_cost
 from .taper import critical_taper_angle
 
 GROUP = "plasticity"
@@ -292,8 +293,11 @@ def wedge_slope(x, surface, front: float) -> float:
     return float(-np.degrees(np.arctan(slope)))
 
 
-def _scene(rows: int, duration: float) -> dict:
-    """The built-in fold-and-thrust belt with markers only, at ``rows`` section cell rows, for ``duration`` yr."""
+def _scene(rows: int, duration: float, stokes: dict | None = None) -> dict:
+    """The built-in fold-and-thrust belt with markers only, at ``rows`` section cell rows, for ``duration`` yr.
+
+    ``stokes``: entries that replace the scene's ``[stokes]`` ones (e.g. ``nonlinear_solver``).
+    """
     from litholab.scenes import load_scene
 
     scene = copy.deepcopy(load_scene("fold_thrust_belt"))
@@ -301,25 +305,32 @@ def _scene(rows: int, duration: float) -> dict:
     scene["section"]["rows"] = int(rows)
     scene["time"]["duration"] = float(duration)
     scene["output"]["png"] = False
+    scene["stokes"].update(stokes or {})
     return scene
 
 
-def run_belt(rows: int, duration: float, p=THRUST_SEQUENCE) -> dict:
+def run_belt(rows: int, duration: float, p=THRUST_SEQUENCE, stokes: dict | None = None) -> dict:
     """Run the belt at ``rows`` cell rows for ``duration`` yr; the thrusts and the wedge slope at every snapshot.
+
+    ``stokes``: entries that replace the scene's ``[stokes]`` ones.
 
     Returns
     -------
     dict
         ``shortening`` (m), ``thrusts`` (lists of :func:`find_thrusts`),
         ``front`` (m), ``slope`` (degrees) per snapshot, the ``grid`` size,
-        ``line_depth`` and ``sheet`` (the cover's thickness) in m, and
-        ``wall_s`` (s, the stepping).
+        ``line_depth`` and ``sheet`` (the cover's thickness) in m,
+        ``wall_s`` (s, the stepping), and the cost of the nonlinear Stokes
+        steps (:mod:`litholab.verify.solver_cost`): ``solves_per_step``,
+        ``flow_s`` and ``converged`` (all its model steps met the nonlinear
+        tolerance) per coupled step, ``linear_solve_s``, and the
+        ``nonlinear_solver`` and ``picard_acceleration`` that ran.
     """
     from litholab.io.fold_thrust_belt import flow_fields
     from litholab.io.section import on_depth, section_coords
     from litholab.scenes import fold_thrust_belt as kind
 
-    spec = kind.parse(_scene(rows, duration))
+    spec = kind.parse(_scene(rows, duration, stokes))
     belt = kind.MethodRun(spec, "markers")
     g = belt.sgrid
     coords = section_coords(g)
@@ -328,10 +339,14 @@ def run_belt(rows: int, duration: float, p=THRUST_SEQUENCE) -> dict:
     line_depth = p["line_fraction"] * sheet
     rate, dt = spec.kinematics["convergence_rate"], spec.time["dt"]
     out = dict(shortening=[], thrusts=[], front=[], slope=[], grid=(g.nx, g.ny), line_depth=line_depth,
-               sheet=sheet)
+               sheet=sheet, solves_per_step=[], flow_s=[], converged=[])
     t0 = time.perf_counter()
     for n in range(1, spec.time["steps"] + 1):
         belt.step(dt)
+        solves, seconds, converged = step_cost(belt.section.last_reports)
+        out["solves_per_step"].append(solves)
+        out["flow_s"].append(seconds)
+        out["converged"].append(converged)
         if n % spec.time["every"] and n != spec.time["steps"]:
             continue
         eps = on_depth(g, flow_fields(belt.section)[0], "strain_rate")
@@ -343,6 +358,9 @@ def run_belt(rows: int, duration: float, p=THRUST_SEQUENCE) -> dict:
         out["front"].append(front)
         out["slope"].append(wedge_slope(belt.section.profile_x, belt.section.surface_elevation, front))
     out["wall_s"] = time.perf_counter() - t0
+    flow = belt.section.model.stokes
+    out.update(linear_solve_s=linear_solve_seconds(belt.section.model, belt.section.last_reports[-1].dt),
+               nonlinear_solver=flow.nonlinear_solver, picard_acceleration=flow.picard_acceleration)
     return out
 
 
@@ -370,7 +388,9 @@ def thrust_sequence_case(quick: bool, p=THRUST_SEQUENCE) -> list[Record]:
                                line_depth_m=out["line_depth"], peak_factor=p["peak_factor"],
                                max_width_m=p["max_width_sheets"] * out["sheet"],
                                min_separation_m=p["min_separation_sheets"] * out["sheet"],
-                               tolerance=0, **dahlen))
+                               tolerance=0, **dahlen, nonlinear_solver=out["nonlinear_solver"],
+                               picard_acceleration=out["picard_acceleration"], **cost_summary(
+                                   out["solves_per_step"], out["flow_s"], out["linear_solve_s"])))
         marks = np.arange(p["step"], shortening[-1] + 0.5 * p["step"], p["step"])
         for mark in marks:
             i = int(np.argmin(np.abs(shortening - mark)))

@@ -53,6 +53,7 @@ def sinking_blob(n_exp, stokes_kwargs, n=16):
     law = {"law": "power-law", "A": 1e-30 if n_exp == 3 else 1e-25, "n": n_exp, "eta_min": 1e18, "eta_max": 1e25}
     mats = load_materials(["mantle", "basement"], {"mantle": {"rheology": law},
                                                      "basement": {"density": 3400.0, "viscosity": 1e22}})
+    stokes_kwargs = {"nonlinear_solver": "picard", **stokes_kwargs}
     return Model(g, s, mats, stokes=StokesFlow(bc=BoundaryConditions.free_slip(), solver="superlu", **stokes_kwargs))
 
 

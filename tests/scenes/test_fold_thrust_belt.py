@@ -91,7 +91,7 @@ def test_builtin_scene_parses_to_the_stated_set_up():
     scene = copy.deepcopy(load_scene("fold_thrust_belt"))
     scene["stokes"]["picard_acceleration"] = "anderson"
     assert kind.parse(scene).section["stokes"]["picard_acceleration"] == "anderson"
-    assert spec.section["stokes"]["nonlinear_solver"] == "picard"
+    assert spec.section["stokes"]["nonlinear_solver"] == "newton"
     scene["stokes"]["nonlinear_solver"] = "newton"
     assert kind.parse(scene).section["stokes"]["nonlinear_solver"] == "newton"
     assert spec.kinematics["push_depth"] == dict(spec.section["layers"])["sandstone"] == 4.0e3
@@ -165,8 +165,9 @@ def test_markers_keep_the_layer_and_upwind_smears_it(tiny_run):
         upwind_err = ds["evaporite_area_error"].sel(transport="upwind").values
         fraction = ds["evaporite_fraction"].isel(time=-1).load()
     assert np.max(np.abs(err)) <= 0.02                       # markers: area within 2 %
-    # upwind is conservative: its area follows the net flux through the sides, counted with each step's
-    # starting fraction in the boundary cells (the model sub-steps within a step: 1e-3 of the area)
+    # upwind is conservative: its area follows the net flux through the sides, counted with the mean of
+    # each step's first and last fraction in the boundary cells (the model sub-steps within a step, so the
+    # count is the trapezoidal rule in time, not the sub-steps' own fluxes)
     assert np.max(np.abs(upwind_err)) <= 1e-3
     # both spread the layer where the wedge deforms it near the wall (real thickening into partial cells);
     # within 0.25 Myr the smeared fractions are alike (the belt's full run separates them, see the slow test)
@@ -187,8 +188,8 @@ def test_full_belt_upwind_smears_the_detachment_more_than_markers(tmp_path):
     m, u = float(smeared.sel(transport="markers")), float(smeared.sel(transport="upwind"))
     assert u > 1.2 * m, (m, u)
     assert np.max(np.abs(err.sel(transport="markers").values)) <= 0.02
-    # upwind conserves; the reference counts the evaporite leaving under the backstop with each step's
-    # starting fraction in the boundary cells while the model sub-steps
+    # upwind conserves; the reference counts the evaporite leaving under the backstop with the mean of each
+    # step's first and last fraction in the boundary cells while the model sub-steps
     assert np.max(np.abs(err.sel(transport="upwind").values)) <= 1e-3
 
 
