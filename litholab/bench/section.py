@@ -46,7 +46,7 @@ VISCOPLASTIC_MAX_SOLVES = 25
 
 
 def bench_scene(columns: int = 200, rows: int = 100, *, width: float = 400.0e3, rheology: str = "scene",
-                nonlinear_solver: str = "picard", picard_acceleration: str = "none") -> dict:
+                nonlinear_solver: str = "newton", picard_acceleration: str = "none") -> dict:
     """The built-in section scene resized to ``columns`` x ``rows`` cells under a map of matching length.
 
     ``rheology``: ``"scene"`` the scene's rocks; ``"viscoplastic"`` the layers
