@@ -27,9 +27,10 @@ The modules, one concern each:
   iterations of :mod:`litholab.model.newton`);
 * the back ends, each registering itself: :mod:`~litholab.linalg.superlu`
   (``"superlu"``, SciPy's SuperLU), :mod:`~litholab.linalg.pardiso`
-  (``"pardiso"``, Intel MKL PARDISO, optional ``litholab[fast]``) and
+  (``"pardiso"``, Intel MKL PARDISO, optional ``litholab[fast]``),
   :mod:`~litholab.linalg.amg` (``"amg"``, the block preconditioner of
-  May & Moresi 2008 for saddle points);
+  May & Moresi 2008 for saddle points) and :mod:`~litholab.linalg.jacobi`
+  (``"jacobi"``, the diagonal of a diagonally dominant system: the heat step);
 * :mod:`~litholab.linalg.structure` (:class:`SaddlePoint`) and
   :mod:`~litholab.linalg.errors` (:class:`SolverError`).
 
@@ -49,6 +50,7 @@ from .amg import BlockAMGPreconditioner, amg_available
 from .attempt import EXACT_MAX_ITERATIONS, ITERATIVE_MAX_ITERATIONS, LinearSolveInfo
 from .choice import AUTO_PARDISO_MIN_UNKNOWNS, backends, candidates
 from .errors import SolverError
+from .jacobi import JacobiPreconditioner
 from .krylov import RESTART, fgmres
 from .pardiso import PARDISO_IPARM, PardisoFactor, pardiso_available, shared_pardiso
 from .preconditioner import KeptPreconditioner
@@ -66,8 +68,8 @@ from .workspace import (
 __all__ = [
     "AUTO_PARDISO_MIN_UNKNOWNS", "EXACT_MAX_ITERATIONS", "ITERATIVE_MAX_ITERATIONS", "PARDISO_IPARM", "RESTART",
     "REUSE_CHANGE_TOLERANCE", "REUSE_EXTRA_ITERATIONS", "REUSE_MAX_ITERATIONS", "BlockAMGPreconditioner",
-    "KeptPreconditioner", "LinearSolveInfo", "PardisoFactor", "SaddlePoint", "SolverError", "SolverWorkspace",
-    "SuperLUFactor",
+    "JacobiPreconditioner", "KeptPreconditioner", "LinearSolveInfo", "PardisoFactor", "SaddlePoint", "SolverError",
+    "SolverWorkspace", "SuperLUFactor",
     "amg_available", "backends", "candidates", "equilibrate", "fgmres", "pardiso_available", "resolve_backend",
     "shared_pardiso", "solve_linear",
 ]

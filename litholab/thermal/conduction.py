@@ -15,8 +15,13 @@ number ``|v| dx / kappa`` stays below about 2, or carry temperature on markers).
 Time stepping is the theta method: ``"explicit"`` (theta = 0, refused past its
 stability limit), ``"crank-nicolson"`` (theta = 1/2) and ``"implicit"``
 (backward Euler, theta = 1; ``dt = inf`` gives the steady state). Matrices are
-assembled from index arrays (COO -> CSR) and solved with a sparse direct
-solver (SciPy's SuperLU or pypardiso).
+assembled from index arrays (COO -> CSR). With ``solver="auto"`` a step whose
+matrix is diagonally dominant enough (:data:`JACOBI_MAX_COUPLING`: a step of
+at most a few diffusion times of a cell) is solved first by flexible GMRES
+preconditioned by its diagonal (the ``"jacobi"`` back end), from the old
+temperature, for at most :data:`JACOBI_MAX_ITERATIONS` iterations to :data:`JACOBI_RTOL`;
+otherwise, and when that does not converge, by a sparse direct solver
+(SciPy's SuperLU or pypardiso) to :data:`HEAT_RTOL`.
 """
 
 from __future__ import annotations
@@ -27,7 +32,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from litholab.grid import StaggeredGrid
-from litholab.linalg import resolve_backend, solve_linear
+from litholab.linalg import SolverError, SolverWorkspace, resolve_backend, solve_linear
 from litholab.theta import theta as scheme_theta
 from litholab.validation import check_finite, check_positive, check_shape
 
@@ -35,6 +40,16 @@ from .boundary import ThermalBC, side_index
 
 #: Relative residual every heat solve reaches (row-equilibrated, :func:`litholab.linalg.solve_linear`).
 HEAT_RTOL = 1e-8
+#: Largest ratio of a row's off-diagonal sum to its diagonal for which ``"auto"`` tries the diagonal
+#: preconditioner first: the preconditioned matrix's eigenvalues then lie within ``1 +- 0.95``, a
+#: condition number of at most 39, which FGMRES brings to :data:`HEAT_RTOL` in a few tens of iterations.
+JACOBI_MAX_COUPLING = 0.95
+#: Iterations of that first attempt before the direct solve takes over.
+JACOBI_MAX_ITERATIONS = 60
+#: Relative residual of the diagonal attempt: below :data:`HEAT_RTOL`, at the round-off a direct solve
+#: leaves, because the energy balance of the step (``sum(V rho c dT)`` against the sources and the
+#: side fluxes) carries the residual of the solve.
+JACOBI_RTOL = 1e-13
 
 
 @dataclass
@@ -246,10 +261,13 @@ def solve_heat(
         ``-rho c v . grad T`` (for Eulerian temperature transport).
     solver : str or SolverWorkspace, optional
         Linear-solver back end (:func:`litholab.linalg.solve_linear`; family
-        ``linear_solver``): ``"superlu"`` (SciPy), ``"pardiso"`` (pypardiso) or
-        ``"auto"`` (pardiso when installed, except for small systems); or a
-        :class:`~litholab.linalg.SolverWorkspace` that keeps the factorisation
-        between the solves of a run.
+        ``linear_solver``): ``"superlu"`` (SciPy), ``"pardiso"`` (pypardiso),
+        ``"jacobi"`` (FGMRES on the diagonal alone) or ``"auto"`` (the diagonal
+        first where the step's matrix is diagonally dominant enough, see the
+        module docstring, then pardiso when installed, except for small
+        systems); or a :class:`~litholab.linalg.SolverWorkspace` that keeps the
+        factorisation between the direct solves of a run (its ``"auto"`` tries
+        the diagonal first as well).
 
     Returns
     -------
@@ -293,15 +311,20 @@ def solve_heat(
                 f"(kappa dt (1/dx^2 + 1/dy^2) <= 1/2), got {dt!r}; use 'implicit' or a smaller step"
             )
     bc = bc or ThermalBC()
+    diagonal_first = (solver.solver if isinstance(solver, SolverWorkspace) else solver) == "auto"
     backend = resolve_backend(solver, T.size)
-    new = _theta_step(grid, T, dt, k, m, H, bc, theta, velocity, backend)
+    new = _theta_step(grid, T, dt, k, m, H, bc, theta, velocity, backend, diagonal_first)
     if not np.all(np.isfinite(new)):
         raise ValueError("the heat solve produced non-finite temperatures; check dt and the material properties")
     return HeatSolution(new, new - T, dt, scheme)
 
 
-def _theta_step(grid, T, dt, k, m, H, bc, theta, velocity, backend) -> np.ndarray:
-    """The theta-method step without input checks (inputs validated by the caller)."""
+def _theta_step(grid, T, dt, k, m, H, bc, theta, velocity, backend, diagonal_first=False) -> np.ndarray:
+    """The theta-method step without input checks (inputs validated by the caller).
+
+    ``diagonal_first``: try the ``"jacobi"`` back end from the old temperature
+    when the matrix is diagonally dominant enough (:func:`_coupling`), then ``backend``.
+    """
     shape = T.shape
     L, s = conduction_operator(grid, k, bc, rho_c=m, velocity=velocity)
     fixed, values = bc.fixed_nodes(grid)
@@ -318,6 +341,23 @@ def _theta_step(grid, T, dt, k, m, H, bc, theta, velocity, backend) -> np.ndarra
         K = (sp.diags(free) @ (sp.diags(mdt) - theta * L) + sp.diags(fixed.astype(float))).tocsr()
         K.eliminate_zeros()
         b = np.where(fixed, values, rhs)
-        new, _ = solve_linear(K, b, solver=backend, rtol=HEAT_RTOL)
+        new = None
+        if diagonal_first and _coupling(K) <= JACOBI_MAX_COUPLING:
+            try:
+                new, _ = solve_linear(K, b, solver="jacobi", rtol=JACOBI_RTOL, max_iterations=JACOBI_MAX_ITERATIONS,
+                                      x0=np.where(fixed, values, t))
+            except SolverError:
+                new = None
+        if new is None:
+            new, _ = solve_linear(K, b, solver=backend, rtol=HEAT_RTOL)
     new = np.where(fixed, values, new)
     return new.reshape(shape)
+
+
+def _coupling(matrix: sp.csr_matrix) -> float:
+    """Largest ratio of a row's off-diagonal absolute sum to its diagonal (0: diagonal; inf: a zero diagonal)."""
+    diagonal = np.abs(matrix.diagonal())
+    off = np.asarray(abs(matrix).sum(axis=1)).ravel() - diagonal
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(diagonal > 0, off / diagonal, np.inf)
+    return float(ratio.max(initial=0.0))

@@ -171,3 +171,67 @@ def test_velocity_on_basic_is_exact_for_linear_fields_and_vrms():
     np.testing.assert_allclose(ub, 1 + 2 * Xb + 3 * Yb)
     np.testing.assert_allclose(vb, 4 - Xb + 5 * Yb)
     assert vrms(g, np.full(g.shape("vx"), 1.0), np.zeros(g.shape("vy"))) == pytest.approx(1.0)
+
+
+def _backends_used(monkeypatch):
+    """Spy on the back ends the heat solve asks solve_linear for."""
+    import litholab.thermal.conduction as conduction
+
+    used = []
+    real = conduction.solve_linear
+
+    def spy(matrix, rhs, *, solver="auto", **kwargs):
+        used.append(solver if isinstance(solver, str) else solver.solver)
+        return real(matrix, rhs, solver=solver, **kwargs)
+    monkeypatch.setattr(conduction, "solve_linear", spy)
+    return used
+
+
+def test_auto_takes_the_diagonal_preconditioner_on_a_transient_step_and_agrees_with_superlu(monkeypatch):
+    """A diagonally dominant step (kappa dt about a cell squared) is solved by Jacobi-FGMRES, to round-off."""
+    from litholab.thermal.conduction import JACOBI_MAX_COUPLING, _coupling, conduction_operator
+
+    k, rho_c, H = random_field(1.0, 4.0, 2), random_field(2e6, 4e6, 3), random_field(0.0, 3e-6, 4)
+    bc = ThermalBC(bottom=("temperature", 1600.0), top=("temperature", 273.0))
+    T0 = random_field(300.0, 1500.0, 5)
+    dt = 1e5 * YEAR   # kappa dt / dx^2 = 1e-6 * 3e12 / 1e8: about 0.03
+    used = _backends_used(monkeypatch)
+    auto = solve_heat(GRID, T0, dt, conductivity=k, rho_c=rho_c, heat_production=H, bc=bc).temperature
+    assert used == ["jacobi"]
+    direct = solve_heat(GRID, T0, dt, conductivity=k, rho_c=rho_c, heat_production=H, bc=bc,
+                        solver="superlu").temperature
+    assert used == ["jacobi", "superlu"]
+    np.testing.assert_allclose(auto, direct, rtol=1e-12)
+    L, _ = conduction_operator(GRID, k, bc, rho_c=rho_c)
+    assert _coupling(-L) >= 1.0 - 1e-12 > JACOBI_MAX_COUPLING   # the steady-state operator alone is not dominant
+
+
+def test_auto_solves_the_steady_state_and_a_stiff_step_directly(monkeypatch):
+    bc = ThermalBC(bottom=("temperature", 1600.0), top=("temperature", 273.0))
+    used = _backends_used(monkeypatch)
+    solve_heat(GRID, np.full(SHAPE, 900.0), np.inf, conductivity=2.5, rho_c=3e6, bc=bc)
+    solve_heat(GRID, np.full(SHAPE, 900.0), 1e9 * YEAR, conductivity=2.5, rho_c=3e6, bc=bc)  # kappa dt / dx^2 about 260
+    assert "jacobi" not in used and len(used) == 2
+
+
+def test_a_diagonal_attempt_that_does_not_converge_falls_back_on_the_direct_solve(monkeypatch):
+    import litholab.thermal.conduction as conduction
+
+    monkeypatch.setattr(conduction, "JACOBI_MAX_ITERATIONS", 1)
+    k, rho_c = random_field(1.0, 4.0, 2), random_field(2e6, 4e6, 3)
+    bc = ThermalBC(bottom=("temperature", 1600.0), top=("temperature", 273.0))
+    T0 = random_field(300.0, 1500.0, 5)
+    used = _backends_used(monkeypatch)
+    fallback = solve_heat(GRID, T0, 1e5 * YEAR, conductivity=k, rho_c=rho_c, bc=bc).temperature
+    assert used[0] == "jacobi" and len(used) == 2 and used[1] != "jacobi"
+    direct = solve_heat(GRID, T0, 1e5 * YEAR, conductivity=k, rho_c=rho_c, bc=bc, solver="superlu").temperature
+    np.testing.assert_allclose(fallback, direct, rtol=1e-12)
+
+
+def test_jacobi_back_end_refuses_a_zero_diagonal():
+    import scipy.sparse as sp
+
+    from litholab.linalg import JacobiPreconditioner, SolverError
+
+    with pytest.raises(SolverError, match="nonzero diagonal"):
+        JacobiPreconditioner(sp.csr_matrix(np.array([[0.0, 1.0], [1.0, 2.0]])))

@@ -239,7 +239,8 @@ def test_heat_solves_reuse_the_kept_factorisation_and_agree_with_fresh_ones():
     runs = {}
     for reuse in (True, False):
         model, _ = hot_blob_model(n=24)
-        model.thermal = Thermal(bc=model.thermal.bc, reuse_solver=reuse)
+        # a direct back end by name: "auto" would take the diagonal preconditioner first
+        model.thermal = Thermal(bc=model.thermal.bc, reuse_solver=reuse, solver="superlu")
         for _ in range(4):
             model.step()
         runs[reuse] = model
