@@ -74,15 +74,16 @@ class Thermal:
         Gravity (m/s^2) of the adiabatic term.
     solver : str or SolverWorkspace, optional
         Linear-solver back end of the heat solve (``"auto"`` or a ``linear_solver`` member),
-        or a :class:`~litholab.linalg.SolverWorkspace` to share.
+        or a :class:`~litholab.linalg.SolverWorkspace` to share. ``"auto"``
+        solves a diagonally dominant step by FGMRES on its diagonal first
+        (:func:`~litholab.thermal.conduction.solve_heat`), directly otherwise.
     reuse_solver : bool, optional
-        Keep the heat solve's linear-solver state between the steps of a run
+        Keep the heat solve's direct-solver state between the steps of a run
         (default True): a :class:`~litholab.linalg.SolverWorkspace` owned by
         this process iterates first with the last factorisation as the
         preconditioner and the last temperature as the initial guess, then
         refactorises on the kept symbolic analysis; every solve still reaches
-        the heat solve's residual. The matrix ``rho c / dt - L(k)`` changes
-        between steps only where markers moved the properties.
+        the heat solve's residual.
     surface_heat : str, optional
         A member of the family ``surface_load`` (:mod:`litholab.model.surface_load`):
         ``"markers"`` (default) the basic nodes' ``rho c`` and temperature
