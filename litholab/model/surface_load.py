@@ -170,9 +170,16 @@ def chain_density(grid: StaggeredGrid, chain_x, chain_h, x, y, rock_density, air
 
 
 def _side_mean(grid, family, x, y, density, weight, *, prefer_below: bool) -> np.ndarray | None:
-    """The bilinear mean on the ``family`` nodes of ``density`` over one side's ``weight``, gaps filled (or None)."""
+    """The bilinear mean on the ``family`` nodes of ``density`` over one side's ``weight``, gaps filled (or None).
+
+    A side whose value is the same at every marker (the sticky air's density, heat capacity or
+    conductivity) has that value on every node, gaps included: it is returned without a scatter.
+    """
     if not np.any(weight > 0.0):
         return None
+    values = np.asarray(density, dtype=float)
+    if values.size and np.all(values == values.flat[0]):
+        return np.full(grid.shape(family), values.flat[0])
     mean, reached = markers_to_grid(grid, family, x, y, density, weights=weight, fill=np.nan)
     has = reached > 0.0
     if has.all():

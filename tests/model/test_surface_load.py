@@ -194,3 +194,22 @@ def test_pure_relaxation_below_one_marker_spacing_at_the_viscous_rate():
     assert info["amplitude_spacings"] == pytest.approx(0.05, rel=1e-3)
     assert info["rate"] == pytest.approx(info["reference"], rel=section_load.TOLERANCE)
     assert info["crameri_c"] < 1e-3          # the sticky air acts as a free surface (Crameri et al. 2012)
+
+
+def test_a_side_of_one_value_takes_it_on_every_node_without_a_scatter(monkeypatch):
+    """The air's constant rho c (or density, conductivity) is its own mean: the shortcut equals the scatter."""
+    import litholab.model.surface_load as surface_load
+
+    g = StaggeredGrid(12, 8, 12e3, 8e3)
+    s = MarkerSwarm.regular(g, 9, seed=2)
+    air = (s.y > 5e3).astype(float)
+    value = np.full(len(s), 1.0e9)
+    shortcut = surface_load._side_mean(g, "basic", s.x, s.y, value, air, prefer_below=False)
+    assert np.array_equal(shortcut, np.full(g.shape("basic"), 1.0e9))
+    # the scatter of the same side, with its gaps filled, gives the same value to round-off
+    mean, reached = markers_to_grid(g, "basic", s.x, s.y, value, weights=air, fill=np.nan)
+    np.testing.assert_allclose(mean[reached > 0], 1.0e9, rtol=1e-15)
+    scatters = []
+    monkeypatch.setattr(surface_load, "markers_to_grid", lambda *a, **k: scatters.append(1) or markers_to_grid(*a, **k))
+    varied = surface_load._side_mean(g, "basic", s.x, s.y, value * (1.0 + 1e-3 * s.y / 8e3), air, prefer_below=False)
+    assert scatters == [1] and not np.all(varied == varied.flat[0])
