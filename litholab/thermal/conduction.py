@@ -41,8 +41,9 @@ from .boundary import ThermalBC, side_index
 #: Relative residual every heat solve reaches (row-equilibrated, :func:`litholab.linalg.solve_linear`).
 HEAT_RTOL = 1e-8
 #: Largest ratio of a row's off-diagonal sum to its diagonal for which ``"auto"`` tries the diagonal
-#: preconditioner first: the preconditioned matrix's eigenvalues then lie within ``1 +- 0.95``, a
-#: condition number of at most 39, which FGMRES brings to :data:`HEAT_RTOL` in a few tens of iterations.
+#: preconditioner first: the preconditioned matrix's eigenvalues then lie within ``1 +- 0.95``
+#: (Gershgorin), a condition number of at most 39, which FGMRES brings to :data:`JACOBI_RTOL` within
+#: :data:`JACOBI_MAX_ITERATIONS`.
 JACOBI_MAX_COUPLING = 0.95
 #: Iterations of that first attempt before the direct solve takes over.
 JACOBI_MAX_ITERATIONS = 60
