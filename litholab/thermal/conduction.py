@@ -42,8 +42,8 @@ from .boundary import ThermalBC, side_index
 HEAT_RTOL = 1e-8
 #: Largest ratio of a row's off-diagonal sum to its diagonal for which ``"auto"`` tries the diagonal
 #: preconditioner first: the preconditioned matrix's eigenvalues then lie within ``1 +- 0.95``
-#: (Gershgorin), a condition number of at most 39, which FGMRES brings to :data:`JACOBI_RTOL` within
-#: :data:`JACOBI_MAX_ITERATIONS`.
+#: (Gershgorin), a condition number of at most 39; where FGMRES does not reach :data:`JACOBI_RTOL`
+#: within :data:`JACOBI_MAX_ITERATIONS` the direct solve takes over.
 JACOBI_MAX_COUPLING = 0.95
 #: Iterations of that first attempt before the direct solve takes over.
 JACOBI_MAX_ITERATIONS = 60
