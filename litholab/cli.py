@@ -14,7 +14,8 @@ The command (never the library) sets ``OMP_NUM_THREADS=1`` unless the user set
 it, so that Landlab's OpenMP kernels do not compete for the cores with litholab's
 own numba kernels (which choose their parallelism through :mod:`litholab.parallel`).
 It is set when this module is imported; the module imports only the standard
-library at its top, and the commands import Landlab and numba later.
+library at its top, and the commands import Landlab and numba later. It also
+sets ``PYPARDISO_MKL_RT`` before a command runs (:func:`point_pypardiso_at_mkl`).
 """
 
 from __future__ import annotations
@@ -268,6 +269,23 @@ def error_line(err: BaseException) -> str:
     return " ".join(text.split())
 
 
+def point_pypardiso_at_mkl() -> None:
+    """Set ``PYPARDISO_MKL_RT`` to the MKL runtime beside this interpreter, unless the user set it.
+
+    pypardiso otherwise searches every folder of a virtual environment for
+    MKL when it is imported (:func:`litholab.linalg.pardiso.mkl_runtime`);
+    the commands' workers (a sweep's dask processes) inherit the variable.
+    Without pypardiso, or without MKL in the usual folder, nothing is set.
+    """
+    if "PYPARDISO_MKL_RT" in os.environ:
+        return
+    from litholab.linalg.pardiso import mkl_runtime, pardiso_available
+
+    path = mkl_runtime() if pardiso_available() else None
+    if path is not None:
+        os.environ["PYPARDISO_MKL_RT"] = path
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``litholab`` console script.
 
@@ -279,6 +297,7 @@ def main(argv: list[str] | None = None) -> int:
     """
     args = build_parser().parse_args(argv)
     debug = getattr(args, "debug", False)
+    point_pypardiso_at_mkl()
     try:
         return args.func(args)
     except KeyboardInterrupt:

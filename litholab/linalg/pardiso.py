@@ -13,7 +13,6 @@ which equilibrates first and iterates with flexible GMRES after.
 
 from __future__ import annotations
 
-import contextlib
 import ctypes
 import functools
 import glob
@@ -76,10 +75,12 @@ def _intended_threads() -> int:
 def shared_pardiso():
     """The process's one ``pypardiso.PyPardisoSolver`` (created on first use, then reused).
 
-    Creating a solver searches the file system for MKL, which is done once
-    per process; :class:`PardisoFactor` uses only its library handle and keeps its
-    own MKL handle (``pt``) per factorisation, so the shared solver never holds
-    a factorisation.
+    It is pypardiso's own module-level solver: importing pypardiso creates
+    it, searching the file system for MKL unless ``PYPARDISO_MKL_RT`` names
+    the library (:func:`mkl_runtime`), so a second solver would search
+    again. :class:`PardisoFactor` uses only its library handle and keeps its
+    own MKL handle (``pt``) per factorisation, so the shared solver never
+    holds a factorisation.
 
     Returns
     -------
@@ -102,8 +103,7 @@ def shared_pardiso():
     """
     global _pardiso_solver
     if _pardiso_solver is None:
-        with _mkl_rt_hint():
-            import pypardiso
+        import pypardiso
 
         # pypardiso's own module-level solver: only its library handle is used (every factor keeps its own pt)
         solver = pypardiso.ps
@@ -112,36 +112,27 @@ def shared_pardiso():
     return _pardiso_solver
 
 
-def _mkl_rt_candidates() -> list[str]:
-    """MKL's runtime library where the ``mkl`` wheel installs it: the ``lib`` folder of the prefix or user base.
+def mkl_runtime() -> str | None:
+    """MKL's runtime library where the ``mkl`` wheel installs it, if it loads: the path, else None.
 
-    A direct listing of one folder; pypardiso, when ``ctypes.util.find_library`` finds nothing (as in a
-    virtual environment), searches every folder below the prefix recursively, once for the solver
-    its module creates on import and once per further solver.
+    A listing of the ``lib`` folder of the prefix or the user base (shortest
+    name first), where ``pip install litholab[fast]`` puts ``libmkl_rt``.
+    pypardiso finds MKL by itself, but in a virtual environment, where
+    ``ctypes.util.find_library`` does not look, it searches every folder
+    below the prefix, once when it is imported. The command line passes this
+    path to it as ``PYPARDISO_MKL_RT`` (:func:`litholab.cli.main`); a
+    library never sets the environment itself.
+
+    Returns
+    -------
+    str or None
+        The library's path.
     """
     found = []
     for base in (sys.prefix, site.USER_BASE):
         for lib in ("lib", "Lib", "Library/bin"):
             found += glob.glob(os.path.join(base, lib, "*mkl_rt*"))
-    return sorted(found, key=len)
-
-
-@contextlib.contextmanager
-def _mkl_rt_hint():
-    """Point pypardiso at MKL through its ``PYPARDISO_MKL_RT`` variable while it is imported, then restore it.
-
-    A user's own ``PYPARDISO_MKL_RT`` is left as it is; without a library in the usual folder
-    pypardiso searches as it always does.
-    """
-    hint = None if "PYPARDISO_MKL_RT" in os.environ else next(
-        (path for path in _mkl_rt_candidates() if _loads(path)), None)
-    if hint is not None:
-        os.environ["PYPARDISO_MKL_RT"] = hint
-    try:
-        yield
-    finally:
-        if hint is not None:
-            os.environ.pop("PYPARDISO_MKL_RT", None)
+    return next((path for path in sorted(found, key=len) if _loads(path)), None)
 
 
 def _loads(path: str) -> bool:

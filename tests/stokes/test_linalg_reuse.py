@@ -257,21 +257,22 @@ def test_a_copied_or_pickled_workspace_holds_no_factor_and_solves_afterwards(sol
     np.testing.assert_allclose(again.vy, fresh.vy, atol=1e-8 * np.abs(fresh.vy).max())
 
 
-def test_pardiso_is_found_without_a_search_and_leaves_the_environment_as_it_was(monkeypatch):
-    """MKL's runtime is taken from the prefix's lib folder; PYPARDISO_MKL_RT is set only while pypardiso imports."""
+def test_the_command_points_pypardiso_at_mkl_and_keeps_a_users_choice(monkeypatch):
+    """MKL comes from the prefix's lib folder; the CLI passes it as PYPARDISO_MKL_RT unless the user set it."""
     import os
 
+    from litholab.cli import point_pypardiso_at_mkl
     from litholab.linalg import pardiso
 
     if not pardiso.pardiso_available():
-        pytest.skip("pypardiso (the optional extra litholab[fast]) is not installed here")
-    found = pardiso._mkl_rt_candidates()
-    assert found and all("mkl_rt" in os.path.basename(p) for p in found)
+        pytest.skip("checks how pypardiso, the optional fast back end (pip install litholab[fast]), finds MKL; "
+                    "it is not installed here")
+    found = pardiso.mkl_runtime()
+    assert found and "mkl_rt" in os.path.basename(found)
     monkeypatch.delenv("PYPARDISO_MKL_RT", raising=False)
-    with pardiso._mkl_rt_hint():
-        assert os.environ["PYPARDISO_MKL_RT"] == found[0]
-    assert "PYPARDISO_MKL_RT" not in os.environ
+    point_pypardiso_at_mkl()
+    assert os.environ["PYPARDISO_MKL_RT"] == found
     assert pardiso.shared_pardiso().libmkl is not None
     monkeypatch.setenv("PYPARDISO_MKL_RT", "/a/user/choice/libmkl_rt.so")
-    with pardiso._mkl_rt_hint():
-        assert os.environ["PYPARDISO_MKL_RT"] == "/a/user/choice/libmkl_rt.so"
+    point_pypardiso_at_mkl()
+    assert os.environ["PYPARDISO_MKL_RT"] == "/a/user/choice/libmkl_rt.so"
