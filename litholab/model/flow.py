@@ -117,9 +117,10 @@ class StokesFlow:
         The rule for choosing it: the nonlinear error the iterations leave
         should be at most a tenth of the velocity's discretisation error at
         the run's resolution (first order in the cell size where viscosity
-        jumps or yields). With this criterion Picard leaves an error of about
-        the tolerance itself, Newton far less; the verification case
-        ``nonlinear_tolerance`` measures both errors and the largest
+        jumps or yields). A linearly converging iteration (Picard) stopped on
+        its last change leaves an error of the order of the tolerance, a
+        quadratically converging one (Newton) much less; the verification
+        case ``nonlinear_tolerance`` records both errors and the largest
         tolerance within the rule for each method.
     max_picard : int, optional
         Most Stokes solves per step of the Picard iterations (>= 1).
@@ -141,13 +142,13 @@ class StokesFlow:
         preconditioner, Eisenstat-Walker forcing, a line search);
         ``"picard"``: the Picard iterations above. Both stop on the same
         criterion (``nonlinear_tolerance``) within ``max_picard`` linear
-        systems. Newton is the default because it converges wherever the
-        measured methods were tried, Spiegelman et al.'s stiff shear bands
-        included, at about Picard's cost per step (the ``spiegelman_2016``
-        and ``nonlinear_methods`` verification cases, ``litholab bench
-        section``); Anderson-mixed Picard is cheaper on the visco-plastic
-        orogen but stalls on the stiffest bands and can diverge where plain
-        Picard converges.
+        systems. Newton is the default: near the solution it converges
+        quadratically where Picard converges linearly, so it also converges
+        the stiff shear bands on which Picard stalls (Spiegelman et al. 2016;
+        Fraters et al. 2019), and its line search falls back on a Picard
+        step where a Newton step does not lower the residual. The
+        ``spiegelman_2016`` and ``nonlinear_methods`` verification cases and
+        ``litholab bench section`` record each method's iterations and cost.
     newton_switch : float, optional
         ``"newton"``: the first Newton step once the residual ``||F||`` is at
         most this fraction of the first solve's (and after at most five

@@ -23,8 +23,7 @@ converges:
   each method that is.
 
 The records show how the stopping criterion (the relative velocity change of
-the last update) relates to the error it leaves: for Picard the error is about
-the tolerance (a linear contraction), for Newton far below it.
+the last update) relates to the error it leaves for each method.
 """
 
 from __future__ import annotations

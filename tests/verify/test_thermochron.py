@@ -98,9 +98,9 @@ def test_radial_convergence_is_second_order_on_a_smooth_cooling_path():
     assert graded[40].error < 1e-3 and graded[40].error < uniform[40].error / 10
 
 
-@pytest.mark.skipif(not HAS_PYFTRACKS, reason="pyFTracks is not installed: it is the independent AFT "
-                                              "implementation this compares with, an optional extra "
-                                              "(pip install litholab[verify]); the verify case records the skip")
+@pytest.mark.skipif(not HAS_PYFTRACKS, reason="compares litholab's AFT ages with pyFTracks, the independent "
+                                              "implementation of the optional extra litholab[verify], which is not "
+                                              "installed here; litholab's own AFT tests run without it")
 def test_default_aft_ages_match_pyftracks():
     from litholab.verify.thermochron import aft_convention_case
 
